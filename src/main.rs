@@ -1,0 +1,3 @@
+fn main() {
+    println!("quicksand {}", env!("CARGO_PKG_VERSION"));
+}

@@ -1,0 +1,16 @@
+//! Neighbour search: a cell grid with periodic images and a fixed iteration order.
+//!
+//! One mechanism serves the fluid (pairs within the kernel support `2h`, paper Section 2.4) and
+//! the grains' broad phase (bounding spheres plus a Verlet skin). Cells are at least the cutoff
+//! wide, so every pair closer than the cutoff lies in the same or an adjacent cell, and each
+//! periodic axis must hold at least three cells, so that the 27 cells around any cell are
+//! distinct and every image of a neighbour is visited exactly once.
+//!
+//! Lists are stored with a fixed stride per particle (no allocation once sized), filled in
+//! parallel and in a fixed order, so results never depend on the thread count.
+
+mod grid;
+mod list;
+
+pub use grid::{CellGrid, GridError};
+pub use list::{Neighbor, NeighborList, brute_force_neighbors};
