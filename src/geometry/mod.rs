@@ -3,6 +3,14 @@
 //! Frames: a pair routine takes the pose of body 2 relative to body 1 and answers in body 1's
 //! frame. Lengths in metres.
 
+pub mod clip;
+pub mod gjk;
+pub mod overlap_block_block;
 pub mod polyhedron;
+pub mod pose;
+pub mod support;
+#[doc(hidden)]
+pub mod testing;
 
 pub use polyhedron::{GeometryError, Polyhedron};
+pub use pose::Pose;

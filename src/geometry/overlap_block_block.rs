@@ -1,0 +1,295 @@
+//! The overlap of two convex blocks: volume, centroid (the contact point, paper Section 2.2),
+//! contact normal and depth.
+//!
+//! # Method
+//! Given any unit axis `n` (in practice the pair's previous normal), the overlap `A ∩ B` lies in
+//! the slab `hB <= n.x <= hA` between B's lowest and A's highest support values along `n`.
+//! Inside the slab, A equals the intersection of the half-spaces of its faces that reach into
+//! the slab (a convex polytope is the intersection of its facets' half-spaces), and likewise
+//! for B. The boundary of `A ∩ B` is then made of A's slab faces clipped by B's slab planes
+//! (plus the slab's lower plane) and B's slab faces clipped by A's: each piece is a convex
+//! polygon, so volume and centroid follow from the divergence theorem without building any
+//! topology. The result is exact for every axis; a good axis only makes the slab thin, so that
+//! for the thin lenses of a settled deposit a handful of faces take part ("clip only what can
+//! overlap", PERFORMANCE.md). Faces reaching into the slab are found by a walk over the vertex
+//! graph from the support vertex: the vertices above a level form a connected subgraph of a
+//! convex polytope.
+//!
+//! # Normal and depth (NOTES, "contact geometry choices", option (b))
+//! * Normal: the area vector of the part of the overlap's boundary that lies on A's surface
+//!   (it points out of A, into B), averaged with the opposite of B's part (the two are equal
+//!   and opposite for a closed boundary). It is an integral over the overlap, so it turns
+//!   continuously as the blocks rotate, unlike the face-switching EPA direction.
+//! * Depth: the thickness of the overlap region along that normal. For a face-face, an
+//!   edge-face and a vertex-face contact this is the penetration of the deepest point, the
+//!   quantity a linear spring of Table 1's stiffness (N per metre of overlap) is meant to act
+//!   on; it also matches the block-wall definition (deepest vertex). Volume / area would give a
+//!   third of it for a vertex poking into a face and half for an edge.
+//!
+//! Frames: B is posed by `rel` in A's frame; every output is in A's frame. Lengths in m.
+
+use super::clip::{Plane, clip_by_planes};
+use super::{Polyhedron, Pose};
+use glam::DVec3;
+
+/// Geometry of an overlapping pair, in A's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Overlap {
+    /// Volume of `A ∩ B` (m^3).
+    pub volume: f64,
+    /// Centroid of `A ∩ B`: the contact point (m).
+    pub centroid: DVec3,
+    /// Unit contact normal, from A toward B.
+    pub normal: DVec3,
+    /// Thickness of the overlap along `normal` (m).
+    pub depth: f64,
+    /// Area of the part of the overlap boundary on either body (m^2).
+    pub area: f64,
+}
+
+/// Outcome of a slab query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SlabOutcome {
+    /// The supports along the axis do not overlap: the axis separates the bodies by `gap` (m).
+    Separated { gap: f64 },
+    /// The bodies overlap with positive volume.
+    Overlapping(Overlap),
+    /// The projections overlap but the bodies do not (or only touch): the axis is no
+    /// separating axis; ask GJK for one.
+    NoVolume,
+}
+
+/// Reusable buffers for overlap queries (one per thread); no allocation once warmed up.
+#[derive(Debug, Default, Clone)]
+pub struct OverlapScratch {
+    walk_a: SlabWalk,
+    walk_b: SlabWalk,
+    epoch: u32,
+    queue: Vec<u32>,
+    planes_a: Vec<Plane>,
+    planes_b: Vec<Plane>,
+    poly: Vec<DVec3>,
+    tmp: Vec<DVec3>,
+    lens: Vec<DVec3>,
+}
+
+impl OverlapScratch {
+    /// Empty buffers; they grow to the largest shapes met.
+    pub fn new() -> OverlapScratch {
+        OverlapScratch::default()
+    }
+
+    fn next_epoch(&mut self, a: &Polyhedron, b: &Polyhedron) {
+        self.walk_a.fit(a);
+        self.walk_b.fit(b);
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            // Wrapped: old stamps could alias the new epoch.
+            self.walk_a.clear_stamps();
+            self.walk_b.clear_stamps();
+            self.epoch = 1;
+        }
+    }
+}
+
+/// Per-body buffers of the walk that finds the faces reaching into the slab.
+#[derive(Debug, Default, Clone)]
+struct SlabWalk {
+    /// Visit stamps per vertex and per face (equal to the epoch when visited).
+    stamp: Vec<u32>,
+    fstamp: Vec<u32>,
+    /// The faces found.
+    faces: Vec<u32>,
+}
+
+impl SlabWalk {
+    fn fit(&mut self, p: &Polyhedron) {
+        if self.stamp.len() < p.vertices().len() {
+            self.stamp.resize(p.vertices().len(), 0);
+        }
+        if self.fstamp.len() < p.faces().len() {
+            self.fstamp.resize(p.faces().len(), 0);
+        }
+    }
+
+    fn clear_stamps(&mut self) {
+        self.stamp.iter_mut().for_each(|s| *s = 0);
+        self.fstamp.iter_mut().for_each(|s| *s = 0);
+    }
+
+    /// Collects the faces of `p` having a vertex with `dir . v > level`, walking from `start`
+    /// (a vertex maximising `dir . v`).
+    fn collect(
+        &mut self,
+        p: &Polyhedron,
+        dir: DVec3,
+        level: f64,
+        start: u32,
+        epoch: u32,
+        queue: &mut Vec<u32>,
+    ) {
+        queue.clear();
+        self.faces.clear();
+        let verts = p.vertices();
+        self.stamp[start as usize] = epoch;
+        queue.push(start);
+        let mut head = 0;
+        while head < queue.len() {
+            let v = queue[head];
+            head += 1;
+            for &f in p.vertex_faces(v) {
+                if self.fstamp[f as usize] != epoch {
+                    self.fstamp[f as usize] = epoch;
+                    self.faces.push(f);
+                }
+            }
+            for &u in p.neighbors(v) {
+                if self.stamp[u as usize] != epoch && dir.dot(verts[u as usize]) > level {
+                    self.stamp[u as usize] = epoch;
+                    queue.push(u);
+                }
+            }
+        }
+    }
+}
+
+/// Running sums of the divergence-theorem integrals over boundary polygons.
+struct Integrals {
+    origin: DVec3,
+    vol6: f64,
+    moment: DVec3,
+    area_vec: DVec3,
+}
+
+impl Integrals {
+    #[inline]
+    fn add(&mut self, poly: &[DVec3]) -> DVec3 {
+        let o = self.origin;
+        let p0 = poly[0] - o;
+        let mut area = DVec3::ZERO;
+        for k in 1..poly.len() - 1 {
+            let p1 = poly[k] - o;
+            let p2 = poly[k + 1] - o;
+            let v6 = p0.dot(p1.cross(p2));
+            self.vol6 += v6;
+            self.moment += v6 * (p0 + p1 + p2);
+            area += (p1 - p0).cross(p2 - p0);
+        }
+        self.area_vec += 0.5 * area;
+        0.5 * area
+    }
+}
+
+/// The overlap of A and B (posed by `rel` in A's frame) using the slab along the unit `axis`
+/// (A's frame, pointing from A toward B). `hints` are support-vertex hints for A and B,
+/// updated in place.
+pub fn overlap_block_block(
+    a: &Polyhedron,
+    b: &Polyhedron,
+    rel: &Pose,
+    axis: DVec3,
+    hints: &mut [u32; 2],
+    s: &mut OverlapScratch,
+) -> SlabOutcome {
+    let rt = rel.rot.transpose();
+    let axis_b = rt * axis;
+    let ia = a.support_from(axis, hints[0]);
+    let ib = b.support_from(-axis_b, hints[1]);
+    hints[0] = ia;
+    hints[1] = ib;
+    let va = a.vertices()[ia as usize];
+    let vb = rel.apply(b.vertices()[ib as usize]);
+    let h_a = axis.dot(va);
+    let h_b = axis.dot(vb);
+    if h_a <= h_b {
+        return SlabOutcome::Separated { gap: h_b - h_a };
+    }
+    s.next_epoch(a, b);
+    let epoch = s.epoch;
+    s.walk_a.collect(a, axis, h_b, ia, epoch, &mut s.queue);
+    // B's vertices below A's top, in B's frame: -axis_b . v > -(h_a - axis . t).
+    let level_b = -(h_a - axis.dot(rel.pos));
+    s.walk_b
+        .collect(b, -axis_b, level_b, ib, epoch, &mut s.queue);
+    s.planes_a.clear();
+    for &f in &s.walk_a.faces {
+        s.planes_a.push(Plane {
+            normal: a.normals()[f as usize],
+            offset: a.offsets()[f as usize],
+        });
+    }
+    s.planes_a.push(Plane {
+        normal: axis,
+        offset: h_a,
+    });
+    s.planes_b.clear();
+    for &f in &s.walk_b.faces {
+        let n = rel.rot * b.normals()[f as usize];
+        s.planes_b.push(Plane {
+            normal: n,
+            offset: b.offsets()[f as usize] + n.dot(rel.pos),
+        });
+    }
+    s.planes_b.push(Plane {
+        normal: -axis,
+        offset: -h_b,
+    });
+    let mut acc = Integrals {
+        origin: va,
+        vol6: 0.0,
+        moment: DVec3::ZERO,
+        area_vec: DVec3::ZERO,
+    };
+    s.lens.clear();
+    let av = a.vertices();
+    for &f in &s.walk_a.faces {
+        let [i, j, k] = a.faces()[f as usize];
+        s.poly.clear();
+        s.poly
+            .extend_from_slice(&[av[i as usize], av[j as usize], av[k as usize]]);
+        clip_by_planes(&mut s.poly, &s.planes_b, &mut s.tmp);
+        if s.poly.len() >= 3 {
+            acc.add(&s.poly);
+            s.lens.extend_from_slice(&s.poly);
+        }
+    }
+    let area_a = acc.area_vec;
+    acc.area_vec = DVec3::ZERO;
+    let bv = b.vertices();
+    for &f in &s.walk_b.faces {
+        let [i, j, k] = b.faces()[f as usize];
+        s.poly.clear();
+        s.poly.extend_from_slice(&[
+            rel.apply(bv[i as usize]),
+            rel.apply(bv[j as usize]),
+            rel.apply(bv[k as usize]),
+        ]);
+        clip_by_planes(&mut s.poly, &s.planes_a, &mut s.tmp);
+        if s.poly.len() >= 3 {
+            acc.add(&s.poly);
+            s.lens.extend_from_slice(&s.poly);
+        }
+    }
+    let area_b = acc.area_vec;
+    let volume = acc.vol6 / 6.0;
+    let svec = area_a - area_b;
+    let slen = svec.length();
+    if volume.is_nan() || slen.is_nan() || volume <= 0.0 || slen <= 0.0 {
+        return SlabOutcome::NoVolume;
+    }
+    let centroid = acc.origin + acc.moment / (4.0 * acc.vol6);
+    let normal = svec / slen;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in &s.lens {
+        let h = normal.dot(*p);
+        lo = lo.min(h);
+        hi = hi.max(h);
+    }
+    SlabOutcome::Overlapping(Overlap {
+        volume,
+        centroid,
+        normal,
+        depth: hi - lo,
+        area: 0.5 * slen,
+    })
+}

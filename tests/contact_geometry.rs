@@ -1,0 +1,256 @@
+//! Contact geometry of convex blocks against brute-force references (issue 2).
+//!
+//! * Detection (GJK) against the separating-axis theorem on 10,000 random pairs, a tenth of
+//!   them placed within 1e-6 of touching.
+//! * Overlap volume and centroid against vertex enumeration of the half-space intersection,
+//!   for random pairs and for face-face, edge-face and vertex-face contacts at depths from
+//!   1e-5 to 1e-2 of the grain diameter; the depth against the constructed penetration.
+
+use glam::{DQuat, DVec3};
+use quicksand::geometry::Polyhedron;
+use quicksand::geometry::Pose;
+use quicksand::geometry::gjk::gjk_distance;
+use quicksand::geometry::overlap_block_block::{OverlapScratch, SlabOutcome, overlap_block_block};
+use quicksand::geometry::testing::{
+    brute_overlap, random_block, random_rotation, random_unit, sat_separation,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const R: f64 = 1.0e-3;
+
+/// Centre distance along `u` at which the supports of A and B (rotated by `q`) just meet.
+fn support_contact_distance(a: &Polyhedron, b: &Polyhedron, q: DQuat, u: DVec3) -> f64 {
+    let ha = u.dot(a.vertices()[a.support_scan(u) as usize]);
+    let ub = q.inverse() * (-u);
+    let hb = ub.dot(b.vertices()[b.support_scan(ub) as usize]);
+    ha + hb
+}
+
+/// The centre distance along `u` at which A and B just touch, by bisection on the
+/// separating-axis reference.
+fn touching_distance(a: &Polyhedron, b: &Polyhedron, q: DQuat, u: DVec3) -> f64 {
+    let mut hi = support_contact_distance(a, b, q, u) + 1e-9;
+    let mut lo = 0.0;
+    for _ in 0..45 {
+        let mid = 0.5 * (lo + hi);
+        if sat_separation(a, b, &Pose::new(q, u * mid)) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn gjk_detection_agrees_with_separating_axis_test_on_10000_pairs() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2024);
+    let shapes: Vec<Polyhedron> = (0..40)
+        .map(|s| random_block(s, 14 + (s as usize % 3) * 6, R))
+        .collect();
+    let mut disagreements = 0;
+    let (mut n_touch, mut n_near) = (0, 0);
+    for k in 0..10_000 {
+        let a = &shapes[rng.random_range(0..shapes.len())];
+        let b = &shapes[rng.random_range(0..shapes.len())];
+        let q = random_rotation(&mut rng);
+        let u = random_unit(&mut rng);
+        let (dist, expect_overlap) = if k % 10 == 0 {
+            // Near-touching: 1e-6 relative on either side of first contact.
+            let t = touching_distance(a, b, q, u);
+            n_near += 1;
+            let inside = rng.random::<bool>();
+            (
+                t * if inside { 1.0 - 1e-6 } else { 1.0 + 1e-6 },
+                Some(inside),
+            )
+        } else {
+            (rng.random::<f64>() * 2.5 * R, None)
+        };
+        let rel = Pose::new(q, u * dist);
+        let sat = sat_separation(a, b, &rel);
+        let reference = sat < 0.0;
+        if let Some(e) = expect_overlap {
+            assert_eq!(e, reference, "pair {k}: bisection and SAT disagree");
+        }
+        let mut hints = [0, 0];
+        let g = gjk_distance(a, b, &rel, u, &mut hints, 1e-9);
+        if g.intersecting != reference {
+            disagreements += 1;
+            eprintln!("pair {k}: gjk {} sat separation {sat:e}", g.intersecting);
+        }
+        if !g.intersecting {
+            // A reported distance is a true lower bound on the SAT separation's
+            // complement: never more than the SAT says, never negative.
+            assert!(g.distance >= sat - 1e-12 * R, "pair {k}");
+        }
+        n_touch += reference as usize;
+    }
+    eprintln!("10000 pairs: {n_touch} overlapping, {n_near} within 1e-6 of contact");
+    assert!(n_touch > 2000 && n_touch < 8000);
+    assert_eq!(disagreements, 0);
+}
+
+fn check_against_brute(
+    a: &Polyhedron,
+    b: &Polyhedron,
+    rel: &Pose,
+    axis: DVec3,
+    tol: f64,
+) -> Option<f64> {
+    let mut s = OverlapScratch::new();
+    let mut hints = [0, 0];
+    let got = overlap_block_block(a, b, rel, axis, &mut hints, &mut s);
+    let reference = brute_overlap(a, b, rel);
+    match (got, reference) {
+        (SlabOutcome::Overlapping(o), Some((v, c, area_a))) => {
+            let ev = (o.volume - v).abs() / v;
+            let ec = (o.centroid - c).length() / v.cbrt();
+            let n_ref = area_a.normalize();
+            assert!(ev < tol, "volume {} vs {v}: rel {ev:e}", o.volume);
+            assert!(ec < tol, "centroid {} vs {c}: rel {ec:e}", o.centroid);
+            assert!(
+                (o.normal - n_ref).length() < tol.sqrt(),
+                "normal {} vs {n_ref}",
+                o.normal
+            );
+            Some(ev.max(ec))
+        }
+        (SlabOutcome::Overlapping(o), None) => {
+            panic!(
+                "clipping found volume {:e} where vertex enumeration found none",
+                o.volume
+            )
+        }
+        (_, Some((v, _, _))) => {
+            // Vertex enumeration may see a sliver below its own tolerance.
+            assert!(v < 1e-12 * R * R * R, "missed an overlap of volume {v:e}");
+            None
+        }
+        (_, None) => None,
+    }
+}
+
+#[test]
+fn overlap_volume_and_centroid_match_vertex_enumeration_for_random_pairs() {
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let mut worst: f64 = 0.0;
+    let mut compared = 0;
+    for k in 0..300 {
+        let a = random_block(k, 12 + (k as usize % 2) * 8, R);
+        let b = random_block(k + 500, 12 + (k as usize % 3) * 4, R);
+        let q = random_rotation(&mut rng);
+        let u = random_unit(&mut rng);
+        let t = support_contact_distance(&a, &b, q, u) * (1.0 - 0.3 * rng.random::<f64>());
+        let rel = Pose::new(q, u * t);
+        // The result must not depend on the slab axis: try the centre line and a tilted one.
+        for axis in [u, (u + 0.4 * random_unit(&mut rng)).normalize()] {
+            if let Some(e) = check_against_brute(&a, &b, &rel, axis, 1e-9) {
+                worst = worst.max(e);
+                compared += 1;
+            }
+        }
+    }
+    eprintln!("{compared} overlaps compared, worst relative error {worst:e}");
+    assert!(compared > 300);
+}
+
+/// Places B (rotated so that its face `g` faces A along `-u`) with that face's plane at
+/// depth `delta` into A's feature at `p` along `u`.
+fn place_face_against(b: &Polyhedron, g: usize, u: DVec3, p: DVec3, delta: f64, spin: f64) -> Pose {
+    let nb = b.normals()[g];
+    let q = DQuat::from_axis_angle(u, spin) * DQuat::from_rotation_arc(nb, -u);
+    let fc = {
+        let [i, j, k] = b.faces()[g];
+        (b.vertices()[i as usize] + b.vertices()[j as usize] + b.vertices()[k as usize]) / 3.0
+    };
+    // Face centroid of B, rotated, must land at p - u * delta along u, and under p laterally.
+    let pos = p - u * delta - q * fc;
+    Pose::new(q, pos)
+}
+
+#[test]
+fn thin_lenses_face_edge_and_vertex_contacts_at_depths_1e5_to_1e2() {
+    let d = 2.0 * R;
+    let a = random_block(1, 40, R);
+    // B is a large flat-faced block so that its contacting face covers the whole lens.
+    let b = quicksand::geometry::testing::cuboid(DVec3::new(1.5 * R, 1.5 * R, 0.8 * R));
+    let top_face_b = (0..b.faces().len())
+        .find(|&f| b.normals()[f].z > 0.999)
+        .unwrap();
+    let mut report = String::new();
+    for (kind, u, p) in [
+        ("face-face", a.normals()[3], {
+            let [i, j, k] = a.faces()[3];
+            (a.vertices()[i as usize] + a.vertices()[j as usize] + a.vertices()[k as usize]) / 3.0
+        }),
+        (
+            "edge-face",
+            {
+                let [i, j, _] = a.faces()[7];
+                let (vi, vj) = (i, j);
+                let adj: Vec<usize> = (0..a.faces().len())
+                    .filter(|&f| a.faces()[f].contains(&vi) && a.faces()[f].contains(&vj))
+                    .collect();
+                (a.normals()[adj[0]] + a.normals()[adj[1]]).normalize()
+            },
+            {
+                let [i, j, _] = a.faces()[7];
+                0.5 * (a.vertices()[i as usize] + a.vertices()[j as usize])
+            },
+        ),
+        (
+            "vertex-face",
+            {
+                let v = 5u32;
+                let n: DVec3 = a
+                    .vertex_faces(v)
+                    .iter()
+                    .map(|&f| a.normals()[f as usize])
+                    .sum();
+                n.normalize()
+            },
+            a.vertices()[5],
+        ),
+    ] {
+        for rel_depth in [1e-5, 1e-4, 1e-3, 1e-2] {
+            let delta = rel_depth * d;
+            let rel = place_face_against(&b, top_face_b, u, p, delta, 0.3);
+            let mut s = OverlapScratch::new();
+            let mut hints = [0, 0];
+            let got = overlap_block_block(&a, &b, &rel, u, &mut hints, &mut s);
+            let SlabOutcome::Overlapping(o) = got else {
+                panic!("{kind} at {rel_depth:e}: no overlap found: {got:?}");
+            };
+            let (v, c, _) = brute_overlap(&a, &b, &rel).expect("reference overlap");
+            let ev = (o.volume - v).abs() / v;
+            // Centroid error against the lens's lateral size: a long thin wedge fixes its ends
+            // only as well as nearly parallel planes meet.
+            let ec = (o.centroid - c).length() / o.area.sqrt();
+            let ed = (o.depth - delta).abs() / delta;
+            let en = (o.normal - u).length();
+            report += &format!(
+                "{kind:12} depth/d {rel_depth:7.0e}: volume rel err {ev:8.1e}, centroid err/size \
+                 {ec:8.1e}, depth rel err {ed:8.1e}, normal err {en:8.1e}\n"
+            );
+            assert!(
+                ev < 1e-9,
+                "{kind} {rel_depth:e}: volume {} vs {v}",
+                o.volume
+            );
+            assert!(ec < 1e-8, "{kind} {rel_depth:e}: centroid");
+            assert!(
+                ed < 1e-9,
+                "{kind} {rel_depth:e}: depth {} vs {delta}",
+                o.depth
+            );
+            assert!(
+                en < 1e-9,
+                "{kind} {rel_depth:e}: normal {} vs {u}",
+                o.normal
+            );
+        }
+    }
+    eprintln!("{report}");
+}
