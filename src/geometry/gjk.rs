@@ -6,7 +6,8 @@
 //! from support-vertex hints, which is what makes a query between slowly moving grains cost
 //! one or two iterations (Ong & Gilbert 1997, the incremental form the paper cites).
 
-use super::{Polyhedron, Pose};
+use super::Pose;
+use super::support::SupportMap;
 use glam::DVec3;
 
 /// Outcome of a GJK query, in A's frame.
@@ -34,12 +35,16 @@ struct Vertex {
 
 /// Support point of `D = A - B` along `d` (A's frame), updating the hill-climbing hints.
 #[inline]
-fn support(a: &Polyhedron, b: &Polyhedron, rel: &Pose, d: DVec3, hints: &mut [u32; 2]) -> Vertex {
-    hints[0] = a.support_from(d, hints[0]);
+fn support<A: SupportMap, B: SupportMap>(
+    a: &A,
+    b: &B,
+    rel: &Pose,
+    d: DVec3,
+    hints: &mut [u32; 2],
+) -> Vertex {
+    let pa = a.support_point(d, &mut hints[0]);
     let db = rel.rot.transpose() * (-d);
-    hints[1] = b.support_from(db, hints[1]);
-    let pa = a.vertices()[hints[0] as usize];
-    let pb = rel.apply(b.vertices()[hints[1] as usize]);
+    let pb = rel.apply(b.support_point(db, &mut hints[1]));
     Vertex {
         w: pa - pb,
         a: pa,
@@ -51,15 +56,16 @@ fn support(a: &Polyhedron, b: &Polyhedron, rel: &Pose, d: DVec3, hints: &mut [u3
 /// vector; the previous axis of the pair is best); `hints` are support-vertex hints for A and
 /// B, updated in place. `rel_tol` is the relative accuracy of the distance (1e-9 gives the
 /// distance essentially to round-off; 1e-3 is enough for a separating axis with margin).
-pub fn gjk_distance(
-    a: &Polyhedron,
-    b: &Polyhedron,
+pub fn gjk_distance<A: SupportMap, B: SupportMap>(
+    a: &A,
+    b: &B,
     rel: &Pose,
     dir0: DVec3,
     hints: &mut [u32; 2],
     rel_tol: f64,
 ) -> GjkResult {
-    let scale = a.bounding_radius() + b.bounding_radius();
+    let scale =
+        (a.enclosing_radius() + b.enclosing_radius() + rel.pos.length()).max(f64::MIN_POSITIVE);
     let tiny2 = (1e-13 * scale) * (1e-13 * scale);
     let d0 = if dir0.length_squared() > 0.0 {
         dir0

@@ -4,8 +4,11 @@
 //! frame. Lengths in metres.
 
 pub mod clip;
+pub mod contact_sphere;
 pub mod gjk;
+pub mod narrow;
 pub mod overlap_block_block;
+pub mod overlap_block_wall;
 pub mod polyhedron;
 pub mod pose;
 pub mod support;

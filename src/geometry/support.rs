@@ -9,6 +9,41 @@
 use super::Polyhedron;
 use glam::DVec3;
 
+/// A convex body known by its support mapping (for GJK).
+pub trait SupportMap {
+    /// A point of the body maximising `dir . x`; `hint` carries a warm start in and out.
+    fn support_point(&self, dir: DVec3, hint: &mut u32) -> DVec3;
+    /// A radius about the body origin enclosing the body (m).
+    fn enclosing_radius(&self) -> f64;
+}
+
+impl SupportMap for Polyhedron {
+    #[inline]
+    fn support_point(&self, dir: DVec3, hint: &mut u32) -> DVec3 {
+        *hint = self.support_from(dir, *hint);
+        self.vertices()[*hint as usize]
+    }
+    #[inline]
+    fn enclosing_radius(&self) -> f64 {
+        self.bounding_radius()
+    }
+}
+
+/// A single point at the body origin: GJK against it gives point-to-body distances.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PointShape;
+
+impl SupportMap for PointShape {
+    #[inline]
+    fn support_point(&self, _dir: DVec3, _hint: &mut u32) -> DVec3 {
+        DVec3::ZERO
+    }
+    #[inline]
+    fn enclosing_radius(&self) -> f64 {
+        0.0
+    }
+}
+
 impl Polyhedron {
     /// The index of a vertex maximising `dir . v`, climbing from vertex `hint`.
     #[inline]

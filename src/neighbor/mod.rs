@@ -11,6 +11,8 @@
 
 mod grid;
 mod list;
+mod verlet;
 
 pub use grid::{CellGrid, GridError};
 pub use list::{Neighbor, NeighborList, brute_force_neighbors};
+pub use verlet::{CandidatePair, VerletPairs};

@@ -1,0 +1,205 @@
+//! The narrow phase of one block pair across consecutive steps, with temporal coherence.
+//!
+//! Each candidate pair keeps a [`PairCache`]: the last contact normal or separating axis (in
+//! A's frame), support-vertex hints, and for a separated pair the gap along that axis together
+//! with both grains' motion odometers when it was measured. A grain's odometers bound how far
+//! any of its points can have moved since (path length of the centroid plus bounding radius
+//! times accumulated rotation angle), so while the sum of both grains' bounds stays below the
+//! gap, the pair is provably still separated and costs a few flops (PERFORMANCE.md: "keep the
+//! separating plane per candidate pair and skip the test while the accumulated relative motion
+//! is below the margin"). A touching pair re-clips its overlap every step, but only the faces
+//! around last step's normal take part.
+
+use super::gjk::gjk_distance;
+use super::overlap_block_block::{Overlap, OverlapScratch, SlabOutcome, overlap_block_block};
+use super::{Polyhedron, Pose};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Motion odometers of one grain: accumulated path length of its centroid (m) and accumulated
+/// rotation angle (rad), both non-decreasing. Maintained by the integrator.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Odometer {
+    pub travel: f64,
+    pub turn: f64,
+}
+
+impl Odometer {
+    /// Upper bound on how far any point within `radius` of the centroid has moved since `then`.
+    #[inline]
+    pub fn moved_since(&self, then: &Odometer, radius: f64) -> f64 {
+        (self.travel - then.travel) + radius * (self.turn - then.turn)
+    }
+}
+
+/// What the narrow phase remembers about a candidate pair between steps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PairCache {
+    /// Last contact normal or separating axis, unit, in A's body frame, from A toward B.
+    pub axis: DVec3,
+    /// Support-vertex hints for A and B.
+    pub hints: [u32; 2],
+    /// Proven clearance along `axis` at the last test (m); 0 forces a test.
+    pub gap: f64,
+    /// Odometers of A and B when `gap` was measured.
+    pub odo: [Odometer; 2],
+}
+
+impl PairCache {
+    /// A fresh cache for a pair whose B centroid sits at `rel_pos` in A's frame.
+    pub fn new(rel_pos: DVec3) -> PairCache {
+        let axis = if rel_pos.length_squared() > 0.0 {
+            rel_pos.normalize()
+        } else {
+            DVec3::Z
+        };
+        PairCache {
+            axis,
+            hints: [0, 0],
+            gap: 0.0,
+            odo: [Odometer::default(); 2],
+        }
+    }
+}
+
+/// Counters of what the narrow phase did (for benchmarks and profiles).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NarrowStats {
+    /// Pairs skipped on the motion bound alone.
+    pub skipped: u64,
+    /// Pairs whose cached axis still separated them.
+    pub axis_tests: u64,
+    /// GJK calls.
+    pub gjk_calls: u64,
+    /// Overlaps computed.
+    pub overlaps: u64,
+}
+
+/// Advances one block pair: B posed by `rel` in A's frame, odometers of both grains now.
+/// Returns the overlap in A's frame if the blocks overlap.
+#[allow(clippy::too_many_arguments)]
+pub fn narrow_block_block(
+    a: &Polyhedron,
+    b: &Polyhedron,
+    rel: &Pose,
+    odo_a: &Odometer,
+    odo_b: &Odometer,
+    cache: &mut PairCache,
+    scratch: &mut OverlapScratch,
+    stats: &mut NarrowStats,
+) -> Option<Overlap> {
+    if cache.gap > 0.0 {
+        let moved = odo_a.moved_since(&cache.odo[0], a.bounding_radius())
+            + odo_b.moved_since(&cache.odo[1], b.bounding_radius());
+        if moved < cache.gap {
+            stats.skipped += 1;
+            return None;
+        }
+    }
+    match overlap_block_block(a, b, rel, cache.axis, &mut cache.hints, scratch) {
+        SlabOutcome::Overlapping(o) => {
+            stats.overlaps += 1;
+            cache.axis = o.normal;
+            cache.gap = 0.0;
+            Some(o)
+        }
+        SlabOutcome::Separated { gap } => {
+            stats.axis_tests += 1;
+            cache.gap = gap;
+            cache.odo = [*odo_a, *odo_b];
+            None
+        }
+        SlabOutcome::NoVolume => {
+            // The cached axis no longer separates: ask GJK for the best one, then measure the
+            // exact clearance along it.
+            stats.gjk_calls += 1;
+            let g = gjk_distance(a, b, rel, cache.axis, &mut cache.hints, 1e-6);
+            cache.axis = g.axis;
+            cache.gap = 0.0;
+            if !g.intersecting
+                && let SlabOutcome::Separated { gap } =
+                    overlap_block_block(a, b, rel, g.axis, &mut cache.hints, scratch)
+            {
+                cache.gap = gap;
+                cache.odo = [*odo_a, *odo_b];
+            }
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::testing::{random_block, random_rotation, random_unit};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// Moving pairs through approach, contact and separation: the cached narrow phase must
+    /// give exactly what a fresh computation gives at every step.
+    #[test]
+    fn cached_narrow_phase_equals_fresh_evaluation_along_trajectories() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let r = 1e-3;
+        let (mut skipped, mut touching_steps) = (0, 0);
+        for k in 0..20 {
+            let a = random_block(k, 40, r);
+            let b = random_block(k + 77, 40, r);
+            let u = random_unit(&mut rng);
+            let q0 = random_rotation(&mut rng);
+            let spin = random_unit(&mut rng) * 2e-4; // rad per step
+            let mut cache = PairCache::new(u);
+            let mut scratch = OverlapScratch::new();
+            let mut fresh = OverlapScratch::new();
+            let mut stats = NarrowStats::default();
+            let odo_a = Odometer::default();
+            let mut odo_b = Odometer::default();
+            let steps = 400;
+            let mut prev_pos = DVec3::ZERO;
+            let mut prev_q = q0;
+            for step in 0..steps {
+                // B approaches from 2.3 r to 1.8 r centre distance and back, turning.
+                let s = step as f64 / steps as f64;
+                let dist = r * (2.3 - 1.0 * (std::f64::consts::PI * s).sin());
+                let pos = u * dist;
+                let q = glam::DQuat::from_scaled_axis(spin * step as f64) * q0;
+                if step > 0 {
+                    odo_b.travel += (pos - prev_pos).length();
+                    odo_b.turn += (q * prev_q.inverse()).to_axis_angle().1.abs();
+                }
+                prev_pos = pos;
+                prev_q = q;
+                let rel = Pose::new(q, pos);
+                let got = narrow_block_block(
+                    &a,
+                    &b,
+                    &rel,
+                    &odo_a,
+                    &odo_b,
+                    &mut cache,
+                    &mut scratch,
+                    &mut stats,
+                );
+                let mut h = [0, 0];
+                let reference = match overlap_block_block(&a, &b, &rel, u, &mut h, &mut fresh) {
+                    SlabOutcome::Overlapping(o) => Some(o),
+                    _ => None,
+                };
+                match (got, reference) {
+                    (Some(x), Some(y)) => {
+                        touching_steps += 1;
+                        assert!((x.volume - y.volume).abs() <= 1e-9 * y.volume);
+                        assert!((x.centroid - y.centroid).length() <= 1e-12);
+                        assert!((x.normal - y.normal).length() <= 1e-9);
+                    }
+                    (None, None) => {}
+                    (x, y) => panic!("pair {k} step {step}: cached {x:?} fresh {y:?}"),
+                }
+            }
+            skipped += stats.skipped;
+        }
+        assert!(touching_steps > 1000, "{touching_steps}");
+        assert!(skipped > 1000, "the motion bound must skip work: {skipped}");
+        eprintln!("touching steps {touching_steps}, skipped tests {skipped}");
+    }
+}
