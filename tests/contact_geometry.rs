@@ -254,3 +254,59 @@ fn thin_lenses_face_edge_and_vertex_contacts_at_depths_1e5_to_1e2() {
     }
     eprintln!("{report}");
 }
+
+/// NOTES (contact geometry choices): face-face, edge-face and vertex-face contacts must give
+/// a normal and depth (hence a force) that change smoothly as one block turns through a few
+/// degrees. B turns about an axis through the contact, perpendicular to the normal, over
+/// +-3 degrees in 0.02 degree steps; a face-switching normal would jump by a dihedral angle
+/// (tenths of a radian) within one step.
+#[test]
+fn normal_and_depth_turn_smoothly_as_a_block_rotates() {
+    let d = 2.0 * R;
+    let a = random_block(1, 40, R);
+    let b = quicksand::geometry::testing::cuboid(DVec3::new(1.5 * R, 1.5 * R, 0.8 * R));
+    let top = (0..b.faces().len()).find(|&f| b.normals()[f].z > 0.999).unwrap();
+    let centroid = |f: usize| {
+        let [i, j, k] = a.faces()[f];
+        (a.vertices()[i as usize] + a.vertices()[j as usize] + a.vertices()[k as usize]) / 3.0
+    };
+    let vertex_dir = {
+        let n: DVec3 = a.vertex_faces(5).iter().map(|&f| a.normals()[f as usize]).sum();
+        n.normalize()
+    };
+    let mut report = String::new();
+    for (kind, u, p) in [
+        ("face-face", a.normals()[3], centroid(3)),
+        ("vertex-face", vertex_dir, a.vertices()[5]),
+    ] {
+        let delta = 1e-3 * d;
+        let base = place_face_against(&b, top, u, p, delta, 0.3);
+        let turn_axis = u.any_orthonormal_vector();
+        let step = 0.02f64.to_radians();
+        let mut prev: Option<(DVec3, f64)> = None;
+        let (mut max_dn, mut max_dd) = (0.0f64, 0.0f64);
+        let mut scratch = OverlapScratch::new();
+        let mut hints = [0, 0];
+        for k in -150..=150 {
+            let q = DQuat::from_axis_angle(turn_axis, step * k as f64);
+            // Turn B about the contact point p.
+            let rel = Pose {
+                rot: glam::DMat3::from_quat(q) * base.rot,
+                pos: p + q * (base.pos - p),
+            };
+            let SlabOutcome::Overlapping(o) = overlap_block_block(&a, &b, &rel, u, &mut hints, &mut scratch) else {
+                continue;
+            };
+            if let Some((n0, d0)) = prev {
+                max_dn = max_dn.max((o.normal - n0).length() / step);
+                max_dd = max_dd.max((o.depth - d0).abs() / (step * R));
+            }
+            prev = Some((o.normal, o.depth));
+        }
+        report += &format!("{kind}: max |dn/dtheta| {max_dn:.3}, max |d depth/dtheta| / R {max_dd:.3}\n");
+        // Rigidly turning with B would give |dn/dtheta| = 1; a jump would be hundreds.
+        assert!(max_dn < 5.0, "{kind}: normal jumps: {max_dn}");
+        assert!(max_dd < 5.0, "{kind}: depth jumps: {max_dd}");
+    }
+    eprintln!("{report}");
+}
