@@ -5,4 +5,14 @@
 
 pub mod polyhedron;
 
-pub use polyhedron::{GeometryError, Polyhedron};
+pub mod gradation;
+pub mod mass;
+pub mod mesh;
+pub mod shape;
+pub mod sphere;
+
+pub use gradation::{Gradation, GradationError};
+pub use mass::MassProperties;
+pub use polyhedron::{BodyFrame, GeometryError, Polyhedron};
+pub use shape::{BlockGenerator, ShapeError};
+pub use sphere::Sphere;

@@ -4,9 +4,17 @@
 //! vertex adjacency that hill-climbing support queries walk. Invariant: every vertex lies on or
 //! below every face plane (`n_f . v <= d_f` up to round-off), faces are counter-clockwise seen
 //! from outside, and each edge is shared by exactly two faces.
+//!
+//! Every polyhedron also carries its exact mass properties ([`MassProperties`], per unit density)
+//! in the frame it is stored in. [`Polyhedron::convex_hull`] and [`Polyhedron::from_mesh`] keep
+//! the input frame; [`Polyhedron::principal`] and [`Polyhedron::to_principal`] move the body to
+//! its principal frame (centroid at the origin, axes along the principal axes of inertia, moments
+//! ascending), which is how grains are stored, and return the [`BodyFrame`] that places it back.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use serde::{Deserialize, Serialize};
+
+use super::mass::MassProperties;
 
 /// Error building a polyhedron from points or a mesh.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -17,6 +25,90 @@ pub enum GeometryError {
     /// A coordinate is NaN or infinite.
     #[error("point {index} has a non-finite coordinate {value:?}")]
     NonFinite { index: usize, value: [f64; 3] },
+    /// A face refers to a vertex that does not exist.
+    #[error(
+        "face {face} refers to vertex {index}, but there are only {vertex_count} vertices \
+         (indices must be below {vertex_count})"
+    )]
+    IndexOutOfRange {
+        face: usize,
+        index: u32,
+        vertex_count: usize,
+    },
+    /// A face with a repeated vertex or (nearly) collinear corners.
+    #[error(
+        "face {face} {vertices:?} has zero area ({area:e} m^2); every face needs three distinct, \
+         non-collinear corners"
+    )]
+    ZeroAreaFace {
+        face: usize,
+        vertices: [u32; 3],
+        area: f64,
+    },
+    /// A directed edge whose reverse no face traverses: the mesh has a hole there.
+    #[error(
+        "the mesh is open: edge {from}->{to} of face {face} has no neighbouring face traversing \
+         {to}->{from}; a closed mesh has every edge shared by exactly two faces"
+    )]
+    OpenMesh { from: u32, to: u32, face: usize },
+    /// Two faces traverse the same edge in the same direction: their orientations disagree (or
+    /// more than two faces share the edge).
+    #[error(
+        "faces {first} and {second} both traverse edge {from}->{to}: neighbouring faces must \
+         traverse a shared edge in opposite directions (consistent orientation), and an edge \
+         belongs to exactly two faces"
+    )]
+    InconsistentOrientation {
+        from: u32,
+        to: u32,
+        first: usize,
+        second: usize,
+    },
+    /// A vertex that no face uses (it would be a dead end for adjacency walks).
+    #[error("vertex {index} is used by no face; remove it")]
+    UnusedVertex { index: usize },
+    /// Consistently oriented but clockwise seen from outside.
+    #[error(
+        "the mesh is inside out (signed volume {volume:e} m^3): faces must be counter-clockwise \
+         seen from outside; reverse the vertex order of every face"
+    )]
+    InsideOut { volume: f64 },
+    /// A vertex lies above the plane of a face: the body is not convex.
+    #[error(
+        "the mesh is not convex: vertex {vertex} lies {height:e} m above the plane of face \
+         {face} (allowed: {tolerance:e} m); every vertex must lie on or below every face plane"
+    )]
+    NonConvex {
+        vertex: usize,
+        face: usize,
+        height: f64,
+        tolerance: f64,
+    },
+}
+
+/// The placement of a body stored in its principal frame within the frame it was given in:
+/// `x_input = rot * x_body + pos` (the convention of a rigid pose: rotation, then translation).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BodyFrame {
+    /// Rotation matrix (orthonormal, right-handed): its columns are the principal axes written in
+    /// the input frame.
+    pub rot: DMat3,
+    /// The centroid in the input frame (m).
+    pub pos: DVec3,
+}
+
+impl BodyFrame {
+    /// A body-frame point in the input frame.
+    #[inline]
+    pub fn apply(&self, x: DVec3) -> DVec3 {
+        self.rot * x + self.pos
+    }
+
+    /// An input-frame point in the body frame.
+    #[inline]
+    pub fn apply_inverse(&self, x: DVec3) -> DVec3 {
+        self.rot.transpose() * (x - self.pos)
+    }
 }
 
 /// A closed convex polyhedron with triangular faces.
@@ -36,6 +128,16 @@ pub struct Polyhedron {
     vf: Vec<u32>,
     /// Largest distance of a vertex from the origin (m).
     bounding_radius: f64,
+    /// Exact volume, centroid, inertia about the centroid and area in the stored frame.
+    mass: MassProperties,
+    /// Principal moments per unit density (m^5), ascending.
+    principal_moments: DVec3,
+    /// Principal axes (columns) in the stored frame, right-handed, matching the moments.
+    principal_axes: DMat3,
+    /// Volume-equivalent diameter (m).
+    equivalent_diameter: f64,
+    /// Wadell sphericity, in (0, 1].
+    sphericity: f64,
 }
 
 impl Polyhedron {
@@ -65,6 +167,30 @@ impl Polyhedron {
         Polyhedron::from_convex_mesh(vertices, hf)
     }
 
+    /// The convex hull of `points` (m), moved to its principal frame, with the frame change that
+    /// places it back over the points: `frame.apply(body vertex)` is a hull vertex of `points`.
+    pub fn principal(points: &[DVec3]) -> Result<(Polyhedron, BodyFrame), GeometryError> {
+        Ok(Polyhedron::convex_hull(points)?.to_principal())
+    }
+
+    /// This body moved to its principal frame: centroid at the origin, axes along the principal
+    /// axes with moments ascending along x, y, z. Faces keep their indices and orientation (the
+    /// map is a proper rotation). Returns the frame change back to the current frame.
+    pub fn to_principal(&self) -> (Polyhedron, BodyFrame) {
+        let frame = BodyFrame {
+            rot: self.principal_axes,
+            pos: self.mass.centroid,
+        };
+        let vertices = self
+            .vertices
+            .iter()
+            .map(|&v| frame.apply_inverse(v))
+            .collect();
+        let body = Polyhedron::from_convex_mesh(vertices, self.faces.clone())
+            .expect("a rigid motion of a valid polyhedron is valid");
+        (body, frame)
+    }
+
     /// A polyhedron from a closed convex triangle mesh given with outward (counter-clockwise)
     /// faces. Topology and convexity are trusted here; use a validating constructor for user
     /// input.
@@ -73,18 +199,18 @@ impl Polyhedron {
         faces: Vec<[u32; 3]>,
     ) -> Result<Polyhedron, GeometryError> {
         let nv = vertices.len();
-        let extent = vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
-        // Signed volume by the divergence theorem: a flat or inside-out hull has none.
-        let volume: f64 = faces
+        let mass = MassProperties::of_mesh(&vertices, &faces);
+        // Measured from the centroid, so that a small body far from the origin is not flat.
+        let extent = vertices
             .iter()
-            .map(|f| {
-                let [a, b, c] = f.map(|i| vertices[i as usize]);
-                a.dot(b.cross(c)) / 6.0
-            })
-            .sum();
-        if !(volume > 1e-9 * extent.powi(3)) {
+            .map(|v| (*v - mass.centroid).length())
+            .fold(0.0, f64::max);
+        // A flat or inside-out hull has no positive volume.
+        let volume = mass.volume;
+        if volume.is_nan() || volume <= 1e-9 * extent.powi(3) {
             return Err(GeometryError::Degenerate(format!(
-                "the points span no volume (hull volume {volume:e} m^3 for extent {extent:e} m):                  they are coplanar or collinear"
+                "the points span no volume (hull volume {volume:e} m^3 for extent {extent:e} m): \
+                 they are coplanar or collinear"
             )));
         }
         let mut normals = Vec::with_capacity(faces.len());
@@ -119,7 +245,13 @@ impl Polyhedron {
         let (adj_start, adj) = csr(&nbrs);
         let (vf_start, vf) = csr(&vfs);
         let bounding_radius = vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let (principal_moments, principal_axes) = mass.principal();
         Ok(Polyhedron {
+            equivalent_diameter: mass.equivalent_diameter(),
+            sphericity: mass.sphericity(),
+            mass,
+            principal_moments,
+            principal_axes,
             vertices,
             faces,
             normals,
@@ -172,6 +304,63 @@ impl Polyhedron {
     #[inline]
     pub fn bounding_radius(&self) -> f64 {
         self.bounding_radius
+    }
+
+    /// Volume (m^3).
+    #[inline]
+    pub fn volume(&self) -> f64 {
+        self.mass.volume
+    }
+
+    /// Surface area (m^2).
+    #[inline]
+    pub fn surface_area(&self) -> f64 {
+        self.mass.area
+    }
+
+    /// Centroid in the stored frame (m): zero to round-off for a body in its principal frame.
+    #[inline]
+    pub fn centroid(&self) -> DVec3 {
+        self.mass.centroid
+    }
+
+    /// Inertia tensor about the centroid in the stored frame's axes, per unit density (m^5):
+    /// diagonal to round-off for a body in its principal frame.
+    #[inline]
+    pub fn inertia(&self) -> DMat3 {
+        self.mass.inertia
+    }
+
+    /// All mass properties at once, per unit density.
+    #[inline]
+    pub fn mass_properties(&self) -> &MassProperties {
+        &self.mass
+    }
+
+    /// Principal moments of inertia per unit density (m^5), ascending. Multiply by the density
+    /// (kg/m^3) for kg m^2.
+    #[inline]
+    pub fn principal_moments(&self) -> DVec3 {
+        self.principal_moments
+    }
+
+    /// Principal axes as the columns of a right-handed rotation, in the stored frame (about the
+    /// identity for a body in its principal frame, up to a choice among equal moments).
+    #[inline]
+    pub fn principal_axes(&self) -> DMat3 {
+        self.principal_axes
+    }
+
+    /// Volume-equivalent diameter `(6 V / pi)^(1/3)` (m).
+    #[inline]
+    pub fn equivalent_diameter(&self) -> f64 {
+        self.equivalent_diameter
+    }
+
+    /// Wadell sphericity `pi^(1/3) (6 V)^(2/3) / A`, in (0, 1].
+    #[inline]
+    pub fn sphericity(&self) -> f64 {
+        self.sphericity
     }
 }
 
