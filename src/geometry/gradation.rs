@@ -193,7 +193,10 @@ impl Gradation {
     pub fn d_min(&self) -> f64 {
         match &self.kind {
             Kind::Uniform { d_min, .. } => *d_min,
-            Kind::Sieve { segments } => segments.iter().find(|s| s.mass > 0.0).unwrap().a,
+            Kind::Sieve { segments } => segments
+                .iter()
+                .find(|s| s.mass > 0.0)
+                .map_or(f64::NAN, |s| s.a),
         }
     }
 
@@ -201,7 +204,11 @@ impl Gradation {
     pub fn d_max(&self) -> f64 {
         match &self.kind {
             Kind::Uniform { d_max, .. } => *d_max,
-            Kind::Sieve { segments } => segments.iter().rev().find(|s| s.mass > 0.0).unwrap().b,
+            Kind::Sieve { segments } => segments
+                .iter()
+                .rev()
+                .find(|s| s.mass > 0.0)
+                .map_or(f64::NAN, |s| s.b),
         }
     }
 
@@ -211,7 +218,10 @@ impl Gradation {
         match &self.kind {
             Kind::Uniform { d_min, d_max } => (d_min + u * (d_max - d_min)).min(*d_max),
             Kind::Sieve { segments } => {
-                let s = segments.iter().find(|s| s.cum_number > u).unwrap();
+                // Always found: the last segment with mass has an infinite cumulative share.
+                let Some(s) = segments.iter().find(|s| s.cum_number > u) else {
+                    return f64::NAN;
+                };
                 // Inverse of the in-segment number CDF for a density ∝ d^-4.
                 let v: f64 = rng.random();
                 let (ia, ib) = (s.a.powi(-3), s.b.powi(-3));

@@ -170,13 +170,14 @@ impl Polyhedron {
     /// The convex hull of `points` (m), moved to its principal frame, with the frame change that
     /// places it back over the points: `frame.apply(body vertex)` is a hull vertex of `points`.
     pub fn principal(points: &[DVec3]) -> Result<(Polyhedron, BodyFrame), GeometryError> {
-        Ok(Polyhedron::convex_hull(points)?.to_principal())
+        Polyhedron::convex_hull(points)?.to_principal()
     }
 
     /// This body moved to its principal frame: centroid at the origin, axes along the principal
     /// axes with moments ascending along x, y, z. Faces keep their indices and orientation (the
-    /// map is a proper rotation). Returns the frame change back to the current frame.
-    pub fn to_principal(&self) -> (Polyhedron, BodyFrame) {
+    /// map is a proper rotation). Returns the frame change back to the current frame. It fails
+    /// only if round-off in the motion makes a face of a barely valid body lose its area.
+    pub fn to_principal(&self) -> Result<(Polyhedron, BodyFrame), GeometryError> {
         let frame = BodyFrame {
             rot: self.principal_axes,
             pos: self.mass.centroid,
@@ -186,9 +187,8 @@ impl Polyhedron {
             .iter()
             .map(|&v| frame.apply_inverse(v))
             .collect();
-        let body = Polyhedron::from_convex_mesh(vertices, self.faces.clone())
-            .expect("a rigid motion of a valid polyhedron is valid");
-        (body, frame)
+        let body = Polyhedron::from_convex_mesh(vertices, self.faces.clone())?;
+        Ok((body, frame))
     }
 
     /// A polyhedron from a closed convex triangle mesh given with outward (counter-clockwise)

@@ -184,6 +184,21 @@ impl BlockGenerator {
         self.generate(d, &mut rng)
     }
 
+    /// Grains `0..count` of `seed` (see [`BlockGenerator::grain`]), made in parallel; the result
+    /// is the same for any thread count because each grain has its own stream.
+    pub fn grains(
+        &self,
+        gradation: &Gradation,
+        seed: u64,
+        count: usize,
+    ) -> Result<Vec<Polyhedron>, ShapeError> {
+        use rayon::prelude::*;
+        (0..count as u64)
+            .into_par_iter()
+            .map(|k| self.grain(gradation, seed, k))
+            .collect()
+    }
+
     /// A block of volume-equivalent diameter `d_eq` (m) and the target sphericity, in its
     /// principal frame, drawn from `rng`.
     pub fn generate<R: Rng + ?Sized>(

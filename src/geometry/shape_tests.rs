@@ -104,6 +104,8 @@ fn grains_are_reproducible_and_independent_of_order() {
     // A fresh generator for the same target makes the same grains.
     let g2 = BlockGenerator::new(0.98).unwrap();
     assert_eq!(g2.grain(&grad, 9, 3).unwrap(), late[3]);
+    // In parallel, the same grains in the same order.
+    assert_eq!(g.grains(&grad, 9, 8).unwrap(), late);
 }
 
 #[test]
