@@ -6,14 +6,16 @@
 //!
 //! 1. finite coordinates, at least 4 vertices and 4 faces;
 //! 2. indices in range; every face of positive area (relative to the body's size squared);
-//! 3. closed and consistently oriented: every directed edge `a->b` occurs exactly once and its
-//!    reverse `b->a` exactly once; every vertex used by some face;
+//! 3. no two vertices closer than 1e-12 of the size; closed and consistently oriented: every
+//!    directed edge `a->b` occurs exactly once and its reverse `b->a` exactly once; every vertex
+//!    used by some face; one surface without handles (Euler characteristic `V - E + F = 2`);
 //! 4. outward: positive signed volume (a consistently oriented closed mesh that encloses negative
 //!    volume is inside out); a volume that is not negligible against the size cubed;
 //! 5. convex: no vertex above any face plane by more than [`CONVEXITY_TOLERANCE`] times the
 //!    body's size (its largest vertex distance from the centroid).
 //!
-//! Lengths in metres. Cost O(V F) for the convexity check, fine for grain meshes.
+//! Lengths in metres. Cost O(V F) for the convexity check and O(V^2) for the duplicate check,
+//! fine for grain meshes (a 2,562-vertex icosphere takes milliseconds).
 
 use std::collections::HashMap;
 
@@ -26,6 +28,10 @@ use super::polyhedron::{GeometryError, Polyhedron};
 /// size. Hill-climbing support queries on a mesh within it err by at most this much of the size:
 /// 1e-9 of a 2 mm grain is 2e-12 m against contact overlaps of about 2e-7 m.
 pub const CONVEXITY_TOLERANCE: f64 = 1e-9;
+
+/// Vertices closer than this, relative to the body's size, are the same point written twice:
+/// far above coordinate round-off (1e-16), far below any real feature of a grain.
+pub const DUPLICATE_TOLERANCE: f64 = 1e-12;
 
 /// Smallest face area accepted, relative to the body's size squared: below it a face has no
 /// trustworthy normal.
@@ -77,6 +83,20 @@ fn validate(vertices: &[DVec3], faces: &[[u32; 3]]) -> Result<(), GeometryError>
         .iter()
         .map(|v| (*v - mean).length())
         .fold(0.0, f64::max);
+    // O(V^2), but exact about the tolerance, unlike sorting by a coordinate.
+    let close = DUPLICATE_TOLERANCE * size;
+    for (first, p) in vertices.iter().enumerate() {
+        for (second, q) in vertices.iter().enumerate().skip(first + 1) {
+            let distance = (*p - *q).length();
+            if distance <= close {
+                return Err(GeometryError::DuplicateVertex {
+                    first,
+                    second,
+                    distance,
+                });
+            }
+        }
+    }
     for (face, f) in faces.iter().enumerate() {
         let [a, b, c] = f.map(|i| vertices[i as usize]);
         let area = 0.5 * (b - a).cross(c - a).length();
@@ -122,6 +142,12 @@ fn validate(vertices: &[DVec3], faces: &[[u32; 3]]) -> Result<(), GeometryError>
     }
     if let Some(index) = used.iter().position(|&u| !u) {
         return Err(GeometryError::UnusedVertex { index });
+    }
+    // Every directed edge has its reverse, so there are edges.len() / 2 edges. Two coincident
+    // copies of a surface, or two separate bodies, pass every local check but this one.
+    let euler = nv as i64 - (edges.len() / 2) as i64 + faces.len() as i64;
+    if euler != 2 {
+        return Err(GeometryError::Topology { euler });
     }
     let mass = MassProperties::of_mesh(vertices, faces);
     let tiny = 1e-9 * size.powi(3);
@@ -317,6 +343,22 @@ mod tests {
             check(extra, f.clone()),
             E::UnusedVertex { index: 8 }
         ));
+        let mut dup = v.clone();
+        dup.push(v[7]);
+        assert!(matches!(
+            check(dup, f.clone()),
+            E::DuplicateVertex {
+                first: 7,
+                second: 8,
+                ..
+            }
+        ));
+        // Two separate cubes: closed, oriented, outward and each convex, but two pieces.
+        let mut two_v = v.clone();
+        two_v.extend(v.iter().map(|p| *p + DVec3::new(3.0, 0.0, 0.0)));
+        let mut two_f = f.clone();
+        two_f.extend(f.iter().map(|t| t.map(|i| i + 8)));
+        assert!(matches!(check(two_v, two_f), E::Topology { euler: 4 }));
         // A dent: push one corner inwards, past the planes of the faces opposite it.
         let mut dent = v.clone();
         let k = dent.iter().position(|p| *p == DVec3::ONE).unwrap();

@@ -67,6 +67,22 @@ pub enum GeometryError {
     /// A vertex that no face uses (it would be a dead end for adjacency walks).
     #[error("vertex {index} is used by no face; remove it")]
     UnusedVertex { index: usize },
+    /// Two vertices at the same place.
+    #[error(
+        "vertices {first} and {second} coincide ({distance:e} m apart): every vertex must be \
+         distinct"
+    )]
+    DuplicateVertex {
+        first: usize,
+        second: usize,
+        distance: f64,
+    },
+    /// A closed, oriented mesh that is not one sphere-like surface (several pieces, or a handle).
+    #[error(
+        "the mesh has Euler characteristic V - E + F = {euler}: a convex body's surface is one \
+         piece without handles (V - E + F = 2)"
+    )]
+    Topology { euler: i64 },
     /// Consistently oriented but clockwise seen from outside.
     #[error(
         "the mesh is inside out (signed volume {volume:e} m^3): faces must be counter-clockwise \
