@@ -15,7 +15,7 @@
 //! points), so bisection on `t` finds the target. `N` is the smallest lattice whose bare hull is
 //! rounder than the target by [`ROUGHNESS_SHARE`] of the gap `1 - target`: the rest of the gap
 //! is spent on random stretch and jitter, which makes the blocks differ. Fewer vertices make every
-//! contact cheaper (design/PERFORMANCE.md): at 0.98 this gives about 45 vertices.
+//! contact cheaper (design/PERFORMANCE.md): at 0.98 this gives 47 vertices, at 0.90 13.
 //!
 //! The result is scaled to the requested volume-equivalent diameter exactly and stored in its
 //! principal frame (see [`Polyhedron::to_principal`]). Invariants of every block made:
@@ -70,6 +70,10 @@ pub enum ShapeError {
     /// A diameter that is not finite and positive.
     #[error("diameter {value:e} m is not allowed: diameters must be finite and positive")]
     Diameter { value: f64 },
+    /// The shape search did not reach the target (not expected: the sphericity is continuous in
+    /// the roughness parameter, and the lattice and bracket are chosen to contain the target).
+    #[error("the block shape search for sphericity {target} stopped at {reached}")]
+    NoConvergence { target: f64, reached: f64 },
     /// The hull construction failed (not expected for generated points).
     #[error(transparent)]
     Geometry(#[from] GeometryError),
@@ -227,41 +231,45 @@ impl BlockGenerator {
         };
         let sph = |t: f64| -> Result<f64, ShapeError> { Ok(hull_mass(&points(t))?.sphericity()) };
         let target = self.target;
+        // The lattice was chosen rounder than the target, s0 > target. Stopping within half the
+        // gap at most keeps every grain off t = 0, so even near-spherical targets get random
+        // blocks rather than copies of the bare lattice.
+        let s0 = sph(0.0)?;
+        if s0.is_nan() || s0 <= target {
+            return Err(ShapeError::NoConvergence {
+                target,
+                reached: s0,
+            });
+        }
+        let tol = AIM.min(0.5 * (s0 - target));
         let (mut lo, mut hi) = (0.0, 0.25);
-        let mut t = 0.0;
-        let mut s = sph(0.0)?;
-        if (s - target).abs() > AIM {
-            // Bracket: f(lo) > target >= f(hi).
-            while sph(hi)? > target {
-                lo = hi;
-                hi *= 2.0;
-                if hi * w > MAX_LOG_RATIO {
-                    return Err(ShapeError::Unreachable {
-                        value: target,
-                        min: MIN_SPHERICITY,
-                        max: 1.0,
-                    });
-                }
+        // Bracket: f(lo) > target >= f(hi).
+        let mut s = sph(hi)?;
+        while s > target {
+            lo = hi;
+            hi *= 2.0;
+            if hi * w > MAX_LOG_RATIO {
+                return Err(ShapeError::NoConvergence { target, reached: s });
             }
-            for _ in 0..200 {
-                t = 0.5 * (lo + hi);
-                s = sph(t)?;
-                if (s - target).abs() <= AIM {
-                    break;
-                }
-                if s > target {
-                    lo = t;
-                } else {
-                    hi = t;
-                }
+            s = sph(hi)?;
+        }
+        let mut t = hi;
+        for _ in 0..200 {
+            if (s - target).abs() <= tol {
+                break;
+            }
+            t = 0.5 * (lo + hi);
+            s = sph(t)?;
+            if s > target {
+                lo = t;
+            } else {
+                hi = t;
             }
         }
         // Continuity guarantees convergence; this only guards against a broken invariant.
-        if (s - target).abs() > SPHERICITY_TOLERANCE {
-            return Err(GeometryError::Degenerate(format!(
-                "shape search ended at sphericity {s} for target {target}"
-            ))
-            .into());
+        let miss = (s - target).abs();
+        if miss.is_nan() || miss > AIM {
+            return Err(ShapeError::NoConvergence { target, reached: s });
         }
         let mut pts = points(t);
         let d0 = hull_mass(&pts)?.equivalent_diameter();

@@ -162,3 +162,20 @@ fn targets_across_the_range_are_met() {
         println!("target {target}: {} points", g.points());
     }
 }
+
+#[test]
+fn near_spherical_targets_still_give_distinct_random_blocks() {
+    let target = 0.999;
+    let g = BlockGenerator::new(target).unwrap();
+    let grad = Gradation::uniform(1.5 * MM, 2.5 * MM).unwrap();
+    let blocks = g.grains(&grad, 3, 10).unwrap();
+    for b in &blocks {
+        assert!((b.sphericity() - target).abs() <= AIM);
+    }
+    // Same size, different shape: not copies of the bare lattice.
+    let mut rng = grain_rng(3, 0);
+    let x = g.generate(2.0 * MM, &mut rng).unwrap();
+    let y = g.generate(2.0 * MM, &mut rng).unwrap();
+    assert_ne!(x.principal_moments(), y.principal_moments());
+    println!("target {target}: {} points", g.points());
+}
