@@ -8,11 +8,11 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DQuat, DVec3};
 use quicksand::domain::Domain;
+use quicksand::geometry::Pose;
 use quicksand::geometry::narrow::{NarrowStats, Odometer, PairCache, narrow_block_block};
 use quicksand::geometry::overlap_block_block::OverlapScratch;
 use quicksand::geometry::testing::packing::{Packing, block_bed, sphere_bed};
 use quicksand::geometry::testing::random_unit;
-use quicksand::geometry::Pose;
 use quicksand::neighbor::{CandidatePair, VerletPairs};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -45,7 +45,9 @@ impl Motion {
             base: pk.poses.clone(),
             amp: (0..n).map(|_| random_unit(&mut rng) * 2e-8).collect(),
             axis: (0..n).map(|_| random_unit(&mut rng)).collect(),
-            phase: (0..n).map(|_| rng.random::<f64>() * std::f64::consts::TAU).collect(),
+            phase: (0..n)
+                .map(|_| rng.random::<f64>() * std::f64::consts::TAU)
+                .collect(),
         }
     }
 
@@ -55,7 +57,8 @@ impl Motion {
         for i in 0..out.len() {
             let s = (w * k as f64 + self.phase[i]).sin();
             let pos = self.base[i].pos + self.amp[i] * s;
-            let rot = self.base[i].rot * glam::DMat3::from_quat(DQuat::from_axis_angle(self.axis[i], 3e-4 * s));
+            let rot = self.base[i].rot
+                * glam::DMat3::from_quat(DQuat::from_axis_angle(self.axis[i], 3e-4 * s));
             odo[i].travel += (pos - out[i].pos).length();
             odo[i].turn += 3e-4 * w * (w * k as f64 + self.phase[i]).cos().abs();
             out[i] = Pose { rot, pos };
@@ -81,7 +84,16 @@ fn bench_narrow(c: &mut Criterion) {
     for p in &pairs {
         let rel = rel_pose(&pk, &pk.poses, p);
         let mut cache = PairCache::new(rel.pos);
-        match narrow_block_block(&pk.shapes[p.i as usize], &pk.shapes[p.j as usize], &rel, &odo0, &odo0, &mut cache, &mut scratch, &mut stats) {
+        match narrow_block_block(
+            &pk.shapes[p.i as usize],
+            &pk.shapes[p.j as usize],
+            &rel,
+            &odo0,
+            &odo0,
+            &mut cache,
+            &mut scratch,
+            &mut stats,
+        ) {
             Some(o) => {
                 depths.push(o.depth / 2e-3);
                 touching.push(*p)
@@ -110,12 +122,25 @@ fn bench_narrow(c: &mut Criterion) {
             for p in &pairs {
                 let rel = rel_pose(&pk, &pk.poses, p);
                 let mut cache = PairCache::new(rel.pos);
-                n += narrow_block_block(&pk.shapes[p.i as usize], &pk.shapes[p.j as usize], &rel, &odo0, &odo0, &mut cache, &mut scratch, &mut stats).is_some() as usize;
+                n += narrow_block_block(
+                    &pk.shapes[p.i as usize],
+                    &pk.shapes[p.j as usize],
+                    &rel,
+                    &odo0,
+                    &odo0,
+                    &mut cache,
+                    &mut scratch,
+                    &mut stats,
+                )
+                .is_some() as usize;
             }
             black_box(n)
         })
     });
-    for (name, set) in [("warm_touching_pair_step", &touching), ("warm_separated_pair_step", &apart)] {
+    for (name, set) in [
+        ("warm_touching_pair_step", &touching),
+        ("warm_separated_pair_step", &apart),
+    ] {
         let motion = Motion::new(&pk, 7);
         let mut poses = pk.poses.clone();
         let mut odo = vec![Odometer::default(); poses.len()];
@@ -125,13 +150,27 @@ fn bench_narrow(c: &mut Criterion) {
             .collect();
         let mut k = 0u64;
         // Warm up the caches over a few steps first.
-        let mut run_step = |k: u64, poses: &mut Vec<Pose>, odo: &mut Vec<Odometer>, caches: &mut Vec<PairCache>, stats: &mut NarrowStats| {
+        let mut run_step = |k: u64,
+                            poses: &mut Vec<Pose>,
+                            odo: &mut Vec<Odometer>,
+                            caches: &mut Vec<PairCache>,
+                            stats: &mut NarrowStats| {
             motion.poses_at(k, poses, odo);
             let mut n = 0;
             for (p, cache) in set.iter().zip(caches.iter_mut()) {
                 let rel = rel_pose(&pk, poses, p);
                 let (i, j) = (p.i as usize, p.j as usize);
-                n += narrow_block_block(&pk.shapes[i], &pk.shapes[j], &rel, &odo[i], &odo[j], cache, &mut scratch, stats).is_some() as usize;
+                n += narrow_block_block(
+                    &pk.shapes[i],
+                    &pk.shapes[j],
+                    &rel,
+                    &odo[i],
+                    &odo[j],
+                    cache,
+                    &mut scratch,
+                    stats,
+                )
+                .is_some() as usize;
             }
             n
         };
@@ -156,7 +195,8 @@ fn bench_broad(c: &mut Criterion) {
     let mut g = c.benchmark_group("broad_phase_rebuild");
     g.sample_size(10);
     for (n, side) in [(2000usize, 0.0192), (20000, 0.0576)] {
-        let (domain, pos, radii): (Domain, Vec<DVec3>, Vec<f64>) = sphere_bed(n, side, D_MIN, D_MAX, 3);
+        let (domain, pos, radii): (Domain, Vec<DVec3>, Vec<f64>) =
+            sphere_bed(n, side, D_MIN, D_MAX, 3);
         let bound: Vec<f64> = radii.iter().map(|r| 1.05 * r).collect();
         let mut broad = VerletPairs::new(&domain, 1.05 * 0.5 * D_MAX, 0.1 * D_MIN).unwrap();
         let mut travel = vec![0.0; n];
@@ -169,7 +209,10 @@ fn bench_broad(c: &mut Criterion) {
                 black_box(broad.pairs().len())
             })
         });
-        eprintln!("broad phase {n} grains: {} candidate pairs", broad.pairs().len());
+        eprintln!(
+            "broad phase {n} grains: {} candidate pairs",
+            broad.pairs().len()
+        );
     }
     g.finish();
 }

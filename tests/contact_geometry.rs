@@ -265,13 +265,19 @@ fn normal_and_depth_turn_smoothly_as_a_block_rotates() {
     let d = 2.0 * R;
     let a = random_block(1, 40, R);
     let b = quicksand::geometry::testing::cuboid(DVec3::new(1.5 * R, 1.5 * R, 0.8 * R));
-    let top = (0..b.faces().len()).find(|&f| b.normals()[f].z > 0.999).unwrap();
+    let top = (0..b.faces().len())
+        .find(|&f| b.normals()[f].z > 0.999)
+        .unwrap();
     let centroid = |f: usize| {
         let [i, j, k] = a.faces()[f];
         (a.vertices()[i as usize] + a.vertices()[j as usize] + a.vertices()[k as usize]) / 3.0
     };
     let vertex_dir = {
-        let n: DVec3 = a.vertex_faces(5).iter().map(|&f| a.normals()[f as usize]).sum();
+        let n: DVec3 = a
+            .vertex_faces(5)
+            .iter()
+            .map(|&f| a.normals()[f as usize])
+            .sum();
         n.normalize()
     };
     let mut report = String::new();
@@ -294,7 +300,9 @@ fn normal_and_depth_turn_smoothly_as_a_block_rotates() {
                 rot: glam::DMat3::from_quat(q) * base.rot,
                 pos: p + q * (base.pos - p),
             };
-            let SlabOutcome::Overlapping(o) = overlap_block_block(&a, &b, &rel, u, &mut hints, &mut scratch) else {
+            let SlabOutcome::Overlapping(o) =
+                overlap_block_block(&a, &b, &rel, u, &mut hints, &mut scratch)
+            else {
                 continue;
             };
             if let Some((n0, d0)) = prev {
@@ -303,7 +311,8 @@ fn normal_and_depth_turn_smoothly_as_a_block_rotates() {
             }
             prev = Some((o.normal, o.depth));
         }
-        report += &format!("{kind}: max |dn/dtheta| {max_dn:.3}, max |d depth/dtheta| / R {max_dd:.3}\n");
+        report +=
+            &format!("{kind}: max |dn/dtheta| {max_dn:.3}, max |d depth/dtheta| / R {max_dd:.3}\n");
         // Rigidly turning with B would give |dn/dtheta| = 1; a jump would be hundreds.
         assert!(max_dn < 5.0, "{kind}: normal jumps: {max_dn}");
         assert!(max_dd < 5.0, "{kind}: depth jumps: {max_dd}");

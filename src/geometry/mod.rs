@@ -15,5 +15,15 @@ pub mod support;
 #[doc(hidden)]
 pub mod testing;
 
+pub mod gradation;
+pub mod mass;
+pub mod mesh;
+pub mod shape;
+pub mod sphere;
+
+pub use gradation::{Gradation, GradationError};
+pub use mass::MassProperties;
 pub use polyhedron::{GeometryError, Polyhedron};
 pub use pose::Pose;
+pub use shape::{BlockGenerator, ShapeError};
+pub use sphere::Sphere;

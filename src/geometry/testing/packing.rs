@@ -24,7 +24,13 @@ pub struct Packing {
 
 /// Rains `n` spheres of diameters uniform in `[d_min, d_max]` into a periodic square box of
 /// side `side` and returns their centres and radii.
-pub fn sphere_bed(n: usize, side: f64, d_min: f64, d_max: f64, seed: u64) -> (Domain, Vec<DVec3>, Vec<f64>) {
+pub fn sphere_bed(
+    n: usize,
+    side: f64,
+    d_min: f64,
+    d_max: f64,
+    seed: u64,
+) -> (Domain, Vec<DVec3>, Vec<f64>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let radii: Vec<f64> = (0..n)
         .map(|_| 0.5 * (d_min + (d_max - d_min) * rng.random::<f64>()))
@@ -33,11 +39,19 @@ pub fn sphere_bed(n: usize, side: f64, d_min: f64, d_max: f64, seed: u64) -> (Do
     let per_side = (side / spacing).floor().max(1.0) as usize;
     let layers = n.div_ceil(per_side * per_side);
     let height = (layers as f64 + 2.0) * spacing;
-    let domain = Domain::new(DVec3::ZERO, DVec3::new(side, side, height), [true, true, false])
-        .expect("positive box");
+    let domain = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(side, side, height),
+        [true, true, false],
+    )
+    .expect("positive box");
     let mut pos: Vec<DVec3> = (0..n)
         .map(|i| {
-            let (ix, iy, iz) = (i % per_side, (i / per_side) % per_side, i / (per_side * per_side));
+            let (ix, iy, iz) = (
+                i % per_side,
+                (i / per_side) % per_side,
+                i / (per_side * per_side),
+            );
             DVec3::new(
                 (ix as f64 + 0.5 + 0.1 * (rng.random::<f64>() - 0.5)) * side / per_side as f64,
                 (iy as f64 + 0.5 + 0.1 * (rng.random::<f64>() - 0.5)) * side / per_side as f64,
@@ -80,7 +94,15 @@ pub fn sphere_bed(n: usize, side: f64, d_min: f64, d_max: f64, seed: u64) -> (Do
 /// A bed of `n` blocks (`vertices` lattice points each, see [`super::random_block`]) of
 /// equivalent diameters uniform in `[d_min, d_max]`, contacts brought to depths of about
 /// `target` x diameter.
-pub fn block_bed(n: usize, side: f64, d_min: f64, d_max: f64, vertices: usize, target: f64, seed: u64) -> Packing {
+pub fn block_bed(
+    n: usize,
+    side: f64,
+    d_min: f64,
+    d_max: f64,
+    vertices: usize,
+    target: f64,
+    seed: u64,
+) -> Packing {
     let (domain, mut pos, radii) = sphere_bed(n, side, d_min, d_max, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5bd1e995);
     let shapes: Vec<Polyhedron> = (0..n)
@@ -105,17 +127,37 @@ pub fn block_bed(n: usize, side: f64, d_min: f64, d_max: f64, vertices: usize, t
         let drift = 2e-3 * d_mean * (1.0 - frac).powi(4) + 0.2 * target * d_mean;
         if broad.update(&pos, &bound, &travel) {
             caches.clear();
-            caches.extend(broad.pairs().iter().map(|p| PairCache::new(pos[p.j as usize] - pos[p.i as usize])));
+            caches.extend(
+                broad
+                    .pairs()
+                    .iter()
+                    .map(|p| PairCache::new(pos[p.j as usize] - pos[p.i as usize])),
+            );
         }
         push.iter_mut().for_each(|p| *p = -DVec3::Z * drift);
         for (p, cache) in broad.pairs().iter().zip(caches.iter_mut()) {
             let (i, j) = (p.i as usize, p.j as usize);
-            let pa = Pose { rot: rots[i], pos: pos[i] };
-            let pb = Pose { rot: rots[j], pos: pos[j] + domain.image_shift(p.image) };
+            let pa = Pose {
+                rot: rots[i],
+                pos: pos[i],
+            };
+            let pb = Pose {
+                rot: rots[j],
+                pos: pos[j] + domain.image_shift(p.image),
+            };
             let rel = pa.relative(&pb);
             // Positions move every iteration: never skip on a stale gap.
             cache.gap = 0.0;
-            if let Some(o) = narrow_block_block(&shapes[i], &shapes[j], &rel, &odo, &odo, cache, &mut scratch, &mut stats) {
+            if let Some(o) = narrow_block_block(
+                &shapes[i],
+                &shapes[j],
+                &rel,
+                &odo,
+                &odo,
+                cache,
+                &mut scratch,
+                &mut stats,
+            ) {
                 let excess = o.depth - target * d_mean;
                 if excess > 0.0 {
                     // Over-relaxed Jacobi projection: each grain takes 0.4 of the excess.
@@ -137,6 +179,15 @@ pub fn block_bed(n: usize, side: f64, d_min: f64, d_max: f64, vertices: usize, t
             pos[i] = domain.wrap(x).0;
         }
     }
-    let poses = (0..n).map(|i| Pose { rot: rots[i], pos: pos[i] }).collect();
-    Packing { domain, shapes, poses }
+    let poses = (0..n)
+        .map(|i| Pose {
+            rot: rots[i],
+            pos: pos[i],
+        })
+        .collect();
+    Packing {
+        domain,
+        shapes,
+        poses,
+    }
 }
