@@ -1,19 +1,20 @@
-//! Narrow and broad phase costs on a dense bed of blocks (issue 2).
+//! Narrow and broad phase costs for blocks of sphericity 0.98, 1.5-2.5 mm (issue 2).
 //!
-//! `cargo bench --bench narrow_phase`. The bed: 2,000 near-spherical blocks (45 vertices,
-//! 1.5-2.5 mm) brought to contact depths of about 1e-4 d (see `geometry::testing::packing`).
-//! Warm steps move every grain by an oscillation of 2e-8 m and 1e-5 rad amplitude per step
-//! scale (about 1e-5 of a grain size per step, PERFORMANCE.md) and reuse each pair's cache.
+//! `cargo bench --bench narrow_phase`. Pairs come from the contact network of a rained bed
+//! of 2,000 grains (`geometry::testing::packing::dense_pair_set`): touching pairs at overlap
+//! depths log-uniform in 1e-5..1e-3 d (median 1e-4 d, the order of a deposit at 30 g) and the
+//! bed's non-touching candidates within a 0.15 mm skin. Warm steps move B relative to A by an
+//! oscillation of 2e-8 m and 3e-4 rad amplitude over 200 steps (about 1e-5 of a grain size
+//! per step, PERFORMANCE.md) and keep each pair's cache; one core.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use glam::{DQuat, DVec3};
-use quicksand::domain::Domain;
-use quicksand::geometry::Pose;
+use glam::{DMat3, DQuat, DVec3};
 use quicksand::geometry::narrow::{NarrowStats, Odometer, PairCache, narrow_block_block};
 use quicksand::geometry::overlap_block_block::OverlapScratch;
-use quicksand::geometry::testing::packing::{Packing, block_bed, sphere_bed};
+use quicksand::geometry::testing::packing::{PairSet, PlacedPair, dense_pair_set, sphere_bed};
 use quicksand::geometry::testing::random_unit;
-use quicksand::neighbor::{CandidatePair, VerletPairs};
+use quicksand::geometry::{BlockGenerator, Pose};
+use quicksand::neighbor::VerletPairs;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -21,172 +22,163 @@ use std::hint::black_box;
 const D_MIN: f64 = 1.5e-3;
 const D_MAX: f64 = 2.5e-3;
 
-fn rel_pose(pk: &Packing, poses: &[Pose], p: &CandidatePair) -> Pose {
-    let (i, j) = (p.i as usize, p.j as usize);
-    let pb = Pose {
-        rot: poses[j].rot,
-        pos: poses[j].pos + pk.domain.image_shift(p.image),
-    };
-    poses[i].relative(&pb)
+fn pair_set() -> PairSet {
+    let generator = BlockGenerator::new(0.98).expect("0.98 is reachable");
+    dense_pair_set(2000, 0.0192, D_MIN, D_MAX, (1e-5, 1e-3), 42, |i, d| {
+        let mut rng = quicksand::geometry::shape::grain_rng(42, i);
+        generator.generate(d, &mut rng).expect("generated block")
+    })
 }
 
-struct Motion {
-    base: Vec<Pose>,
-    amp: Vec<DVec3>,
-    axis: Vec<DVec3>,
-    phase: Vec<f64>,
+/// Per-pair oscillation of B relative to A.
+struct Wobble {
+    amp: DVec3,
+    axis: DVec3,
+    phase: f64,
 }
 
-impl Motion {
-    fn new(pk: &Packing, seed: u64) -> Motion {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let n = pk.poses.len();
-        Motion {
-            base: pk.poses.clone(),
-            amp: (0..n).map(|_| random_unit(&mut rng) * 2e-8).collect(),
-            axis: (0..n).map(|_| random_unit(&mut rng)).collect(),
-            phase: (0..n)
-                .map(|_| rng.random::<f64>() * std::f64::consts::TAU)
-                .collect(),
-        }
-    }
+fn wobbles(n: usize, seed: u64) -> Vec<Wobble> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| Wobble {
+            amp: random_unit(&mut rng) * 2e-8,
+            axis: random_unit(&mut rng),
+            phase: rng.random::<f64>() * std::f64::consts::TAU,
+        })
+        .collect()
+}
 
-    /// Poses at step k (period 200 steps): each grain oscillates about its packed pose.
-    fn poses_at(&self, k: u64, out: &mut [Pose], odo: &mut [Odometer]) {
-        let w = std::f64::consts::TAU / 200.0;
-        for i in 0..out.len() {
-            let s = (w * k as f64 + self.phase[i]).sin();
-            let pos = self.base[i].pos + self.amp[i] * s;
-            let rot = self.base[i].rot
-                * glam::DMat3::from_quat(DQuat::from_axis_angle(self.axis[i], 3e-4 * s));
-            odo[i].travel += (pos - out[i].pos).length();
-            odo[i].turn += 3e-4 * w * (w * k as f64 + self.phase[i]).cos().abs();
-            out[i] = Pose { rot, pos };
-        }
+const OMEGA: f64 = std::f64::consts::TAU / 200.0;
+const TURN: f64 = 3e-4;
+
+/// One warm step over `pairs`: the relative pose of each pair at step `k`, its odometer, and
+/// the cached narrow phase. Returns the number of overlaps.
+#[allow(clippy::too_many_arguments)]
+fn warm_step(
+    set: &PairSet,
+    pairs: &[PlacedPair],
+    wob: &[Wobble],
+    k: u64,
+    odo: &mut [Odometer],
+    caches: &mut [PairCache],
+    scratch: &mut OverlapScratch,
+    stats: &mut NarrowStats,
+) -> usize {
+    let still = Odometer::default();
+    let mut n = 0;
+    for (idx, p) in pairs.iter().enumerate() {
+        let w = &wob[idx];
+        let arg = OMEGA * k as f64 + w.phase;
+        let s = arg.sin();
+        let rel = Pose {
+            rot: DMat3::from_quat(DQuat::from_axis_angle(w.axis, TURN * s)) * p.rel.rot,
+            pos: p.rel.pos + w.amp * s,
+        };
+        let rate = arg.cos().abs() * OMEGA;
+        odo[idx].travel += w.amp.length() * rate;
+        odo[idx].turn += TURN * rate;
+        n += narrow_block_block(
+            &set.shapes[p.i as usize],
+            &set.shapes[p.j as usize],
+            &rel,
+            &still,
+            &odo[idx],
+            &mut caches[idx],
+            scratch,
+            stats,
+        )
+        .is_some() as usize;
     }
+    n
 }
 
 fn bench_narrow(c: &mut Criterion) {
-    let pk = block_bed(2000, 0.0192, D_MIN, D_MAX, 45, 1e-4, 42);
-    let bound: Vec<f64> = pk.shapes.iter().map(|s| s.bounding_radius()).collect();
-    let max_bound = bound.iter().copied().fold(0.0, f64::max);
-    let skin = 0.1 * D_MIN;
-    let mut broad = VerletPairs::new(&pk.domain, max_bound, skin).unwrap();
-    let positions: Vec<DVec3> = pk.poses.iter().map(|p| p.pos).collect();
-    broad.update(&positions, &bound, &vec![0.0; 2000]);
-    let pairs = broad.pairs().to_vec();
-    let mut scratch = OverlapScratch::new();
-    let mut stats = NarrowStats::default();
-    let odo0 = Odometer::default();
-    // Classify pairs and report the bed's statistics.
-    let (mut touching, mut apart) = (Vec::new(), Vec::new());
-    let mut depths = Vec::new();
-    for p in &pairs {
-        let rel = rel_pose(&pk, &pk.poses, p);
-        let mut cache = PairCache::new(rel.pos);
-        match narrow_block_block(
-            &pk.shapes[p.i as usize],
-            &pk.shapes[p.j as usize],
-            &rel,
-            &odo0,
-            &odo0,
-            &mut cache,
-            &mut scratch,
-            &mut stats,
-        ) {
-            Some(o) => {
-                depths.push(o.depth / 2e-3);
-                touching.push(*p)
-            }
-            None => apart.push(*p),
-        }
-    }
-    depths.sort_by(f64::total_cmp);
+    let set = pair_set();
+    let n = set.shapes.len() as f64;
+    let verts: f64 = set
+        .shapes
+        .iter()
+        .map(|s| s.vertices().len() as f64)
+        .sum::<f64>()
+        / n;
+    let sph: f64 = set.shapes.iter().map(|s| s.sphericity()).sum::<f64>() / n;
     eprintln!(
-        "bed: {} grains, {} candidate pairs (skin {:.0e} m), {} touching ({:.2} contacts per grain), median depth/d {:.1e}, 90th percentile {:.1e}",
-        pk.shapes.len(),
-        pairs.len(),
-        skin,
-        touching.len(),
-        2.0 * touching.len() as f64 / pk.shapes.len() as f64,
-        depths[depths.len() / 2],
-        depths[depths.len() * 9 / 10],
+        "pair set: {} grains (mean {verts:.1} vertices, sphericity {sph:.4}), {:.2} candidates \
+         per grain, {} touching pairs ({:.2} contacts per grain), {} non-touching candidates",
+        set.shapes.len(),
+        set.candidates_per_grain,
+        set.touching.len(),
+        2.0 * set.touching.len() as f64 / n,
+        set.apart.len()
     );
-
+    let mut scratch = OverlapScratch::new();
+    let still = Odometer::default();
     let mut g = c.benchmark_group("narrow_phase");
     g.sample_size(20);
-    g.throughput(Throughput::Elements(pairs.len() as u64));
-    g.bench_function("cold_all_candidates", |bch| {
-        bch.iter(|| {
-            let mut n = 0;
-            for p in &pairs {
-                let rel = rel_pose(&pk, &pk.poses, p);
-                let mut cache = PairCache::new(rel.pos);
-                n += narrow_block_block(
-                    &pk.shapes[p.i as usize],
-                    &pk.shapes[p.j as usize],
-                    &rel,
-                    &odo0,
-                    &odo0,
-                    &mut cache,
-                    &mut scratch,
-                    &mut stats,
-                )
-                .is_some() as usize;
-            }
-            black_box(n)
-        })
-    });
-    for (name, set) in [
-        ("warm_touching_pair_step", &touching),
-        ("warm_separated_pair_step", &apart),
-    ] {
-        let motion = Motion::new(&pk, 7);
-        let mut poses = pk.poses.clone();
-        let mut odo = vec![Odometer::default(); poses.len()];
-        let mut caches: Vec<PairCache> = set
-            .iter()
-            .map(|p| PairCache::new(rel_pose(&pk, &poses, p).pos))
-            .collect();
-        let mut k = 0u64;
-        // Warm up the caches over a few steps first.
-        let mut run_step = |k: u64,
-                            poses: &mut Vec<Pose>,
-                            odo: &mut Vec<Odometer>,
-                            caches: &mut Vec<PairCache>,
-                            stats: &mut NarrowStats| {
-            motion.poses_at(k, poses, odo);
-            let mut n = 0;
-            for (p, cache) in set.iter().zip(caches.iter_mut()) {
-                let rel = rel_pose(&pk, poses, p);
-                let (i, j) = (p.i as usize, p.j as usize);
-                n += narrow_block_block(
-                    &pk.shapes[i],
-                    &pk.shapes[j],
-                    &rel,
-                    &odo[i],
-                    &odo[j],
-                    cache,
-                    &mut scratch,
-                    stats,
-                )
-                .is_some() as usize;
-            }
-            n
-        };
-        for _ in 0..5 {
-            run_step(k, &mut poses, &mut odo, &mut caches, &mut stats);
-            k += 1;
-        }
-        let mut st = NarrowStats::default();
-        g.throughput(Throughput::Elements(set.len() as u64));
-        g.bench_function(name, |bch| {
-            bch.iter(|| {
-                k += 1;
-                black_box(run_step(k, &mut poses, &mut odo, &mut caches, &mut st))
+    for (name, pairs) in [("touching", &set.touching), ("apart", &set.apart)] {
+        g.throughput(Throughput::Elements(pairs.len() as u64));
+        g.bench_function(format!("cold_{name}"), |b| {
+            let mut stats = NarrowStats::default();
+            b.iter(|| {
+                let mut hits = 0;
+                for p in pairs.iter() {
+                    let mut cache = PairCache::new(p.rel.pos);
+                    hits += narrow_block_block(
+                        &set.shapes[p.i as usize],
+                        &set.shapes[p.j as usize],
+                        &p.rel,
+                        &still,
+                        &still,
+                        &mut cache,
+                        &mut scratch,
+                        &mut stats,
+                    )
+                    .is_some() as usize;
+                }
+                black_box(hits)
             })
         });
-        eprintln!("{name}: {st:?}");
+        let wob = wobbles(pairs.len(), 7);
+        let mut odo = vec![Odometer::default(); pairs.len()];
+        let mut caches: Vec<PairCache> = pairs.iter().map(|p| PairCache::new(p.rel.pos)).collect();
+        let mut stats = NarrowStats::default();
+        let mut k = 0u64;
+        for _ in 0..3 {
+            warm_step(
+                &set,
+                pairs,
+                &wob,
+                k,
+                &mut odo,
+                &mut caches,
+                &mut scratch,
+                &mut stats,
+            );
+            k += 1;
+        }
+        let mut stats = NarrowStats::default();
+        let mut steps = 0u64;
+        let mut hits = 0usize;
+        g.bench_function(format!("warm_{name}_pair_step"), |b| {
+            b.iter(|| {
+                k += 1;
+                steps += 1;
+                hits += warm_step(
+                    &set,
+                    pairs,
+                    &wob,
+                    k,
+                    &mut odo,
+                    &mut caches,
+                    &mut scratch,
+                    &mut stats,
+                );
+            })
+        });
+        eprintln!(
+            "warm {name}: {:.3} overlaps per pair-step, {stats:?}",
+            hits as f64 / (steps as f64 * pairs.len() as f64)
+        );
     }
     g.finish();
 }
@@ -195,14 +187,14 @@ fn bench_broad(c: &mut Criterion) {
     let mut g = c.benchmark_group("broad_phase_rebuild");
     g.sample_size(10);
     for (n, side) in [(2000usize, 0.0192), (20000, 0.0576)] {
-        let (domain, pos, radii): (Domain, Vec<DVec3>, Vec<f64>) =
-            sphere_bed(n, side, D_MIN, D_MAX, 3);
-        let bound: Vec<f64> = radii.iter().map(|r| 1.05 * r).collect();
-        let mut broad = VerletPairs::new(&domain, 1.05 * 0.5 * D_MAX, 0.1 * D_MIN).unwrap();
+        let (domain, pos, radii) = sphere_bed(n, side, D_MIN, D_MAX, 3);
+        // Bounding radii of 0.98-sphericity blocks exceed the equivalent radius by ~10 %.
+        let bound: Vec<f64> = radii.iter().map(|r| 1.1 * r).collect();
+        let mut broad = VerletPairs::new(&domain, 1.1 * 0.5 * D_MAX, 0.1 * D_MIN).unwrap();
         let mut travel = vec![0.0; n];
         g.throughput(Throughput::Elements(n as u64));
-        g.bench_function(format!("{n}_grains"), |bch| {
-            bch.iter(|| {
+        g.bench_function(format!("{n}_grains"), |b| {
+            b.iter(|| {
                 // A travel beyond half the skin forces a rebuild every call.
                 travel.iter_mut().for_each(|t| *t += 1.0);
                 broad.update(&pos, &bound, &travel);
@@ -210,8 +202,8 @@ fn bench_broad(c: &mut Criterion) {
             })
         });
         eprintln!(
-            "broad phase {n} grains: {} candidate pairs",
-            broad.pairs().len()
+            "broad phase {n} grains: {:.2} candidate pairs per grain",
+            2.0 * broad.pairs().len() as f64 / n as f64
         );
     }
     g.finish();

@@ -170,6 +170,34 @@ fn place_face_against(b: &Polyhedron, g: usize, u: DVec3, p: DVec3, delta: f64, 
     Pose::new(q, pos)
 }
 
+/// Face-face, edge-face and vertex-face contact features of `a`: (name, outward direction,
+/// feature point).
+fn contact_features(a: &Polyhedron) -> [(&'static str, DVec3, DVec3); 3] {
+    let centroid = |f: usize| {
+        let [i, j, k] = a.faces()[f];
+        (a.vertices()[i as usize] + a.vertices()[j as usize] + a.vertices()[k as usize]) / 3.0
+    };
+    let [i, j, _] = a.faces()[7];
+    let adj: Vec<usize> = (0..a.faces().len())
+        .filter(|&f| a.faces()[f].contains(&i) && a.faces()[f].contains(&j))
+        .collect();
+    let edge_dir = (a.normals()[adj[0]] + a.normals()[adj[1]]).normalize();
+    let edge_mid = 0.5 * (a.vertices()[i as usize] + a.vertices()[j as usize]);
+    let vertex_dir = {
+        let n: DVec3 = a
+            .vertex_faces(5)
+            .iter()
+            .map(|&f| a.normals()[f as usize])
+            .sum();
+        n.normalize()
+    };
+    [
+        ("face-face", a.normals()[3], centroid(3)),
+        ("edge-face", edge_dir, edge_mid),
+        ("vertex-face", vertex_dir, a.vertices()[5]),
+    ]
+}
+
 #[test]
 fn thin_lenses_face_edge_and_vertex_contacts_at_depths_1e5_to_1e2() {
     let d = 2.0 * R;
@@ -180,40 +208,7 @@ fn thin_lenses_face_edge_and_vertex_contacts_at_depths_1e5_to_1e2() {
         .find(|&f| b.normals()[f].z > 0.999)
         .unwrap();
     let mut report = String::new();
-    for (kind, u, p) in [
-        ("face-face", a.normals()[3], {
-            let [i, j, k] = a.faces()[3];
-            (a.vertices()[i as usize] + a.vertices()[j as usize] + a.vertices()[k as usize]) / 3.0
-        }),
-        (
-            "edge-face",
-            {
-                let [i, j, _] = a.faces()[7];
-                let (vi, vj) = (i, j);
-                let adj: Vec<usize> = (0..a.faces().len())
-                    .filter(|&f| a.faces()[f].contains(&vi) && a.faces()[f].contains(&vj))
-                    .collect();
-                (a.normals()[adj[0]] + a.normals()[adj[1]]).normalize()
-            },
-            {
-                let [i, j, _] = a.faces()[7];
-                0.5 * (a.vertices()[i as usize] + a.vertices()[j as usize])
-            },
-        ),
-        (
-            "vertex-face",
-            {
-                let v = 5u32;
-                let n: DVec3 = a
-                    .vertex_faces(v)
-                    .iter()
-                    .map(|&f| a.normals()[f as usize])
-                    .sum();
-                n.normalize()
-            },
-            a.vertices()[5],
-        ),
-    ] {
+    for (kind, u, p) in contact_features(&a) {
         for rel_depth in [1e-5, 1e-4, 1e-3, 1e-2] {
             let delta = rel_depth * d;
             let rel = place_face_against(&b, top_face_b, u, p, delta, 0.3);
@@ -268,23 +263,8 @@ fn normal_and_depth_turn_smoothly_as_a_block_rotates() {
     let top = (0..b.faces().len())
         .find(|&f| b.normals()[f].z > 0.999)
         .unwrap();
-    let centroid = |f: usize| {
-        let [i, j, k] = a.faces()[f];
-        (a.vertices()[i as usize] + a.vertices()[j as usize] + a.vertices()[k as usize]) / 3.0
-    };
-    let vertex_dir = {
-        let n: DVec3 = a
-            .vertex_faces(5)
-            .iter()
-            .map(|&f| a.normals()[f as usize])
-            .sum();
-        n.normalize()
-    };
     let mut report = String::new();
-    for (kind, u, p) in [
-        ("face-face", a.normals()[3], centroid(3)),
-        ("vertex-face", vertex_dir, a.vertices()[5]),
-    ] {
+    for (kind, u, p) in contact_features(&a) {
         let delta = 1e-3 * d;
         let base = place_face_against(&b, top, u, p, delta, 0.3);
         let turn_axis = u.any_orthonormal_vector();

@@ -35,15 +35,53 @@ pub fn clip_polygon(poly: &[DVec3], plane: Plane, out: &mut Vec<DVec3>) {
 }
 
 /// Clips `poly` by every plane in turn (ping-ponging between `poly` and `tmp`); the result is
-/// left in `poly`. Stops early once nothing is left.
+/// left in `poly`, empty if nothing is left. Each plane's signed distances are computed once:
+/// a plane with every vertex inside is skipped, one with every vertex outside empties the
+/// polygon at once (the common outcomes for the faces around a thin contact lens).
 #[inline]
 pub fn clip_by_planes(poly: &mut Vec<DVec3>, planes: &[Plane], tmp: &mut Vec<DVec3>) {
+    let mut dist = [0.0f64; 64];
     for &pl in planes {
-        // Skip planes the whole polygon is inside of: the common case, and cheaper than a copy.
-        if poly.iter().all(|x| pl.normal.dot(*x) <= pl.offset) {
+        let n = poly.len();
+        if n > dist.len() {
+            // Unreachable for the few faces of a contact; stay correct regardless.
+            clip_polygon(poly, pl, tmp);
+            std::mem::swap(poly, tmp);
+            if poly.len() < 3 {
+                poly.clear();
+                return;
+            }
             continue;
         }
-        clip_polygon(poly, pl, tmp);
+        let (mut any_out, mut all_out) = (false, true);
+        for (k, x) in poly.iter().enumerate() {
+            let d = pl.normal.dot(*x) - pl.offset;
+            dist[k] = d;
+            any_out |= d > 0.0;
+            all_out &= d > 0.0;
+        }
+        if !any_out {
+            continue;
+        }
+        if all_out {
+            poly.clear();
+            return;
+        }
+        tmp.clear();
+        let mut p = poly[n - 1];
+        let mut dp = dist[n - 1];
+        for k in 0..n {
+            let q = poly[k];
+            let dq = dist[k];
+            if dp <= 0.0 {
+                tmp.push(p);
+            }
+            if (dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0) {
+                tmp.push(p + (q - p) * (dp / (dp - dq)));
+            }
+            p = q;
+            dp = dq;
+        }
         std::mem::swap(poly, tmp);
         if poly.len() < 3 {
             poly.clear();

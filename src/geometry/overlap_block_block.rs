@@ -79,6 +79,11 @@ impl OverlapScratch {
         OverlapScratch::default()
     }
 
+    /// Faces of A and of B that took part in the last overlap query (for profiles).
+    pub fn last_face_counts(&self) -> (usize, usize) {
+        (self.walk_a.faces.len(), self.walk_b.faces.len())
+    }
+
     fn next_epoch(&mut self, a: &Polyhedron, b: &Polyhedron) {
         self.walk_a.fit(a);
         self.walk_b.fit(b);
@@ -212,17 +217,22 @@ pub fn overlap_block_block(
     s.walk_b
         .collect(b, -axis_b, level_b, ib, epoch, &mut s.queue);
     s.planes_a.clear();
+    // The slab plane first: it cuts the most.
+    s.planes_a.push(Plane {
+        normal: axis,
+        offset: h_a,
+    });
     for &f in &s.walk_a.faces {
         s.planes_a.push(Plane {
             normal: a.normals()[f as usize],
             offset: a.offsets()[f as usize],
         });
     }
-    s.planes_a.push(Plane {
-        normal: axis,
-        offset: h_a,
-    });
     s.planes_b.clear();
+    s.planes_b.push(Plane {
+        normal: -axis,
+        offset: -h_b,
+    });
     for &f in &s.walk_b.faces {
         let n = rel.rot * b.normals()[f as usize];
         s.planes_b.push(Plane {
@@ -230,10 +240,6 @@ pub fn overlap_block_block(
             offset: b.offsets()[f as usize] + n.dot(rel.pos),
         });
     }
-    s.planes_b.push(Plane {
-        normal: -axis,
-        offset: -h_b,
-    });
     let mut acc = Integrals {
         origin: va,
         vol6: 0.0,

@@ -1,12 +1,10 @@
-//! A dense bed of blocks for benchmarks and tests, built geometrically (no dynamics): spheres
-//! of the grains' equivalent diameters rain into a periodic box by position-based projection,
-//! then each sphere becomes a randomly oriented block and a second projection pass, on the
-//! blocks' true overlaps, brings every contact to a small target depth under a slow downward
-//! drift. The result has the pair statistics of a settled deposit (a few touching pairs per
-//! grain at depths of order 1e-4 d, and near misses) without needing the DEM engine.
+//! Beds for benchmarks and tests, built geometrically (no dynamics): spheres of the grains'
+//! equivalent diameters rain into a periodic box by position-based projection; block pairs
+//! are then placed on that bed's contact network ([`dense_pair_set`]). Until the DEM engine
+//! settles real deposits, this gives narrow-phase benchmarks the pair statistics of a settled
+//! bed: the bed's contacts and near misses, at stated overlap depths.
 
 use crate::domain::Domain;
-use crate::geometry::narrow::{NarrowStats, Odometer, PairCache, narrow_block_block};
 use crate::geometry::overlap_block_block::OverlapScratch;
 use crate::geometry::{Polyhedron, Pose};
 use crate::neighbor::VerletPairs;
@@ -91,103 +89,141 @@ pub fn sphere_bed(
     (domain, pos, radii)
 }
 
-/// A bed of `n` blocks (`vertices` lattice points each, see [`super::random_block`]) of
-/// equivalent diameters uniform in `[d_min, d_max]`, contacts brought to depths of about
-/// `target` x diameter.
-pub fn block_bed(
+/// One block pair placed for a benchmark: B posed by `rel` in A's frame.
+#[derive(Debug, Clone, Copy)]
+pub struct PlacedPair {
+    pub i: u32,
+    pub j: u32,
+    pub rel: Pose,
+}
+
+/// Block pairs with the contact network of a dense bed: the candidate pairs of a rained
+/// sphere bed, each sphere replaced by a randomly oriented block of the same equivalent
+/// diameter. Pairs whose blocks overlap are moved along their centre line until the overlap
+/// depth is `depth_lo..depth_hi` x diameter (log-uniform); the others keep the bed's spacing.
+/// Each pair is placed on its own, so the set is not one consistent packing, but every pair
+/// has the geometry of a contact (or near miss) of a settled bed at the stated depth.
+pub struct PairSet {
+    pub shapes: Vec<Polyhedron>,
+    pub touching: Vec<PlacedPair>,
+    pub apart: Vec<PlacedPair>,
+    /// Candidate pairs per grain in the bed (Verlet skin 0.1 d_min).
+    pub candidates_per_grain: f64,
+}
+
+/// See [`PairSet`]. `make_block(index, diameter)` supplies the grain shapes.
+pub fn dense_pair_set(
     n: usize,
     side: f64,
     d_min: f64,
     d_max: f64,
-    vertices: usize,
-    target: f64,
+    depth_range: (f64, f64),
     seed: u64,
-) -> Packing {
-    let (domain, mut pos, radii) = sphere_bed(n, side, d_min, d_max, seed);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5bd1e995);
+    make_block: impl Fn(u64, f64) -> Polyhedron + Sync,
+) -> PairSet {
+    use rayon::prelude::*;
+    let (domain, pos, radii) = sphere_bed(n, side, d_min, d_max, seed);
     let shapes: Vec<Polyhedron> = (0..n)
-        .map(|i| super::random_block(seed.wrapping_mul(1_000_003) + i as u64, vertices, radii[i]))
+        .into_par_iter()
+        .map(|i| make_block(i as u64, 2.0 * radii[i]))
         .collect();
-    let rots: Vec<DMat3> = (0..n)
-        .map(|_| DMat3::from_quat(super::random_rotation(&mut rng)))
-        .collect();
-    let bound: Vec<f64> = shapes.iter().map(|s| s.bounding_radius()).collect();
-    let max_bound = bound.iter().copied().fold(0.0, f64::max);
-    let mut broad = VerletPairs::new(&domain, max_bound, 0.05 * d_min).expect("box fits");
-    let mut travel = vec![0.0; n];
-    let mut push = vec![DVec3::ZERO; n];
-    let mut scratch = OverlapScratch::new();
-    let mut stats = NarrowStats::default();
-    let odo = Odometer::default();
-    let d_mean = 0.5 * (d_min + d_max);
-    let mut caches: Vec<PairCache> = Vec::new();
-    let iterations = 400;
-    for it in 0..iterations {
-        let frac = it as f64 / iterations as f64;
-        let drift = 2e-3 * d_mean * (1.0 - frac).powi(4) + 0.2 * target * d_mean;
-        if broad.update(&pos, &bound, &travel) {
-            caches.clear();
-            caches.extend(
-                broad
-                    .pairs()
-                    .iter()
-                    .map(|p| PairCache::new(pos[p.j as usize] - pos[p.i as usize])),
-            );
-        }
-        push.iter_mut().for_each(|p| *p = -DVec3::Z * drift);
-        for (p, cache) in broad.pairs().iter().zip(caches.iter_mut()) {
-            let (i, j) = (p.i as usize, p.j as usize);
-            let pa = Pose {
-                rot: rots[i],
-                pos: pos[i],
-            };
-            let pb = Pose {
-                rot: rots[j],
-                pos: pos[j] + domain.image_shift(p.image),
-            };
-            let rel = pa.relative(&pb);
-            // Positions move every iteration: never skip on a stale gap.
-            cache.gap = 0.0;
-            if let Some(o) = narrow_block_block(
-                &shapes[i],
-                &shapes[j],
-                &rel,
-                &odo,
-                &odo,
-                cache,
-                &mut scratch,
-                &mut stats,
-            ) {
-                let excess = o.depth - target * d_mean;
-                if excess > 0.0 {
-                    // Over-relaxed Jacobi projection: each grain takes 0.4 of the excess.
-                    let corr = 0.8 * excess * (rots[i] * o.normal);
-                    push[i] -= 0.5 * corr;
-                    push[j] += 0.5 * corr;
-                }
-            }
-        }
-        for i in 0..n {
-            // Base wall: lift the block so that its lowest vertex sits at the target depth.
-            let low = shapes[i].support_scan(-(rots[i].transpose() * DVec3::Z));
-            let zlow = (rots[i] * shapes[i].vertices()[low as usize]).z + pos[i].z + push[i].z;
-            if zlow < -target * d_mean {
-                push[i].z += -target * d_mean - zlow;
-            }
-            let x = pos[i] + push[i];
-            travel[i] += (x - pos[i]).length();
-            pos[i] = domain.wrap(x).0;
-        }
-    }
-    let poses = (0..n)
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5bd1e995);
+    let poses: Vec<Pose> = (0..n)
         .map(|i| Pose {
-            rot: rots[i],
+            rot: DMat3::from_quat(super::random_rotation(&mut rng)),
             pos: pos[i],
         })
         .collect();
-    Packing {
-        domain,
+    let bound: Vec<f64> = shapes.iter().map(|s| s.bounding_radius()).collect();
+    let max_bound = bound.iter().copied().fold(0.0, f64::max);
+    let mut broad = VerletPairs::new(&domain, max_bound, 0.1 * d_min).expect("box fits");
+    broad.update(&pos, &bound, &vec![0.0; n]);
+    let depths: Vec<f64> = (0..broad.pairs().len())
+        .map(|_| {
+            let t: f64 = rng.random();
+            depth_range.0 * (depth_range.1 / depth_range.0).powf(t)
+        })
+        .collect();
+    let placed: Vec<(bool, PlacedPair)> = broad
+        .pairs()
+        .par_iter()
+        .zip(depths.par_iter())
+        .map_init(OverlapScratch::new, |scratch, (p, &want)| {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let pb = Pose {
+                rot: poses[j].rot,
+                pos: poses[j].pos + domain.image_shift(p.image),
+            };
+            let rel = poses[i].relative(&pb);
+            let depth_at = |t: f64, scratch: &mut OverlapScratch| -> f64 {
+                let r = Pose {
+                    rot: rel.rot,
+                    pos: rel.pos.normalize() * t,
+                };
+                let mut h = [0, 0];
+                let g = crate::geometry::gjk::gjk_distance(
+                    &shapes[i], &shapes[j], &r, r.pos, &mut h, 1e-9,
+                );
+                if !g.intersecting {
+                    return -g.distance;
+                }
+                match crate::geometry::overlap_block_block::overlap_block_block(
+                    &shapes[i], &shapes[j], &r, g.axis, &mut h, scratch,
+                ) {
+                    crate::geometry::overlap_block_block::SlabOutcome::Overlapping(o) => o.depth,
+                    _ => 0.0,
+                }
+            };
+            let dist = rel.pos.length();
+            if depth_at(dist, scratch) <= 0.0 {
+                return (
+                    false,
+                    PlacedPair {
+                        i: p.i,
+                        j: p.j,
+                        rel,
+                    },
+                );
+            }
+            let target =
+                want * 0.5 * (shapes[i].equivalent_diameter() + shapes[j].equivalent_diameter());
+            let (mut lo, mut hi) = (0.5 * dist, bound[i] + bound[j]);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if depth_at(mid, scratch) > target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let t = 0.5 * (lo + hi);
+            let rel = Pose {
+                rot: rel.rot,
+                pos: rel.pos.normalize() * t,
+            };
+            (
+                true,
+                PlacedPair {
+                    i: p.i,
+                    j: p.j,
+                    rel,
+                },
+            )
+        })
+        .collect();
+    let candidates_per_grain = 2.0 * placed.len() as f64 / n as f64;
+    let (mut touching, mut apart) = (Vec::new(), Vec::new());
+    for (t, p) in placed {
+        if t {
+            touching.push(p);
+        } else {
+            apart.push(p);
+        }
+    }
+    PairSet {
         shapes,
-        poses,
+        touching,
+        apart,
+        candidates_per_grain,
     }
 }
