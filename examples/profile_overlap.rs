@@ -1,4 +1,8 @@
 use quicksand::geometry::BlockGenerator;
+
+// Profiles the touching-pair narrow phase: `cargo run --release --example profile_overlap [reps]`
+// (wall time per pair), or under `valgrind --tool=callgrind` with reps 0 and N to count the
+// instructions per pair exactly.
 use quicksand::geometry::narrow::{NarrowStats, Odometer, PairCache, narrow_block_block};
 use quicksand::geometry::overlap_block_block::OverlapScratch;
 use quicksand::geometry::testing::packing::dense_pair_set;
@@ -45,7 +49,10 @@ fn main() {
         fb as f64 / n as f64
     );
     let t = std::time::Instant::now();
-    let reps = 1000;
+    let reps: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1000);
     for _ in 0..reps {
         for (p, c) in set.touching.iter().zip(caches.iter_mut()) {
             narrow_block_block(

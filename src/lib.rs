@@ -1,7 +1,32 @@
-//! quicksand: SPH-DEM simulation of saturated granular soil under earthquake shaking,
-//! after Sizkow & El Shamy (see `shared/spec/paper.txt`).
+//! quicksand: SPH-DEM simulation of saturated granular soil under earthquake shaking, after
+//! Sizkow & El Shamy, "SPH-DEM simulations of saturated granular soils liquefaction
+//! incorporating particles of irregular shape" (`shared/spec/paper.txt`; setup facts and errata
+//! in `shared/spec/NOTES.md`).
 //!
-//! Units are SI throughout (m, kg, s, N, Pa).
+//! Units are SI throughout (m, kg, s, N, Pa); `f64` everywhere.
+//!
+//! # The main loop (paper Section 2.4), as it is being built
+//! One SPH step of the pore fluid, then the fluid-grain interaction forces, then N DEM
+//! sub-steps with those forces held. Built so far: the grain geometry every DEM sub-step rests
+//! on — shapes, mass properties, the broad phase, and the narrow phase of block contacts.
+//!
+//! # Where the paper lives in the code
+//! | paper | what | where |
+//! |---|---|---|
+//! | Sec. 2.2 | convex rigid blocks of triangular facets | [`geometry::Polyhedron`] |
+//! | Sec. 2.2, 4.1 | blocks of sphericity 0.98, 1.5-2.5 mm | [`geometry::BlockGenerator`], [`geometry::Gradation`] |
+//! | Sec. 2.2 | block mass and rotational inertia | [`geometry::MassProperties`] |
+//! | Sec. 2.2 | GJK contact detection (Ong & Gilbert 1997) | [`geometry::gjk::gjk_distance`] |
+//! | Sec. 2.2 | contact point at the centroid of the overlap volume | [`geometry::overlap_block_block`], [`geometry::overlap_block_wall`] |
+//! | Table 1 | spheres (rolling friction applies to them only) | [`geometry::Sphere`], [`geometry::contact_sphere`] |
+//! | Sec. 2.4 | cell grid for neighbour search, periodic sides | [`neighbor`], [`domain`] |
+//!
+//! # Contact geometry definitions (NOTES, "contact geometry choices")
+//! Block-block: contact point = centroid of the overlap volume; normal = area vector of the
+//! part of the overlap boundary on the first block (continuous under rotation); depth =
+//! thickness of the overlap along that normal (the penetration of the deepest point for
+//! face-face, edge-face and vertex-face contacts). Block-wall: centroid of the part beyond the
+//! wall, wall normal, deepest vertex. See [`geometry::overlap_block_block`].
 
 pub mod domain;
 pub mod geometry;

@@ -40,7 +40,7 @@ pub fn clip_polygon(poly: &[DVec3], plane: Plane, out: &mut Vec<DVec3>) {
 /// polygon at once (the common outcomes for the faces around a thin contact lens).
 #[inline]
 pub fn clip_by_planes(poly: &mut Vec<DVec3>, planes: &[Plane], tmp: &mut Vec<DVec3>) {
-    let mut dist = [0.0f64; 64];
+    let mut dist = [0.0f64; 16];
     for &pl in planes {
         let n = poly.len();
         if n > dist.len() {

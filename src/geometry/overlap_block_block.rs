@@ -105,6 +105,9 @@ struct SlabWalk {
     fstamp: Vec<u32>,
     /// The faces found.
     faces: Vec<u32>,
+    /// The vertices of the body's part inside the slab: vertices above the level and the
+    /// points where their edges cross it (the part is their convex hull).
+    points: Vec<DVec3>,
 }
 
 impl SlabWalk {
@@ -123,7 +126,7 @@ impl SlabWalk {
     }
 
     /// Collects the faces of `p` having a vertex with `dir . v > level`, walking from `start`
-    /// (a vertex maximising `dir . v`).
+    /// (a vertex maximising `dir . v`), and the vertices of `p ∩ {dir . x >= level}`.
     fn collect(
         &mut self,
         p: &Polyhedron,
@@ -135,6 +138,7 @@ impl SlabWalk {
     ) {
         queue.clear();
         self.faces.clear();
+        self.points.clear();
         let verts = p.vertices();
         self.stamp[start as usize] = epoch;
         queue.push(start);
@@ -148,13 +152,48 @@ impl SlabWalk {
                     self.faces.push(f);
                 }
             }
+            let xv = verts[v as usize];
+            let hv = dir.dot(xv);
+            self.points.push(xv);
             for &u in p.neighbors(v) {
-                if self.stamp[u as usize] != epoch && dir.dot(verts[u as usize]) > level {
-                    self.stamp[u as usize] = epoch;
-                    queue.push(u);
+                let xu = verts[u as usize];
+                let hu = dir.dot(xu);
+                if hu > level {
+                    if self.stamp[u as usize] != epoch {
+                        self.stamp[u as usize] = epoch;
+                        queue.push(u);
+                    }
+                } else {
+                    self.points
+                        .push(xv + (xu - xv) * ((hv - level) / (hv - hu)));
                 }
             }
         }
+    }
+}
+
+/// How a plane's inside relates to a point set.
+enum Cut {
+    /// Every point inside: the plane cuts nothing of their hull.
+    None,
+    /// Some inside, some outside.
+    Some,
+    /// Every point outside.
+    All,
+}
+
+#[inline]
+fn cuts(pl: Plane, pts: &[DVec3]) -> Cut {
+    let (mut any_out, mut all_out) = (false, true);
+    for x in pts {
+        let out = pl.normal.dot(*x) > pl.offset;
+        any_out |= out;
+        all_out &= out;
+    }
+    match (any_out, all_out) {
+        (false, _) => Cut::None,
+        (true, true) => Cut::All,
+        (true, false) => Cut::Some,
     }
 }
 
@@ -216,6 +255,13 @@ pub fn overlap_block_block(
     let level_b = -(h_a - axis.dot(rel.pos));
     s.walk_b
         .collect(b, -axis_b, level_b, ib, epoch, &mut s.queue);
+    // B's slab part in A's frame.
+    for x in s.walk_b.points.iter_mut() {
+        *x = rel.apply(*x);
+    }
+    // Keep only the planes that cut the other body's slab part: the faces clipped by a plane
+    // all lie inside that part, so a plane holding all of its vertices cannot cut them. A
+    // plane with all of them outside separates the bodies.
     s.planes_a.clear();
     // The slab plane first: it cuts the most.
     s.planes_a.push(Plane {
@@ -223,10 +269,15 @@ pub fn overlap_block_block(
         offset: h_a,
     });
     for &f in &s.walk_a.faces {
-        s.planes_a.push(Plane {
+        let pl = Plane {
             normal: a.normals()[f as usize],
             offset: a.offsets()[f as usize],
-        });
+        };
+        match cuts(pl, &s.walk_b.points) {
+            Cut::Some => s.planes_a.push(pl),
+            Cut::None => {}
+            Cut::All => return SlabOutcome::NoVolume,
+        }
     }
     s.planes_b.clear();
     s.planes_b.push(Plane {
@@ -235,10 +286,15 @@ pub fn overlap_block_block(
     });
     for &f in &s.walk_b.faces {
         let n = rel.rot * b.normals()[f as usize];
-        s.planes_b.push(Plane {
+        let pl = Plane {
             normal: n,
             offset: b.offsets()[f as usize] + n.dot(rel.pos),
-        });
+        };
+        match cuts(pl, &s.walk_a.points) {
+            Cut::Some => s.planes_b.push(pl),
+            Cut::None => {}
+            Cut::All => return SlabOutcome::NoVolume,
+        }
     }
     let mut acc = Integrals {
         origin: va,
