@@ -68,6 +68,10 @@ pub struct OverlapScratch {
     queue: Vec<u32>,
     planes_a: Vec<Plane>,
     planes_b: Vec<Plane>,
+    /// The faces behind `planes_a[1..]` and `planes_b[1..]`: the only ones that can bound
+    /// the overlap.
+    kept_a: Vec<u32>,
+    kept_b: Vec<u32>,
     poly: Vec<DVec3>,
     tmp: Vec<DVec3>,
     lens: Vec<DVec3>,
@@ -79,9 +83,9 @@ impl OverlapScratch {
         OverlapScratch::default()
     }
 
-    /// Faces of A and of B that took part in the last overlap query (for profiles).
+    /// Faces of A and of B that were clipped in the last overlap query (for profiles).
     pub fn last_face_counts(&self) -> (usize, usize) {
-        (self.walk_a.faces.len(), self.walk_b.faces.len())
+        (self.kept_a.len(), self.kept_b.len())
     }
 
     fn next_epoch(&mut self, a: &Polyhedron, b: &Polyhedron) {
@@ -172,29 +176,20 @@ impl SlabWalk {
     }
 }
 
-/// How a plane's inside relates to a point set.
-enum Cut {
-    /// Every point inside: the plane cuts nothing of their hull.
-    None,
-    /// Some inside, some outside.
-    Some,
-    /// Every point outside.
-    All,
-}
-
+/// The smallest and largest signed distances (m) of the points beyond the plane.
 #[inline]
-fn cuts(pl: Plane, pts: &[DVec3]) -> Cut {
-    let (mut any_out, mut all_out) = (false, true);
+fn excess_range(pl: Plane, pts: &[DVec3]) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for x in pts {
-        let out = pl.normal.dot(*x) > pl.offset;
-        any_out |= out;
-        all_out &= out;
+        let d = pl.normal.dot(*x) - pl.offset;
+        if d < lo {
+            lo = d;
+        }
+        if d > hi {
+            hi = d;
+        }
     }
-    match (any_out, all_out) {
-        (false, _) => Cut::None,
-        (true, true) => Cut::All,
-        (true, false) => Cut::Some,
-    }
+    (lo, hi)
 }
 
 /// Running sums of the divergence-theorem integrals over boundary polygons.
@@ -259,10 +254,14 @@ pub fn overlap_block_block(
     for x in s.walk_b.points.iter_mut() {
         *x = rel.apply(*x);
     }
-    // Keep only the planes that cut the other body's slab part: the faces clipped by a plane
-    // all lie inside that part, so a plane holding all of its vertices cannot cut them. A
-    // plane with all of them outside separates the bodies.
+    // Prune with the other body's slab part (the hull of its points). A plane holding all of
+    // them inside cannot cut the polygons clipped against it, which lie in that part: it is
+    // dropped as a clipper. If it holds them all strictly inside (by more than round-off),
+    // its own face cannot meet that part either and bounds no piece of the overlap: it is
+    // dropped as a polygon. A plane with all of them outside separates the bodies.
+    let eps = 1e-12 * (a.bounding_radius() + b.bounding_radius());
     s.planes_a.clear();
+    s.kept_a.clear();
     // The slab plane first: it cuts the most.
     s.planes_a.push(Plane {
         normal: axis,
@@ -273,13 +272,19 @@ pub fn overlap_block_block(
             normal: a.normals()[f as usize],
             offset: a.offsets()[f as usize],
         };
-        match cuts(pl, &s.walk_b.points) {
-            Cut::Some => s.planes_a.push(pl),
-            Cut::None => {}
-            Cut::All => return SlabOutcome::NoVolume,
+        let (least, excess) = excess_range(pl, &s.walk_b.points);
+        if least > 0.0 {
+            return SlabOutcome::NoVolume;
+        }
+        if excess > 0.0 {
+            s.planes_a.push(pl);
+        }
+        if excess > -eps {
+            s.kept_a.push(f);
         }
     }
     s.planes_b.clear();
+    s.kept_b.clear();
     s.planes_b.push(Plane {
         normal: -axis,
         offset: -h_b,
@@ -290,10 +295,15 @@ pub fn overlap_block_block(
             normal: n,
             offset: b.offsets()[f as usize] + n.dot(rel.pos),
         };
-        match cuts(pl, &s.walk_a.points) {
-            Cut::Some => s.planes_b.push(pl),
-            Cut::None => {}
-            Cut::All => return SlabOutcome::NoVolume,
+        let (least, excess) = excess_range(pl, &s.walk_a.points);
+        if least > 0.0 {
+            return SlabOutcome::NoVolume;
+        }
+        if excess > 0.0 {
+            s.planes_b.push(pl);
+        }
+        if excess > -eps {
+            s.kept_b.push(f);
         }
     }
     let mut acc = Integrals {
@@ -304,7 +314,7 @@ pub fn overlap_block_block(
     };
     s.lens.clear();
     let av = a.vertices();
-    for &f in &s.walk_a.faces {
+    for &f in &s.kept_a {
         let [i, j, k] = a.faces()[f as usize];
         s.poly.clear();
         s.poly
@@ -318,7 +328,7 @@ pub fn overlap_block_block(
     let area_a = acc.area_vec;
     acc.area_vec = DVec3::ZERO;
     let bv = b.vertices();
-    for &f in &s.walk_b.faces {
+    for &f in &s.kept_b {
         let [i, j, k] = b.faces()[f as usize];
         s.poly.clear();
         s.poly.extend_from_slice(&[
