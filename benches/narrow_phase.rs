@@ -51,8 +51,10 @@ fn wobbles(n: usize, seed: u64) -> Vec<Wobble> {
 const OMEGA: f64 = std::f64::consts::TAU / 200.0;
 const TURN: f64 = 3e-4;
 
-/// One warm step over `pairs`: the relative pose of each pair at step `k`, its odometer, and
-/// the cached narrow phase. Returns the number of overlaps.
+/// One warm step over `pairs`. B of pair `idx` follows grain `idx % GRAINS`'s oscillation, whose
+/// odometer is advanced once per step for all grains (as an integrator does); each pair first
+/// asks its cache whether it is provably apart, and forms its relative pose only if not.
+/// Returns the number of overlaps.
 #[allow(clippy::too_many_arguments)]
 fn warm_step(
     set: &PairSet,
@@ -65,29 +67,28 @@ fn warm_step(
     stats: &mut NarrowStats,
 ) -> usize {
     let still = Odometer::default();
+    for (w, o) in wob.iter().zip(odo.iter_mut()) {
+        // Exact increments: the oscillation moves along one line and turns about one axis.
+        let ds = ((OMEGA * k as f64 + w.phase).sin() - (OMEGA * (k as f64 - 1.0) + w.phase).sin()).abs();
+        o.travel += w.amp.length() * ds;
+        o.turn += TURN * ds;
+    }
     let mut n = 0;
     for (idx, p) in pairs.iter().enumerate() {
-        let w = &wob[idx];
-        let arg = OMEGA * k as f64 + w.phase;
-        let s = arg.sin();
+        let g = idx % wob.len();
+        let (a, b) = (&set.shapes[p.i as usize], &set.shapes[p.j as usize]);
+        if caches[idx].provably_apart(a.bounding_radius(), b.bounding_radius(), &still, &odo[g]) {
+            stats.skipped += 1;
+            continue;
+        }
+        let w = &wob[g];
+        let s = (OMEGA * k as f64 + w.phase).sin();
         let rel = Pose {
             rot: DMat3::from_quat(DQuat::from_axis_angle(w.axis, TURN * s)) * p.rel.rot,
             pos: p.rel.pos + w.amp * s,
         };
-        let rate = arg.cos().abs() * OMEGA;
-        odo[idx].travel += w.amp.length() * rate;
-        odo[idx].turn += TURN * rate;
-        n += narrow_block_block(
-            &set.shapes[p.i as usize],
-            &set.shapes[p.j as usize],
-            &rel,
-            &still,
-            &odo[idx],
-            &mut caches[idx],
-            scratch,
-            stats,
-        )
-        .is_some() as usize;
+        n += narrow_block_block(a, b, &rel, &still, &odo[g], &mut caches[idx], scratch, stats)
+            .is_some() as usize;
     }
     n
 }
@@ -138,8 +139,9 @@ fn bench_narrow(c: &mut Criterion) {
                 black_box(hits)
             })
         });
-        let wob = wobbles(pairs.len(), 7);
-        let mut odo = vec![Odometer::default(); pairs.len()];
+        // One motion per grain; the pairs share them as grains share pairs.
+        let wob = wobbles(set.shapes.len().min(pairs.len()), 7);
+        let mut odo = vec![Odometer::default(); wob.len()];
         let mut caches: Vec<PairCache> = pairs.iter().map(|p| PairCache::new(p.rel.pos)).collect();
         let mut stats = NarrowStats::default();
         let mut k = 0u64;

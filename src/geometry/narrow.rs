@@ -62,6 +62,18 @@ impl PairCache {
     }
 }
 
+impl PairCache {
+    /// True when the pair is provably still separated: the clearance measured at the last test
+    /// exceeds how far any point of either grain can have moved since. Callers may check this
+    /// before even forming the relative pose.
+    #[inline]
+    pub fn provably_apart(&self, radius_a: f64, radius_b: f64, odo_a: &Odometer, odo_b: &Odometer) -> bool {
+        self.gap > 0.0
+            && odo_a.moved_since(&self.odo[0], radius_a) + odo_b.moved_since(&self.odo[1], radius_b)
+                < self.gap
+    }
+}
+
 /// Counters of what the narrow phase did (for benchmarks and profiles).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct NarrowStats {
@@ -88,13 +100,9 @@ pub fn narrow_block_block(
     scratch: &mut OverlapScratch,
     stats: &mut NarrowStats,
 ) -> Option<Overlap> {
-    if cache.gap > 0.0 {
-        let moved = odo_a.moved_since(&cache.odo[0], a.bounding_radius())
-            + odo_b.moved_since(&cache.odo[1], b.bounding_radius());
-        if moved < cache.gap {
-            stats.skipped += 1;
-            return None;
-        }
+    if cache.provably_apart(a.bounding_radius(), b.bounding_radius(), odo_a, odo_b) {
+        stats.skipped += 1;
+        return None;
     }
     match overlap_block_block(a, b, rel, cache.axis, &mut cache.hints, scratch) {
         SlabOutcome::Overlapping(o) => {
