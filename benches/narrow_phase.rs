@@ -69,7 +69,8 @@ fn warm_step(
     let still = Odometer::default();
     for (w, o) in wob.iter().zip(odo.iter_mut()) {
         // Exact increments: the oscillation moves along one line and turns about one axis.
-        let ds = ((OMEGA * k as f64 + w.phase).sin() - (OMEGA * (k as f64 - 1.0) + w.phase).sin()).abs();
+        let ds =
+            ((OMEGA * k as f64 + w.phase).sin() - (OMEGA * (k as f64 - 1.0) + w.phase).sin()).abs();
         o.travel += w.amp.length() * ds;
         o.turn += TURN * ds;
     }
@@ -87,8 +88,17 @@ fn warm_step(
             rot: DMat3::from_quat(DQuat::from_axis_angle(w.axis, TURN * s)) * p.rel.rot,
             pos: p.rel.pos + w.amp * s,
         };
-        n += narrow_block_block(a, b, &rel, &still, &odo[g], &mut caches[idx], scratch, stats)
-            .is_some() as usize;
+        n += narrow_block_block(
+            a,
+            b,
+            &rel,
+            &still,
+            &odo[g],
+            &mut caches[idx],
+            scratch,
+            stats,
+        )
+        .is_some() as usize;
     }
     n
 }

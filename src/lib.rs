@@ -28,6 +28,7 @@
 //! face-face, edge-face and vertex-face contacts). Block-wall: centroid of the part beyond the
 //! wall, wall normal, deepest vertex. See [`geometry::overlap_block_block`].
 
+pub mod coupling;
 pub mod domain;
 pub mod geometry;
 pub mod neighbor;

@@ -67,7 +67,13 @@ impl PairCache {
     /// exceeds how far any point of either grain can have moved since. Callers may check this
     /// before even forming the relative pose.
     #[inline]
-    pub fn provably_apart(&self, radius_a: f64, radius_b: f64, odo_a: &Odometer, odo_b: &Odometer) -> bool {
+    pub fn provably_apart(
+        &self,
+        radius_a: f64,
+        radius_b: f64,
+        odo_a: &Odometer,
+        odo_b: &Odometer,
+    ) -> bool {
         self.gap > 0.0
             && odo_a.moved_since(&self.odo[0], radius_a) + odo_b.moved_since(&self.odo[1], radius_b)
                 < self.gap
