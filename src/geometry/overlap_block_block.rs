@@ -192,6 +192,36 @@ fn excess_range(pl: Plane, pts: &[DVec3]) -> (f64, f64) {
     (lo, hi)
 }
 
+/// Sorts one body's slab faces against the other body's slab part (vertices `pts`): the
+/// planes that cut it become clippers (after the slab plane, which cuts the most), the faces
+/// that reach it become polygons to clip. Returns false if a plane has every point outside:
+/// it separates the bodies.
+fn prune(
+    faces: impl Iterator<Item = (u32, Plane)>,
+    slab: Plane,
+    pts: &[DVec3],
+    eps: f64,
+    planes: &mut Vec<Plane>,
+    kept: &mut Vec<u32>,
+) -> bool {
+    planes.clear();
+    kept.clear();
+    planes.push(slab);
+    for (f, pl) in faces {
+        let (least, excess) = excess_range(pl, pts);
+        if least > 0.0 {
+            return false;
+        }
+        if excess > 0.0 {
+            planes.push(pl);
+        }
+        if excess > -eps {
+            kept.push(f);
+        }
+    }
+    true
+}
+
 /// Running sums of the divergence-theorem integrals over boundary polygons.
 struct Integrals {
     origin: DVec3,
@@ -260,51 +290,48 @@ pub fn overlap_block_block(
     // its own face cannot meet that part either and bounds no piece of the overlap: it is
     // dropped as a polygon. A plane with all of them outside separates the bodies.
     let eps = 1e-12 * (a.bounding_radius() + b.bounding_radius());
-    s.planes_a.clear();
-    s.kept_a.clear();
-    // The slab plane first: it cuts the most.
-    s.planes_a.push(Plane {
+    let slab_a = Plane {
         normal: axis,
         offset: h_a,
-    });
-    for &f in &s.walk_a.faces {
+    };
+    let slab_b = Plane {
+        normal: -axis,
+        offset: -h_b,
+    };
+    let faces_a = s.walk_a.faces.iter().map(|&f| {
         let pl = Plane {
             normal: a.normals()[f as usize],
             offset: a.offsets()[f as usize],
         };
-        let (least, excess) = excess_range(pl, &s.walk_b.points);
-        if least > 0.0 {
-            return SlabOutcome::NoVolume;
-        }
-        if excess > 0.0 {
-            s.planes_a.push(pl);
-        }
-        if excess > -eps {
-            s.kept_a.push(f);
-        }
-    }
-    s.planes_b.clear();
-    s.kept_b.clear();
-    s.planes_b.push(Plane {
-        normal: -axis,
-        offset: -h_b,
+        (f, pl)
     });
-    for &f in &s.walk_b.faces {
+    if !prune(
+        faces_a,
+        slab_a,
+        &s.walk_b.points,
+        eps,
+        &mut s.planes_a,
+        &mut s.kept_a,
+    ) {
+        return SlabOutcome::NoVolume;
+    }
+    let faces_b = s.walk_b.faces.iter().map(|&f| {
         let n = rel.rot * b.normals()[f as usize];
         let pl = Plane {
             normal: n,
             offset: b.offsets()[f as usize] + n.dot(rel.pos),
         };
-        let (least, excess) = excess_range(pl, &s.walk_a.points);
-        if least > 0.0 {
-            return SlabOutcome::NoVolume;
-        }
-        if excess > 0.0 {
-            s.planes_b.push(pl);
-        }
-        if excess > -eps {
-            s.kept_b.push(f);
-        }
+        (f, pl)
+    });
+    if !prune(
+        faces_b,
+        slab_b,
+        &s.walk_a.points,
+        eps,
+        &mut s.planes_b,
+        &mut s.kept_b,
+    ) {
+        return SlabOutcome::NoVolume;
     }
     let mut acc = Integrals {
         origin: va,

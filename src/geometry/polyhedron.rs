@@ -149,14 +149,8 @@ impl Polyhedron {
                 points.len()
             )));
         }
-        let pts: Vec<parry3d_f64::math::Vector> = points
-            .iter()
-            .map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z))
-            .collect();
-        let (hv, hf) = parry3d_f64::transformation::try_convex_hull(&pts)
-            .map_err(|e| GeometryError::Degenerate(format!("convex hull failed: {e}")))?;
-        let vertices: Vec<DVec3> = hv.iter().map(|p| DVec3::new(p.x, p.y, p.z)).collect();
-        Polyhedron::from_convex_mesh(vertices, hf)
+        let (vertices, faces) = hull_mesh(points)?;
+        Polyhedron::from_convex_mesh(vertices, faces)
     }
 
     /// The convex hull of `points` (m), moved to its principal frame, with the frame change that
@@ -354,6 +348,17 @@ impl Polyhedron {
     pub fn sphericity(&self) -> f64 {
         self.sphericity
     }
+}
+
+/// Vertices and outward triangles of the convex hull of `points` (parry's quickhull).
+pub(crate) fn hull_mesh(points: &[DVec3]) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), GeometryError> {
+    let pts: Vec<parry3d_f64::math::Vector> = points
+        .iter()
+        .map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z))
+        .collect();
+    let (hv, hf) = parry3d_f64::transformation::try_convex_hull(&pts)
+        .map_err(|e| GeometryError::Degenerate(format!("convex hull failed: {e}")))?;
+    Ok((hv.iter().map(|p| DVec3::new(p.x, p.y, p.z)).collect(), hf))
 }
 
 fn csr(lists: &[Vec<u32>]) -> (Vec<u32>, Vec<u32>) {

@@ -102,14 +102,8 @@ pub fn fibonacci_sphere(n: usize) -> Vec<DVec3> {
 
 /// Volume and area of the convex hull of `points`, without building adjacency.
 fn hull_mass(points: &[DVec3]) -> Result<MassProperties, GeometryError> {
-    let pts: Vec<parry3d_f64::math::Vector> = points
-        .iter()
-        .map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z))
-        .collect();
-    let (hv, hf) = parry3d_f64::transformation::try_convex_hull(&pts)
-        .map_err(|e| GeometryError::Degenerate(format!("convex hull failed: {e}")))?;
-    let v: Vec<DVec3> = hv.iter().map(|p| DVec3::new(p.x, p.y, p.z)).collect();
-    Ok(MassProperties::of_mesh(&v, &hf))
+    let (v, f) = super::polyhedron::hull_mesh(points)?;
+    Ok(MassProperties::of_mesh(&v, &f))
 }
 
 fn lattice_sphericity(n: usize) -> f64 {
