@@ -82,7 +82,7 @@ impl Polyhedron {
                 a.dot(b.cross(c)) / 6.0
             })
             .sum();
-        if !(volume > 1e-9 * extent.powi(3)) {
+        if volume.is_nan() || volume <= 1e-9 * extent.powi(3) {
             return Err(GeometryError::Degenerate(format!(
                 "the points span no volume (hull volume {volume:e} m^3 for extent {extent:e} m):                  they are coplanar or collinear"
             )));
