@@ -6,3 +6,4 @@
 pub mod domain;
 pub mod geometry;
 pub mod neighbor;
+pub mod sph;

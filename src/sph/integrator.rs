@@ -1,0 +1,483 @@
+//! Time integration of the fluid and the time-step limits.
+//!
+//! # Integrator: kick-drift-kick velocity Verlet with predicted rates (second order)
+//!
+//! Per step of length `dt`, with `a^n` and `D^n = d rs/dt` from the evaluation that ended the
+//! previous step and the external force `f` held over the step:
+//!
+//! 1. kick: `v^{n+1/2} = v^n + dt/2 (a^n + f/m)`, `rs^{n+1/2} = rs^n + dt/2 D^n`;
+//! 2. drift: `x^{n+1} = x^n + dt v^{n+1/2}`;
+//! 3. predict: `v* = v^n + dt (a^n + f/m)`, `rs* = rs^n + dt D^n` (Euler, error `O(dt^2)`);
+//! 4. evaluate `a^{n+1}, D^{n+1}` at `(x^{n+1}, v*, rs*)` at `t + dt` (walls moved there);
+//! 5. kick: `v^{n+1} = v^{n+1/2} + dt/2 (a^{n+1} + f/m)`, `rs^{n+1} = rs^{n+1/2} + dt/2 D^{n+1}`.
+//!
+//! Why: one force evaluation per step (the cost driver) and second order in time. Positions
+//! follow velocity Verlet (Taylor to `dt^2`); velocity and density follow the trapezoidal rule
+//! whose end-point rates are evaluated at an Euler-predicted state, so their error is
+//! `O(dt^2)` per rate and `O(dt^3)` per step. A plain velocity Verlet would evaluate the
+//! velocity-dependent viscous and continuity terms at `v^{n+1/2}`, which is only first order
+//! for them. Pair forces stay antisymmetric, so momentum is conserved as in any SPH scheme.
+//!
+//! # Time-step limits
+//! - CFL: `0.25 h sqrt(n_min) / c_s`: the paper's `0.25 h / c_s` with the porous wave speed,
+//!   since `dP/d(rs) = c_s^2 / n` at fixed porosity (equal to it in pure fluid);
+//! - viscous: `0.125 h^2 rs_min / mu`, with the superficial density because Eq. (8) divides
+//!   by `rs` (the effective kinematic viscosity is `mu / (n rho)`);
+//! - body force: `0.25 sqrt(h / |g + f/m|_max)`.
+//!
+//! A requested step above any of them is refused with the limit named.
+//!
+//! Neighbour lists reach `2h + skin` and are rebuilt (positions wrapped into the periodic box
+//! at that moment) when some point has moved more than `skin / 2` since the last build; every
+//! reduction is order-fixed, so the bits do not depend on the thread count.
+
+use super::eos::Tait;
+use super::forces::{PairConstants, Point, fluid_rates};
+use super::kernel::Wendland;
+use super::state::FluidState;
+use super::wall::{FluidFields, WallSet};
+use super::{SphError, SphParams};
+use crate::domain::{Domain, Image};
+use crate::neighbor::{CellGrid, NeighborList};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// The stability limits of the time step (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepLimits {
+    /// `0.25 h sqrt(n_min) / c_s`.
+    pub cfl: f64,
+    /// `0.125 h^2 rs_min / mu` (infinite without viscosity).
+    pub viscous: f64,
+    /// `0.25 sqrt(h / |f|_max)` (infinite without body force).
+    pub body_force: f64,
+}
+
+impl StepLimits {
+    /// The largest admissible step (s).
+    pub fn max_dt(&self) -> f64 {
+        self.cfl.min(self.viscous).min(self.body_force)
+    }
+
+    /// Refuses `dt` above any limit, naming it and both numbers.
+    pub fn check(&self, dt: f64) -> Result<(), SphError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SphError::BadParameter {
+                key: "dt",
+                value: dt,
+                allowed: "must be a positive finite number of seconds",
+            });
+        }
+        for (limit, max) in [
+            ("CFL (0.25 h sqrt(n_min) / c_s)", self.cfl),
+            ("viscous (0.125 h^2 rho / mu)", self.viscous),
+            ("body-force (0.25 sqrt(h / |f|))", self.body_force),
+        ] {
+            if dt > max {
+                return Err(SphError::StepTooLarge { limit, dt, max });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Advances a [`FluidState`] with its [`WallSet`]. Holds only parameters and scratch
+/// buffers (reused, so the hot loops do not allocate): the state belongs to the caller.
+#[derive(Debug)]
+pub struct Solver {
+    params: SphParams,
+    kernel: Wendland,
+    eos: Tait,
+    domain: Domain,
+    grid: CellGrid,
+    list: NeighborList,
+    shifts: [DVec3; 27],
+    constants: PairConstants,
+    /// Positions of fluid then dummies, as binned.
+    points_x: Vec<DVec3>,
+    x_at_build: Vec<DVec3>,
+    built: bool,
+    points: Vec<Point>,
+    v_half: Vec<DVec3>,
+    rs_half: Vec<f64>,
+    v_pred: Vec<DVec3>,
+    rs_pred: Vec<f64>,
+    p_pred: Vec<f64>,
+    body_acc: Vec<DVec3>,
+    rebuilds: u64,
+}
+
+impl Solver {
+    /// A solver for `state` and `walls` in `domain`. Checks the parameters, the state, the
+    /// periodic lengths against the neighbour cutoff `2h + skin`, that no fluid particle is
+    /// inside a wall, and the hydrostatic criterion `c_s^2 >= 100 |g| H` with `H` the fluid's
+    /// extent along gravity plus one spacing.
+    pub fn new(
+        domain: &Domain,
+        params: SphParams,
+        state: &FluidState,
+        walls: &mut WallSet,
+    ) -> Result<Solver, SphError> {
+        params.validate()?;
+        state.validate()?;
+        let kernel = Wendland::new(params.h);
+        let grid = CellGrid::new(domain, kernel.support() + params.skin)?;
+        let g = params.gravity.length();
+        if g > 0.0 && !state.is_empty() {
+            let dir = params.gravity / g;
+            let (lo, hi) = state
+                .position
+                .iter()
+                .map(|x| x.dot(dir))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| {
+                    (l.min(s), h.max(s))
+                });
+            let height = hi - lo + params.dp;
+            let min = (100.0 * g * height).sqrt();
+            if params.c_s < min {
+                return Err(SphError::SoundSpeedTooLow {
+                    c_s: params.c_s,
+                    min,
+                    height,
+                });
+            }
+        }
+        walls.move_to(state.time);
+        check_walls(state, walls)?;
+        let mut shifts = [DVec3::ZERO; 27];
+        for (c, s) in shifts.iter_mut().enumerate() {
+            *s = domain.image_shift(Image(c as u8));
+        }
+        let constants = PairConstants {
+            mu_sum: 2.0 * params.mu,
+            eta2: 0.01 * params.h * params.h,
+            inv_w_dp: 1.0 / kernel.w(params.dp),
+            gravity: params.gravity,
+            form: params.form,
+        };
+        Ok(Solver {
+            eos: Tait::new(params.rho0, params.c_s),
+            params,
+            kernel,
+            domain: *domain,
+            grid,
+            list: NeighborList::new(),
+            shifts,
+            constants,
+            points_x: Vec::new(),
+            x_at_build: Vec::new(),
+            built: false,
+            points: Vec::new(),
+            v_half: Vec::new(),
+            rs_half: Vec::new(),
+            v_pred: Vec::new(),
+            rs_pred: Vec::new(),
+            p_pred: Vec::new(),
+            body_acc: Vec::new(),
+            rebuilds: 0,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SphParams {
+        &self.params
+    }
+
+    /// The equation of state.
+    pub fn eos(&self) -> &Tait {
+        &self.eos
+    }
+
+    /// The kernel.
+    pub fn kernel(&self) -> &Wendland {
+        &self.kernel
+    }
+
+    /// How many times the neighbour lists were built.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// The time-step limits for the present state.
+    pub fn limits(&self, state: &FluidState) -> StepLimits {
+        let p = &self.params;
+        // In porous fluid the pressure waves are faster: dP/d(rs) = c_s^2 / n.
+        let n_min = state.porosity.iter().fold(1.0f64, |a, &b| a.min(b));
+        let cfl = 0.25 * p.h * n_min.sqrt() / p.c_s;
+        let viscous = if p.mu > 0.0 {
+            let rs_min = state
+                .superficial_density
+                .iter()
+                .fold(f64::INFINITY, |a, &b| a.min(b));
+            0.125 * p.h * p.h * rs_min / p.mu
+        } else {
+            f64::INFINITY
+        };
+        let f_max = state
+            .external_force
+            .iter()
+            .zip(&state.mass)
+            .map(|(f, m)| (p.gravity + *f / *m).length())
+            .fold(0.0, f64::max);
+        let body_force = if f_max > 0.0 {
+            0.25 * (p.h / f_max).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        StepLimits {
+            cfl,
+            viscous,
+            body_force,
+        }
+    }
+
+    /// Advances by `dt` (s); see the module doc for the scheme. On error the state may be
+    /// partly advanced and should be discarded.
+    pub fn step(
+        &mut self,
+        state: &mut FluidState,
+        walls: &mut WallSet,
+        dt: f64,
+    ) -> Result<(), SphError> {
+        self.limits(state).check(dt)?;
+        let nf = state.len();
+        for (field, got) in [
+            ("position", state.position.len()),
+            ("velocity", state.velocity.len()),
+            ("mass", state.mass.len()),
+            ("superficial_density", state.superficial_density.len()),
+            ("porosity", state.porosity.len()),
+            ("external_force", state.external_force.len()),
+            ("acceleration", state.acceleration.len()),
+            ("density_rate", state.density_rate.len()),
+        ] {
+            if got != nf {
+                return Err(SphError::LengthMismatch {
+                    field,
+                    expected: nf,
+                    got,
+                });
+            }
+        }
+        for buf in [&mut self.v_half, &mut self.v_pred, &mut self.body_acc] {
+            buf.resize(nf, DVec3::ZERO);
+        }
+        for buf in [&mut self.rs_half, &mut self.rs_pred, &mut self.p_pred] {
+            buf.resize(nf, 0.0);
+        }
+        if !state.rates_valid {
+            self.v_pred.copy_from_slice(&state.velocity);
+            self.rs_pred.copy_from_slice(&state.superficial_density);
+            self.evaluate(state, walls, state.time);
+        }
+        let half = 0.5 * dt;
+        // Steps 1-3: kick, drift, predict.
+        (
+            &mut state.position,
+            &state.velocity,
+            &state.superficial_density,
+        )
+            .into_par_iter()
+            .zip((
+                &mut self.v_half,
+                &mut self.v_pred,
+                &mut self.rs_half,
+                &mut self.rs_pred,
+            ))
+            .enumerate()
+            .for_each(|(i, ((x, v, rs), (vh, vp, rh, rp)))| {
+                let a = state.acceleration[i] + state.external_force[i] / state.mass[i];
+                let d = state.density_rate[i];
+                *vh = *v + half * a;
+                *x += dt * *vh;
+                *vp = *vh + half * a;
+                *rh = *rs + half * d;
+                *rp = *rs + dt * d;
+            });
+        let t_new = state.time + dt;
+        // Step 4.
+        self.evaluate(state, walls, t_new);
+        state.time = t_new;
+        // Step 5, and the outputs consistent with the new superficial density.
+        let eos = self.eos;
+        (
+            &mut state.velocity,
+            &mut state.superficial_density,
+            &mut state.density,
+            &mut state.pressure,
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (v, rs, rho, p))| {
+                let a = state.acceleration[i] + state.external_force[i] / state.mass[i];
+                *v = self.v_half[i] + half * a;
+                *rs = self.rs_half[i] + half * state.density_rate[i];
+                *rho = *rs / state.porosity[i];
+                *p = eos.pressure(*rho);
+            });
+        state.rates_valid = true;
+        check_finite(state)?;
+        check_walls(state, walls)
+    }
+
+    /// Rates at the present positions, the predicted velocities and superficial densities in
+    /// `v_pred`, `rs_pred`, and time `t` (walls moved there). Writes `state.acceleration` and
+    /// `state.density_rate`; may wrap `state.position` when it rebuilds the lists.
+    fn evaluate(&mut self, state: &mut FluidState, walls: &mut WallSet, t: f64) {
+        walls.move_to(t);
+        let nf = state.len();
+        let n = nf + walls.len();
+        self.points_x.resize(n, DVec3::ZERO);
+        self.points_x[..nf].copy_from_slice(&state.position);
+        for k in 0..walls.len() {
+            self.points_x[nf + k] = walls.position(k);
+        }
+        let need = !self.built
+            || self.params.skin == 0.0
+            || self.x_at_build.len() != n
+            || self
+                .points_x
+                .par_iter()
+                .zip(&self.x_at_build)
+                .map(|(a, b)| (*a - *b).length_squared())
+                .reduce(|| 0.0, f64::max)
+                > 0.25 * self.params.skin * self.params.skin;
+        if need {
+            self.rebuild(state, walls);
+        }
+        // Fluid points and the fields the walls read.
+        let eos = self.eos;
+        let g = self.params.gravity;
+        let form = self.params.form;
+        (&mut self.points[..nf], &mut self.p_pred, &mut self.body_acc)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (pt, p, b))| {
+                let rs = self.rs_pred[i];
+                *p = eos.pressure(rs / state.porosity[i]);
+                *b = g + state.external_force[i] / state.mass[i];
+                *pt = Point {
+                    x: self.points_x[i],
+                    v_visc: self.v_pred[i],
+                    v_cont: self.v_pred[i],
+                    m: state.mass[i],
+                    inv_rs: 1.0 / rs,
+                    pv: form.pv(*p, rs),
+                };
+            });
+        let fields = FluidFields {
+            velocity: &self.v_pred,
+            pressure: &self.p_pred,
+            porosity: &state.porosity,
+            superficial_density: &self.rs_pred,
+            body_accel: &self.body_acc,
+        };
+        walls.extrapolate(
+            &self.list,
+            &self.points_x,
+            &self.shifts,
+            &fields,
+            &self.kernel,
+            &eos,
+        );
+        let volume = walls.volume();
+        let form = self.params.form;
+        let walls_ref = &*walls;
+        self.points[nf..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, pt)| {
+                let d = walls_ref.dummies()[k];
+                let rs = d.porosity * d.density;
+                *pt = Point {
+                    x: self.points_x[nf + k],
+                    v_visc: d.velocity,
+                    v_cont: walls_ref.wall_velocity(k),
+                    m: rs * volume,
+                    inv_rs: 1.0 / rs,
+                    pv: form.pv(d.pressure, rs),
+                };
+            });
+        fluid_rates(
+            &self.list,
+            &self.points,
+            &self.shifts,
+            &self.kernel,
+            &self.constants,
+            &mut state.acceleration,
+            &mut state.density_rate,
+        );
+    }
+
+    /// Wraps every point into the periodic box, bins, and builds the lists: fluid particles
+    /// see fluid and dummies, dummies see fluid only.
+    fn rebuild(&mut self, state: &mut FluidState, walls: &mut WallSet) {
+        let nf = state.len();
+        let domain = self.domain;
+        for (i, x) in state.position.iter_mut().enumerate() {
+            *x = domain.wrap(*x).0;
+            self.points_x[i] = *x;
+        }
+        for k in 0..walls.len() {
+            let x = self.points_x[nf + k];
+            let w = domain.wrap(x).0;
+            walls.offset[k] += w - x;
+            self.points_x[nf + k] = walls.position(k);
+        }
+        self.grid.bin(&self.points_x);
+        let nf32 = nf as u32;
+        self.list
+            .build(&self.grid, &self.points_x, false, |i, j, _| {
+                i < nf32 || j < nf32
+            });
+        self.x_at_build.clear();
+        self.x_at_build.extend_from_slice(&self.points_x);
+        self.points.resize(self.points_x.len(), Point::default());
+        self.built = true;
+        self.rebuilds += 1;
+    }
+}
+
+/// The first particle with a non-finite velocity, density or position, as an error.
+fn check_finite(state: &FluidState) -> Result<(), SphError> {
+    let bad = (0..state.len()).into_par_iter().position_first(|i| {
+        !(state.velocity[i].is_finite()
+            && state.position[i].is_finite()
+            && state.superficial_density[i].is_finite()
+            && state.superficial_density[i] > 0.0)
+    });
+    if let Some(i) = bad {
+        let (field, value) = if !state.position[i].is_finite() {
+            ("position", state.position[i].max_element())
+        } else if !state.velocity[i].is_finite() {
+            ("velocity", state.velocity[i].max_element())
+        } else {
+            ("superficial_density", state.superficial_density[i])
+        };
+        return Err(SphError::BadValue {
+            field,
+            id: state.id[i],
+            value,
+            allowed: "must stay finite (and the density positive): the run diverged; reduce dt",
+        });
+    }
+    Ok(())
+}
+
+/// The first fluid particle on or behind a wall plane, as an error.
+fn check_walls(state: &FluidState, walls: &WallSet) -> Result<(), SphError> {
+    for w in 0..walls.walls().len() {
+        let bad = state
+            .position
+            .par_iter()
+            .position_first(|x| walls.signed_distance(w, *x) <= 0.0);
+        if let Some(i) = bad {
+            return Err(SphError::InsideWall {
+                id: state.id[i],
+                wall: w,
+                distance: walls.signed_distance(w, state.position[i]),
+            });
+        }
+    }
+    Ok(())
+}

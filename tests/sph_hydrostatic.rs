@@ -1,0 +1,325 @@
+//! Hydrostatic columns at 30 g (paper Section 4 geometry: 48 x 48 mm periodic, dp 4 mm,
+//! h 5 mm), pure fluid and with a prescribed porosity field, against `P = rho0 g z`.
+//!
+//! The full 200 mm column is `#[ignore]`d (slow); the suite runs an honest shallower column
+//! with the same resolution, g-level and boundary treatment.
+
+use glam::DVec3;
+use quicksand::domain::Domain;
+use quicksand::sph::state::lattice;
+use quicksand::sph::{Fixed, FluidState, PlanarWall, Solver, SphParams, Tait, WallSet};
+
+const G30: f64 = 30.0 * 9.81;
+
+struct Column {
+    state: FluidState,
+    walls: WallSet,
+    solver: Solver,
+    surface: f64,
+    rho0: f64,
+}
+
+/// A column of `layers` rows of 12 x 12 particles on a fixed base at z = 0, porosity `n(z)`,
+/// masses `m = n rho_h(z) dp^3` with the hydrostatic intrinsic density, and the grains'
+/// buoyancy reaction `m g (1 - n) / n` as external force.
+fn column(layers: usize, h: f64, c_s: f64, mu: f64, porosity: impl Fn(f64) -> f64) -> Column {
+    let dp = 0.004;
+    let surface = layers as f64 * dp;
+    let params = SphParams {
+        h,
+        dp,
+        rho0: 1000.0,
+        c_s,
+        mu,
+        gravity: DVec3::new(0.0, 0.0, -G30),
+        skin: 0.001,
+        form: Default::default(),
+    };
+    let domain = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(0.048, 0.048, surface + 0.02),
+        [true, true, false],
+    )
+    .unwrap();
+    let eos = Tait::new(params.rho0, c_s);
+    let pos = lattice(DVec3::ZERO, [12, 12, layers], dp);
+    let n: Vec<f64> = pos.iter().map(|x| porosity(x.z)).collect();
+    let rho: Vec<f64> = pos
+        .iter()
+        .map(|x| eos.density(params.rho0 * G30 * (surface - x.z)))
+        .collect();
+    let mut state = FluidState::on_lattice(pos, dp, n, rho, &eos).unwrap();
+    for i in 0..state.len() {
+        let n = state.porosity[i];
+        state.external_force[i] = state.mass[i] * params.gravity * (1.0 - n) / n;
+    }
+    let mut walls = WallSet::new(
+        vec![PlanarWall {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+            motion: Box::new(Fixed),
+        }],
+        &domain,
+        &params,
+    )
+    .unwrap();
+    let solver = Solver::new(&domain, params, &state, &mut walls).unwrap();
+    Column {
+        state,
+        walls,
+        solver,
+        surface,
+        rho0: params.rho0,
+    }
+}
+
+struct Outcome {
+    /// Largest `|P / P_ref - 1|` below the first two rows.
+    max_p_err: f64,
+    /// The same against `P_ref / M` (see [`lattice_moment`]).
+    max_p_err_lattice: f64,
+    mean_p_err: f64,
+    max_rho_dev: f64,
+    min_z: f64,
+    ke_peak: f64,
+    /// Largest kinetic energy of the free phase (J).
+    ke_free: f64,
+    max_speed: f64,
+}
+
+/// Runs for `t_end` seconds and compares below the first two rows. During the first
+/// `t_relax` seconds velocities are relaxed with time constant `tau` (a settling procedure
+/// applied by the test to the state, not part of the solver); the rest runs free.
+fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
+    let dt = c.solver.limits(&c.state).max_dt();
+    let steps = (t_end / dt).ceil() as usize;
+    let mut ke_peak: f64 = 0.0;
+    let mut ke_free: f64 = 0.0;
+    let factor = (-dt / tau).exp();
+    for s in 0..steps {
+        c.solver.step(&mut c.state, &mut c.walls, dt).unwrap();
+        if c.state.time <= t_relax {
+            c.state.velocity.iter_mut().for_each(|v| *v *= factor);
+        }
+        let ke = c.state.kinetic_energy();
+        ke_peak = ke_peak.max(ke);
+        if c.state.time > t_relax {
+            ke_free = ke_free.max(ke);
+        }
+        if std::env::var("SPH_VERBOSE").is_ok() && s % (steps / 20).max(1) == 0 {
+            eprintln!("t {:.5} ke {:.3e}", c.state.time, ke);
+        }
+    }
+    let g = G30;
+    let m = lattice_moment(c.solver.params().h / 0.004);
+    let mut max_el: f64 = 0.0;
+    let (mut max_e, mut sum_e, mut cnt): (f64, f64, usize) = (0.0, 0.0, 0);
+    let mut max_rho_dev: f64 = 0.0;
+    for i in 0..c.state.len() {
+        let z = c.state.position[i].z;
+        max_rho_dev = max_rho_dev.max((c.state.density[i] / c.rho0 - 1.0).abs());
+        let depth = c.surface - z;
+        if depth > 2.0 * 0.004 {
+            let reference = c.rho0 * g * depth;
+            let e = (c.state.pressure[i] - reference).abs() / reference;
+            max_e = max_e.max(e);
+            max_el = max_el.max((c.state.pressure[i] * m - reference).abs() / reference);
+            sum_e += e;
+            cnt += 1;
+        }
+    }
+    if std::env::var("SPH_VERBOSE").is_ok() {
+        let layers = (c.surface / 0.004).round() as usize;
+        for l in 0..layers {
+            let (mut sp, mut sz, mut k) = (0.0, 0.0, 0);
+            for i in 0..c.state.len() {
+                let z = c.state.position[i].z;
+                if ((z / 0.004) as usize) == l {
+                    sp += c.state.pressure[i];
+                    sz += z;
+                    k += 1;
+                }
+            }
+            let (p, z) = (sp / k as f64, sz / k as f64);
+            eprintln!(
+                "layer {l}: z {z:.5} P {p:.2} ref {:.2} ratio {:.5}",
+                c.rho0 * g * (c.surface - z),
+                p / (c.rho0 * g * (c.surface - z))
+            );
+        }
+    }
+    Outcome {
+        max_p_err: max_e,
+        max_p_err_lattice: max_el,
+        mean_p_err: sum_e / cnt as f64,
+        max_rho_dev,
+        min_z: c
+            .state
+            .position
+            .iter()
+            .map(|x| x.z)
+            .fold(f64::INFINITY, f64::min),
+        ke_peak,
+        ke_free,
+        max_speed: c.state.max_speed(),
+    }
+}
+
+fn report(name: &str, o: &Outcome) {
+    eprintln!(
+        "{name}: pressure error max {:.3e} (mean {:.3e}), against rho g z / M {:.3e}; density \
+         deviation {:.3e}; min z {:.4e} m; KE peak {:.3e} J, free phase {:.3e} J; max speed \
+         {:.3e} m/s",
+        o.max_p_err,
+        o.mean_p_err,
+        o.max_p_err_lattice,
+        o.max_rho_dev,
+        o.min_z,
+        o.ke_peak,
+        o.ke_free,
+        o.max_speed
+    );
+}
+
+/// The lattice moment `M = -sum_j dp^3 (r_ij)_z (grad_i W_ij)_z` of a simple cubic lattice of
+/// spacing `dp` for `h = ratio dp`, including the tensile term's share
+/// `0.01 sum_j ... (W/W(dp))^4` (its positive-pressure branch). In the continuum `M = 1`; on the
+/// lattice the discrete pressure force is `M` times `grad P / rs`, so equilibrium needs
+/// `grad P = rho g / M`. Computed here from the kernel formula, independently of the solver.
+fn lattice_moment(ratio: f64) -> f64 {
+    let h = ratio;
+    let alpha = 21.0 / (16.0 * std::f64::consts::PI * h.powi(3));
+    let w = |r: f64| {
+        let q = r / h;
+        if q >= 2.0 {
+            0.0
+        } else {
+            alpha * (1.0 - q / 2.0).powi(4) * (1.0 + 2.0 * q)
+        }
+    };
+    let dwdr = |r: f64| {
+        let q = r / h;
+        if q >= 2.0 {
+            0.0
+        } else {
+            -5.0 * alpha * q * (1.0 - q / 2.0).powi(3) / h
+        }
+    };
+    let (mut m, mut t) = (0.0, 0.0);
+    for i in -4i32..=4 {
+        for j in -4i32..=4 {
+            for k in -4i32..=4 {
+                let r = ((i * i + j * j + k * k) as f64).sqrt();
+                if r == 0.0 {
+                    continue;
+                }
+                let term = -dwdr(r) * (k * k) as f64 / r;
+                m += term;
+                t += term * (w(r) / w(1.0)).powi(4);
+            }
+        }
+    }
+    m + 0.01 * t
+}
+
+/// Porosity 0.43 below `z1`, 1 above `z2`, a half-cosine in between.
+fn soil_porosity(z1: f64, z2: f64) -> impl Fn(f64) -> f64 {
+    move |z| {
+        if z <= z1 {
+            0.43
+        } else if z >= z2 {
+            1.0
+        } else {
+            let s = (z - z1) / (z2 - z1);
+            0.43 + 0.57 * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+        }
+    }
+}
+
+fn assert_at_rest(o: &Outcome) {
+    assert!(o.max_rho_dev < 0.01, "density deviation {}", o.max_rho_dev);
+    assert!(
+        o.min_z > 0.0,
+        "a particle reached the wall: z = {}",
+        o.min_z
+    );
+    assert!(
+        o.ke_free < 1e-6 * o.ke_peak,
+        "KE {} of peak {}",
+        o.ke_free,
+        o.ke_peak
+    );
+    assert!(o.max_speed < 1e-6, "spurious flow: {} m/s", o.max_speed);
+}
+
+/// Relaxation: 0.01 s with time constant 0.25 ms (about one acoustic period of the 40 mm
+/// column over 2 pi at c_s = 100 m/s), then 0.01 s free.
+const RELAX: (f64, f64, f64) = (0.01, 2.5e-4, 0.02);
+
+#[test]
+fn hydrostatic_column_paper_resolution() {
+    // h/dp = 1.25 as in the paper: the lattice moment is M = 0.982, so the settled pressure is
+    // 1.8 % above rho g z. Asserted: within 1 % of rho g z / M, and within 2.5 % of rho g z.
+    let mut c = column(10, 0.005, 100.0, 0.6, |_| 1.0);
+    let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
+    report("hydrostatic h/dp = 1.25", &o);
+    assert!(o.max_p_err_lattice < 0.01, "{}", o.max_p_err_lattice);
+    assert!(o.max_p_err < 0.025, "{}", o.max_p_err);
+    assert_at_rest(&o);
+}
+
+#[test]
+fn hydrostatic_column_within_one_percent() {
+    // h/dp = 1.5: M = 1.0006, and the 1 % figure holds against rho g z itself.
+    let mut c = column(10, 0.006, 100.0, 0.6, |_| 1.0);
+    let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
+    report("hydrostatic h/dp = 1.5", &o);
+    assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
+    assert_at_rest(&o);
+}
+
+#[test]
+fn porous_column_paper_resolution() {
+    let mut c = column(10, 0.005, 100.0, 0.6, soil_porosity(0.016, 0.028));
+    let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
+    report("porous h/dp = 1.25", &o);
+    assert!(o.max_p_err_lattice < 0.01, "{}", o.max_p_err_lattice);
+    assert!(o.max_p_err < 0.025, "{}", o.max_p_err);
+    assert_at_rest(&o);
+}
+
+#[test]
+fn porous_column_within_one_percent() {
+    let mut c = column(10, 0.006, 100.0, 0.6, soil_porosity(0.016, 0.028));
+    let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
+    report("porous h/dp = 1.5", &o);
+    assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
+    assert_at_rest(&o);
+}
+
+/// The paper's full column: 200 mm deep, c_s = 500 m/s (NOTES), porosity 0.43 up to the
+/// deposit top at 190 mm. Slow: `cargo test --release -- --ignored`.
+#[test]
+#[ignore]
+fn full_columns_200_mm() {
+    for (name, h, soil) in [
+        ("full hydrostatic h/dp = 1.25", 0.005, false),
+        ("full porous h/dp = 1.25", 0.005, true),
+        ("full porous h/dp = 1.5", 0.006, true),
+    ] {
+        let n = soil_porosity(0.184, 0.196);
+        let mut c = column(50, h, 500.0, 0.6, |z| if soil { n(z) } else { 1.0 });
+        // The acoustic period 4 H / c_s is 1.6 ms: relax over 6 periods, then 3 free.
+        let o = settle(&mut c, 0.01, 2.5e-4, 0.015);
+        report(name, &o);
+        assert!(
+            o.max_p_err_lattice < 0.01,
+            "{name}: {}",
+            o.max_p_err_lattice
+        );
+        if h > 0.0055 {
+            assert!(o.max_p_err < 0.01, "{name}: {}", o.max_p_err);
+        }
+        assert_at_rest(&o);
+    }
+}
