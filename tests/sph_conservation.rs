@@ -1,0 +1,298 @@
+//! Contract tests of the SPH fluid: exact mass conservation, momentum conservation to
+//! round-off in a periodic box, identical bits for 1 and 2 threads, second-order convergence
+//! in time, and refusals of bad input with the key and value named.
+
+use glam::DVec3;
+use quicksand::domain::Domain;
+use quicksand::sph::state::lattice;
+use quicksand::sph::{
+    ConstantVelocity, Fixed, FluidState, PlanarWall, PressureForm, Solver, SphError, SphParams,
+    Tait, WallSet,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const DP: f64 = 0.004;
+
+fn params(gravity: DVec3, form: PressureForm) -> SphParams {
+    SphParams {
+        h: 0.005,
+        dp: DP,
+        rho0: 1000.0,
+        c_s: 20.0,
+        mu: 0.01,
+        gravity,
+        skin: 0.001,
+        form,
+    }
+}
+
+/// A 48 mm periodic cube of fluid with random velocities (0.2 m/s, Mach 0.01), slightly
+/// jittered positions and, optionally, a random porosity field.
+fn periodic_box(seed: u64, porous: bool) -> (Domain, FluidState) {
+    let domain = Domain::new(DVec3::ZERO, DVec3::splat(0.048), [true; 3]).unwrap();
+    let eos = Tait::new(1000.0, 20.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut pos = lattice(DVec3::ZERO, [12, 12, 12], DP);
+    for x in pos.iter_mut() {
+        *x += 0.1
+            * DP
+            * DVec3::new(
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+            );
+    }
+    let n = pos.len();
+    let por: Vec<f64> = (0..n)
+        .map(|_| {
+            if porous {
+                0.5 + 0.5 * rng.random::<f64>()
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut s = FluidState::on_lattice(pos, DP, por, vec![1000.0; n], &eos).unwrap();
+    for v in s.velocity.iter_mut() {
+        *v = 0.2
+            * DVec3::new(
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+            );
+    }
+    (domain, s)
+}
+
+#[test]
+fn mass_exact_and_momentum_to_round_off_in_periodic_box() {
+    for (form, porous) in [
+        (PressureForm::Volume, false),
+        (PressureForm::Volume, true),
+        (PressureForm::Paper, true),
+    ] {
+        let (domain, mut s) = periodic_box(1, porous);
+        let p = params(DVec3::ZERO, form);
+        let mut walls = WallSet::none();
+        let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+        let mass0 = s.total_mass();
+        let p0 = s.momentum();
+        let scale: f64 = s
+            .mass
+            .iter()
+            .zip(&s.velocity)
+            .map(|(m, v)| m * v.length())
+            .sum();
+        let dt = solver.limits(&s).max_dt();
+        let mut worst: f64 = 0.0;
+        for _ in 0..200 {
+            solver.step(&mut s, &mut walls, dt).unwrap();
+            worst = worst.max((s.momentum() - p0).length() / scale);
+            assert_eq!(s.total_mass().to_bits(), mass0.to_bits());
+        }
+        eprintln!(
+            "{form:?} porous {porous}: momentum drift over sum m|v| {worst:.2e} after 200 steps, \
+             {} rebuilds, KE {:.3e} J",
+            solver.rebuilds(),
+            s.kinetic_energy()
+        );
+        assert!(
+            solver.rebuilds() > 1,
+            "the test should exercise list rebuilds"
+        );
+        assert!(worst < 1e-12, "{form:?}: momentum drift {worst}");
+    }
+}
+
+/// A small walled column with a sliding top-less base: walls, images and rebuilds all used.
+fn walled_case() -> (Domain, SphParams, FluidState, WallSet) {
+    let domain = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(0.048, 0.048, 0.05),
+        [true, true, false],
+    )
+    .unwrap();
+    let p = SphParams {
+        c_s: 40.0,
+        ..params(DVec3::new(0.0, 0.0, -30.0 * 9.81), PressureForm::Volume)
+    };
+    let eos = Tait::new(1000.0, p.c_s);
+    let pos = lattice(DVec3::ZERO, [12, 12, 6], DP);
+    let n = pos.len();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let por: Vec<f64> = (0..n).map(|_| 0.6 + 0.4 * rng.random::<f64>()).collect();
+    let mut s = FluidState::on_lattice(pos, DP, por, vec![1000.0; n], &eos).unwrap();
+    for v in s.velocity.iter_mut() {
+        *v = 0.3
+            * DVec3::new(
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+            );
+    }
+    let walls = WallSet::new(
+        vec![PlanarWall {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+            motion: Box::new(ConstantVelocity(DVec3::new(0.5, 0.2, 0.0))),
+        }],
+        &domain,
+        &p,
+    )
+    .unwrap();
+    (domain, p, s, walls)
+}
+
+fn run_walled(steps: usize) -> FluidState {
+    let (domain, p, mut s, mut walls) = walled_case();
+    let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    let dt = 0.9 * solver.limits(&s).max_dt();
+    for _ in 0..steps {
+        solver.step(&mut s, &mut walls, dt).unwrap();
+    }
+    assert!(solver.rebuilds() > 2);
+    s
+}
+
+#[test]
+fn identical_bits_for_one_and_two_threads() {
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| run_walled(120))
+    };
+    let (a, b) = (run(1), run(2));
+    let bits = |s: &FluidState| {
+        let mut v: Vec<u64> = Vec::new();
+        for i in 0..s.len() {
+            for k in 0..3 {
+                v.push(s.position[i][k].to_bits());
+                v.push(s.velocity[i][k].to_bits());
+                v.push(s.acceleration[i][k].to_bits());
+            }
+            v.push(s.superficial_density[i].to_bits());
+            v.push(s.pressure[i].to_bits());
+        }
+        v
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert!(a.max_speed() > 0.0);
+}
+
+#[test]
+fn second_order_in_time() {
+    // The same 2 ms of a viscous, compressible, porous periodic flow at dt, dt/2, dt/4 against
+    // dt/16: errors must fall by about 4 per halving.
+    let run = |div: usize| {
+        let (domain, mut s) = periodic_box(3, true);
+        let p = SphParams {
+            mu: 0.5,
+            ..params(DVec3::new(3.0, 0.0, -2.0), PressureForm::Volume)
+        };
+        let mut walls = WallSet::none();
+        let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+        let dt = 4e-5 / div as f64;
+        for _ in 0..(50 * div) {
+            solver.step(&mut s, &mut walls, dt).unwrap();
+        }
+        s
+    };
+    let reference = run(16);
+    let err = |s: &FluidState| {
+        s.velocity
+            .iter()
+            .zip(&reference.velocity)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f64::max)
+    };
+    let e: Vec<f64> = [1, 2, 4].iter().map(|&d| err(&run(d))).collect();
+    let (r1, r2) = (e[0] / e[1], e[1] / e[2]);
+    eprintln!("velocity errors {e:?}; ratios {r1:.2} {r2:.2}");
+    assert!(r1 > 3.3 && r2 > 3.3, "ratios {r1} {r2}: not second order");
+}
+
+#[test]
+fn a_step_above_a_limit_is_refused_with_the_limit_named() {
+    let (domain, p, s, mut walls) = walled_case();
+    let solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    let lim = solver.limits(&s);
+    assert!((lim.cfl - 0.25 * 0.005 * 0.6f64.sqrt() / 40.0).abs() < 1e-3 * lim.cfl);
+    let e = lim.check(1.5 * lim.cfl).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("CFL") && msg.contains(&format!("{}", lim.cfl)),
+        "{msg}"
+    );
+    // A viscous fluid: the viscous limit binds.
+    let pv = SphParams { mu: 500.0, ..p };
+    let sv = Solver::new(&domain, pv, &s, &mut walls).unwrap();
+    let lv = sv.limits(&s);
+    assert!(lv.viscous < lv.cfl);
+    let msg = lv.check(lv.viscous * 1.01).unwrap_err().to_string();
+    assert!(msg.contains("viscous"), "{msg}");
+    // A strong external force: the body-force limit binds.
+    let mut sf = s.clone();
+    sf.external_force[7] = DVec3::new(0.0, 1e9 * sf.mass[7], 0.0);
+    let lf = solver.limits(&sf);
+    let msg = lf.check(lf.body_force * 1.01).unwrap_err().to_string();
+    assert!(msg.contains("body-force"), "{msg}");
+    let msg = lim.check(-1.0).unwrap_err().to_string();
+    assert!(msg.contains("`dt`"), "{msg}");
+}
+
+#[test]
+fn bad_setups_are_refused_with_reasons() {
+    let (domain, p, mut s, mut walls) = walled_case();
+    // A particle inside the base.
+    s.position[3].z = -0.001;
+    match Solver::new(&domain, p, &s, &mut walls) {
+        Err(SphError::InsideWall { id: 3, wall: 0, .. }) => {}
+        other => panic!("expected InsideWall, got {other:?}"),
+    }
+    let (domain, p, s, mut walls) = walled_case();
+    // Too slow a sound speed for the column (c_s^2 >= 100 g H).
+    let e = Solver::new(&domain, SphParams { c_s: 5.0, ..p }, &s, &mut walls).unwrap_err();
+    assert!(
+        e.to_string().contains("c_s") && e.to_string().contains("hydrostatic"),
+        "{e}"
+    );
+    // A periodic side too short for the neighbour cutoff.
+    let small = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(0.024, 0.048, 0.05),
+        [true, true, false],
+    )
+    .unwrap();
+    let e = Solver::new(&small, p, &s, &mut walls).unwrap_err();
+    assert!(e.to_string().contains("axis x"), "{e}");
+    // Negative viscosity, non-finite velocity.
+    let e = Solver::new(&domain, SphParams { mu: -1.0, ..p }, &s, &mut walls).unwrap_err();
+    assert!(e.to_string().contains("`mu` = -1"), "{e}");
+    let mut sn = s.clone();
+    sn.velocity[2].x = f64::INFINITY;
+    let e = Solver::new(&domain, p, &sn, &mut walls).unwrap_err();
+    assert!(
+        e.to_string().contains("id 2") && e.to_string().contains("velocity"),
+        "{e}"
+    );
+    // A mismatched field length is refused at the step.
+    let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    let mut sl = s.clone();
+    sl.external_force.pop();
+    let e = solver.step(&mut sl, &mut walls, 1e-6).unwrap_err();
+    assert!(e.to_string().contains("external_force"), "{e}");
+    // A fixed wall at rest accepts the fluid.
+    let fixed = WallSet::new(
+        vec![PlanarWall {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+            motion: Box::new(Fixed),
+        }],
+        &domain,
+        &p,
+    );
+    assert!(fixed.is_ok());
+}
