@@ -2,7 +2,8 @@
 //! series solutions, at the paper's resolution (dp = 4 mm, h = 5 mm), 20 particles across.
 //!
 //! Geometry: plates at z = 0 and z = L = 80 mm, each with `ceil(2h/dp) = 3` dummy layers, the
-//! box periodic in x and y (48 mm). Profiles are layer averages of the x velocity, compared at
+//! box periodic in x and y (40 mm, the smallest whole number of dp holding three neighbour
+//! cells at h = 6 mm). Profiles are layer averages of the x velocity, compared at
 //! each layer's mean height; the error is the largest deviation over the steady peak velocity.
 
 use glam::DVec3;
@@ -35,14 +36,9 @@ fn channel(h: f64, mu: f64, c_s: f64, body: DVec3, top: Box<dyn WallMotion>) -> 
         skin: 0.001,
         form: Default::default(),
     };
-    let domain = Domain::new(
-        DVec3::ZERO,
-        DVec3::new(0.048, 0.048, L),
-        [true, true, false],
-    )
-    .unwrap();
+    let domain = Domain::new(DVec3::ZERO, DVec3::new(0.04, 0.04, L), [true, true, false]).unwrap();
     let eos = Tait::new(RHO, c_s);
-    let pos = lattice(DVec3::ZERO, [12, 12, LAYERS], DP);
+    let pos = lattice(DVec3::ZERO, [10, 10, LAYERS], DP);
     let n = pos.len();
     let state = FluidState::on_lattice(pos, DP, vec![1.0; n], vec![RHO; n], &eos).unwrap();
     let mut walls = WallSet::new(

@@ -2,14 +2,34 @@
 //! h 5 mm), pure fluid and with a prescribed porosity field, against `P = rho0 g z`.
 //!
 //! The full 200 mm column is `#[ignore]`d (slow); the suite runs an honest shallower column
-//! with the same resolution, g-level and boundary treatment.
+//! (40 mm, c_s = 100 m/s) with the same resolution, g-level and boundary treatment.
+//!
+//! Settling: the columns start from the hydrostatic density on a lattice; the free surface and
+//! the lattice's kernel moments leave a small imbalance that launches acoustic modes of the
+//! column. Physical viscosity damps them far too slowly (`nu k^2` is about 1/s at mu = 0.6 Pa s),
+//! so without help the 40 mm column still swings after 0.02 s (measured: kinetic energy at half
+//! its peak, pressure errors 2.2 % max and 1 % mean). The tests therefore relax velocities
+//! (time constant 0.25 ms) for 0.01 s, a settling procedure applied by the test to the state,
+//! and then run the solver free for 0.01 s; all assertions concern the free phase and the end.
+//!
+//! Two discretisation facts decide the figures (both computed independently in this file):
+//! the kernel-gradient lattice moment `M` is 0.982 at h/dp = 1.25 (the paper's 5 mm / 4 mm)
+//! and 1.0006 at h/dp = 1.5, and the settled pressure is `rho g z / M`. So at the paper's
+//! resolution the 1 % figure holds against `rho g z / M` and the raw error is 1.8-2 %; at
+//! h/dp = 1.5 it holds against `rho g z` itself.
 
 use glam::DVec3;
 use quicksand::domain::Domain;
 use quicksand::sph::state::lattice;
-use quicksand::sph::{Fixed, FluidState, PlanarWall, Solver, SphParams, Tait, WallSet};
+use quicksand::sph::{
+    ConstantAcceleration, Fixed, FluidState, PlanarWall, Solver, SphParams, Tait, WallSet,
+};
 
 const G30: f64 = 30.0 * 9.81;
+/// Particles per periodic side of the reduced columns: 40 mm, the smallest whole number of dp
+/// that holds three neighbour cells of 2h + skin at h = 6 mm (the paper's 48 mm, used by the
+/// full column, costs 44 % more and changes nothing in a laterally uniform column).
+const NSIDE: usize = 10;
 
 struct Column {
     state: FluidState,
@@ -17,12 +37,28 @@ struct Column {
     solver: Solver,
     surface: f64,
     rho0: f64,
+    /// Upward acceleration of the base (m/s^2).
+    base_accel: f64,
 }
 
-/// A column of `layers` rows of 12 x 12 particles on a fixed base at z = 0, porosity `n(z)`,
+/// A column of `layers` rows of `NSIDE` x `NSIDE` particles on a fixed base at z = 0, porosity `n(z)`,
 /// masses `m = n rho_h(z) dp^3` with the hydrostatic intrinsic density, and the grains'
 /// buoyancy reaction `m g (1 - n) / n` as external force.
 fn column(layers: usize, h: f64, c_s: f64, mu: f64, porosity: impl Fn(f64) -> f64) -> Column {
+    column_on_base(NSIDE, layers, h, c_s, mu, porosity, 0.0)
+}
+
+/// As [`column`], on a base accelerating upward at `a` from rest: in the base's frame gravity
+/// is `g + a`, which only the wall acceleration term of Eq. (16) tells the dummies.
+fn column_on_base(
+    nside: usize,
+    layers: usize,
+    h: f64,
+    c_s: f64,
+    mu: f64,
+    porosity: impl Fn(f64) -> f64,
+    a: f64,
+) -> Column {
     let dp = 0.004;
     let surface = layers as f64 * dp;
     let params = SphParams {
@@ -37,16 +73,20 @@ fn column(layers: usize, h: f64, c_s: f64, mu: f64, porosity: impl Fn(f64) -> f6
     };
     let domain = Domain::new(
         DVec3::ZERO,
-        DVec3::new(0.048, 0.048, surface + 0.02),
+        DVec3::new(
+            nside as f64 * dp,
+            nside as f64 * dp,
+            surface + 0.02 + if a > 0.0 { 0.1 } else { 0.0 },
+        ),
         [true, true, false],
     )
     .unwrap();
     let eos = Tait::new(params.rho0, c_s);
-    let pos = lattice(DVec3::ZERO, [12, 12, layers], dp);
+    let pos = lattice(DVec3::ZERO, [nside, nside, layers], dp);
     let n: Vec<f64> = pos.iter().map(|x| porosity(x.z)).collect();
     let rho: Vec<f64> = pos
         .iter()
-        .map(|x| eos.density(params.rho0 * G30 * (surface - x.z)))
+        .map(|x| eos.density(params.rho0 * (G30 + a) * (surface - x.z)))
         .collect();
     let mut state = FluidState::on_lattice(pos, dp, n, rho, &eos).unwrap();
     for i in 0..state.len() {
@@ -57,7 +97,11 @@ fn column(layers: usize, h: f64, c_s: f64, mu: f64, porosity: impl Fn(f64) -> f6
         vec![PlanarWall {
             point: DVec3::ZERO,
             normal: DVec3::Z,
-            motion: Box::new(Fixed),
+            motion: if a > 0.0 {
+                Box::new(ConstantAcceleration(DVec3::new(0.0, 0.0, a)))
+            } else {
+                Box::new(Fixed)
+            },
         }],
         &domain,
         &params,
@@ -70,6 +114,7 @@ fn column(layers: usize, h: f64, c_s: f64, mu: f64, porosity: impl Fn(f64) -> f6
         solver,
         surface,
         rho0: params.rho0,
+        base_accel: a,
     }
 }
 
@@ -99,9 +144,22 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
     for s in 0..steps {
         c.solver.step(&mut c.state, &mut c.walls, dt).unwrap();
         if c.state.time <= t_relax {
-            c.state.velocity.iter_mut().for_each(|v| *v *= factor);
+            // Relax the velocity relative to the base.
+            let u = DVec3::new(0.0, 0.0, c.base_accel * c.state.time);
+            c.state
+                .velocity
+                .iter_mut()
+                .for_each(|v| *v = u + (*v - u) * factor);
         }
-        let ke = c.state.kinetic_energy();
+        // Kinetic energy relative to the base.
+        let u = DVec3::new(0.0, 0.0, c.base_accel * c.state.time);
+        let ke: f64 = c
+            .state
+            .mass
+            .iter()
+            .zip(&c.state.velocity)
+            .map(|(m, v)| 0.5 * m * (*v - u).length_squared())
+            .sum();
         ke_peak = ke_peak.max(ke);
         if c.state.time > t_relax {
             ke_free = ke_free.max(ke);
@@ -110,13 +168,14 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
             eprintln!("t {:.5} ke {:.3e}", c.state.time, ke);
         }
     }
-    let g = G30;
+    let g = G30 + c.base_accel;
+    let lift = 0.5 * c.base_accel * c.state.time * c.state.time;
     let m = lattice_moment(c.solver.params().h / 0.004);
     let mut max_el: f64 = 0.0;
     let (mut max_e, mut sum_e, mut cnt): (f64, f64, usize) = (0.0, 0.0, 0);
     let mut max_rho_dev: f64 = 0.0;
     for i in 0..c.state.len() {
-        let z = c.state.position[i].z;
+        let z = c.state.position[i].z - lift;
         max_rho_dev = max_rho_dev.max((c.state.density[i] / c.rho0 - 1.0).abs());
         let depth = c.surface - z;
         if depth > 2.0 * 0.004 {
@@ -133,7 +192,7 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
         for l in 0..layers {
             let (mut sp, mut sz, mut k) = (0.0, 0.0, 0);
             for i in 0..c.state.len() {
-                let z = c.state.position[i].z;
+                let z = c.state.position[i].z - lift;
                 if ((z / 0.004) as usize) == l {
                     sp += c.state.pressure[i];
                     sz += z;
@@ -157,11 +216,16 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
             .state
             .position
             .iter()
-            .map(|x| x.z)
+            .map(|x| x.z - lift)
             .fold(f64::INFINITY, f64::min),
         ke_peak,
         ke_free,
-        max_speed: c.state.max_speed(),
+        max_speed: c
+            .state
+            .velocity
+            .iter()
+            .map(|v| (*v - DVec3::new(0.0, 0.0, c.base_accel * c.state.time)).length())
+            .fold(0.0, f64::max),
     }
 }
 
@@ -297,6 +361,18 @@ fn porous_column_within_one_percent() {
     assert_at_rest(&o);
 }
 
+#[test]
+fn column_on_an_accelerating_base() {
+    // The base accelerates upward at 10 g from rest: the pressure must follow rho (g + a) z,
+    // through the wall acceleration term of Eq. (16). (Without it the dummies would hold only
+    // rho g z and the column would sink into the base.)
+    let mut c = column_on_base(NSIDE, 10, 0.006, 100.0, 0.6, |_| 1.0, 10.0 * 9.81);
+    let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
+    report("accelerating base h/dp = 1.5", &o);
+    assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
+    assert_at_rest(&o);
+}
+
 /// The paper's full column: 200 mm deep, c_s = 500 m/s (NOTES), porosity 0.43 up to the
 /// deposit top at 190 mm. Slow: `cargo test --release -- --ignored`.
 #[test]
@@ -308,7 +384,15 @@ fn full_columns_200_mm() {
         ("full porous h/dp = 1.5", 0.006, true),
     ] {
         let n = soil_porosity(0.184, 0.196);
-        let mut c = column(50, h, 500.0, 0.6, |z| if soil { n(z) } else { 1.0 });
+        let mut c = column_on_base(
+            12,
+            50,
+            h,
+            500.0,
+            0.6,
+            |z| if soil { n(z) } else { 1.0 },
+            0.0,
+        );
         // The acoustic period 4 H / c_s is 1.6 ms: relax over 6 periods, then 3 free.
         let o = settle(&mut c, 0.01, 2.5e-4, 0.015);
         report(name, &o);

@@ -9,6 +9,18 @@
 //! - [`forces`]: continuity, Eq. (6), and momentum, Eqs. (7)-(9).
 //! - [`integrator`]: the time integrator and the time-step limits.
 //!
+//! | Paper | What | Where |
+//! |---|---|---|
+//! | Eq. (5) | Wendland kernel and gradient | [`Wendland::w`], [`Wendland::w_and_f`] |
+//! | Eq. (6) | continuity | `forces::fluid_rates` |
+//! | Eqs. (7)-(9) | momentum, Morris viscosity, tensile term | `forces::fluid_rates` |
+//! | Eq. (10) | porosity | supplied in [`FluidState::porosity`] (coupling) |
+//! | Eqs. (11)-(12) | Tait equation of state | [`Tait::pressure`] |
+//! | Eq. (13) | `c_s` criteria | [`Solver::new`] (hydrostatic), [`SphParams::c_s`] |
+//! | Eqs. (14)-(15) | no-slip dummy velocity | `WallSet::extrapolate` |
+//! | Eq. (16) | dummy pressure with `a_w` | `WallSet::extrapolate` |
+//! | Eq. (17) | dummy density | [`Tait::density`] |
+//!
 //! Densities (NOTES errata): each particle carries the superficial density `rs = n rho`
 //! (what Eq. 6 evolves); the intrinsic density `rho = rs / n` enters the equation of state;
 //! Eqs. (7)-(8) use `rs` throughout; the volume a particle stands for is `m / rs`.
@@ -26,7 +38,7 @@ pub use forces::PressureForm;
 pub use integrator::{Solver, StepLimits};
 pub use kernel::Wendland;
 pub use state::FluidState;
-pub use wall::{ConstantVelocity, Fixed, PlanarWall, WallMotion, WallSet};
+pub use wall::{ConstantAcceleration, ConstantVelocity, Fixed, PlanarWall, WallMotion, WallSet};
 
 use crate::neighbor::GridError;
 use glam::DVec3;

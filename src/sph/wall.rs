@@ -73,6 +73,22 @@ impl WallMotion for ConstantVelocity {
     }
 }
 
+/// A wall starting from rest at `t = 0` with constant acceleration (m/s^2).
+#[derive(Debug, Clone, Copy)]
+pub struct ConstantAcceleration(pub DVec3);
+
+impl WallMotion for ConstantAcceleration {
+    fn displacement(&self, t: f64) -> DVec3 {
+        0.5 * self.0 * t * t
+    }
+    fn velocity(&self, t: f64) -> DVec3 {
+        self.0 * t
+    }
+    fn acceleration(&self, _t: f64) -> DVec3 {
+        self.0
+    }
+}
+
 /// An infinite plane through `point` with unit `normal` (into the fluid), moving rigidly.
 #[derive(Debug)]
 pub struct PlanarWall {

@@ -1,0 +1,85 @@
+//! One full integrator step of a 50,000-particle SPH tank (50 x 50 x 20 particles at
+//! dp = 4 mm, h = 5 mm, periodic in x and y, a base wall of 3 dummy layers, 30 g,
+//! c_s = 500 m/s, mu = 0.6 Pa s), on 1 and 2 threads, with the Verlet skin of 1 mm (lists
+//! rebuilt when needed) and with skin 0 (lists rebuilt every step, the worst case).
+//! Throughput is in fluid particle-steps per second.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use glam::DVec3;
+use quicksand::domain::Domain;
+use quicksand::sph::state::lattice;
+use quicksand::sph::{Fixed, FluidState, PlanarWall, Solver, SphParams, Tait, WallSet};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Duration;
+
+fn tank(skin: f64) -> (Solver, FluidState, WallSet, f64) {
+    let p = SphParams {
+        skin,
+        ..SphParams::paper()
+    };
+    let (nx, nz) = (50, 20);
+    let side = nx as f64 * p.dp;
+    let height = nz as f64 * p.dp;
+    let domain = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(side, side, height + 0.02),
+        [true, true, false],
+    )
+    .unwrap();
+    let eos = Tait::new(p.rho0, p.c_s);
+    let g = p.gravity.length();
+    let pos = lattice(DVec3::ZERO, [nx, nx, nz], p.dp);
+    let n = pos.len();
+    let rho = pos
+        .iter()
+        .map(|x| eos.density(p.rho0 * g * (height - x.z)))
+        .collect();
+    let mut s = FluidState::on_lattice(pos, p.dp, vec![1.0; n], rho, &eos).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for v in s.velocity.iter_mut() {
+        *v = 0.05
+            * DVec3::new(
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+            );
+    }
+    let mut walls = WallSet::new(
+        vec![PlanarWall {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+            motion: Box::new(Fixed),
+        }],
+        &domain,
+        &p,
+    )
+    .unwrap();
+    let solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    let dt = solver.limits(&s).max_dt();
+    (solver, s, walls, dt)
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sph_step_50k");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(8));
+    group.throughput(Throughput::Elements(50_000));
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for (name, skin) in [("skin_1mm", 0.001), ("rebuild_every_step", 0.0)] {
+            let (mut solver, mut s, mut walls, dt) = tank(skin);
+            pool.install(|| solver.step(&mut s, &mut walls, dt).unwrap());
+            group.bench_function(format!("{name}/threads_{threads}"), |b| {
+                b.iter(|| pool.install(|| solver.step(&mut s, &mut walls, dt).unwrap()))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
