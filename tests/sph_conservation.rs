@@ -296,3 +296,46 @@ fn bad_setups_are_refused_with_reasons() {
     );
     assert!(fixed.is_ok());
 }
+
+#[test]
+fn verlet_skin_gives_the_same_flow_as_rebuilding_every_step() {
+    // The sliding base's dummies cross the periodic sides and are wrapped at rebuilds; the
+    // result must not depend on when the lists are rebuilt (beyond summation-order round-off).
+    let run = |skin: f64| {
+        let (domain, p, mut s, mut walls) = walled_case();
+        let p = SphParams { skin, ..p };
+        let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+        let dt = 0.9 * solver.limits(&s).max_dt();
+        for _ in 0..150 {
+            solver.step(&mut s, &mut walls, dt).unwrap();
+        }
+        (s, solver.rebuilds())
+    };
+    let (a, ra) = run(0.0);
+    let (b, rb) = run(0.001);
+    assert_eq!(ra, 151, "skin 0 rebuilds at every evaluation");
+    assert!(rb > 2 && rb < 50, "skin 1 mm rebuilt {rb} times");
+    let scale = a.max_speed();
+    let dv = a
+        .velocity
+        .iter()
+        .zip(&b.velocity)
+        .map(|(x, y)| (*x - *y).length())
+        .fold(0.0, f64::max);
+    let domain = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(0.048, 0.048, 0.05),
+        [true, true, false],
+    )
+    .unwrap();
+    let dx = a
+        .position
+        .iter()
+        .zip(&b.position)
+        .map(|(x, y)| domain.min_image(*x - *y).length())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "skin 0 vs 1 mm: max velocity difference {dv:.2e} m/s of {scale:.2e}; position {dx:.2e} m; rebuilds {ra} vs {rb}"
+    );
+    assert!(dv < 1e-9 * scale && dx < 1e-12, "dv {dv}, dx {dx}");
+}

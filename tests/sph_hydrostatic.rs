@@ -22,7 +22,8 @@ use glam::DVec3;
 use quicksand::domain::Domain;
 use quicksand::sph::state::lattice;
 use quicksand::sph::{
-    ConstantAcceleration, Fixed, FluidState, PlanarWall, Solver, SphParams, Tait, WallSet,
+    ConstantAcceleration, Fixed, FluidState, PlanarWall, PressureForm, Solver, SphParams, Tait,
+    WallSet,
 };
 
 const G30: f64 = 30.0 * 9.81;
@@ -406,4 +407,38 @@ fn full_columns_200_mm() {
         }
         assert_at_rest(&o);
     }
+}
+
+#[test]
+fn paper_pressure_form_is_unbalanced_across_a_porosity_step() {
+    // Why the volume form is the default: at rest, in the hydrostatic state, the first
+    // evaluation of each form across the soil surface (0.43 -> 1 over 12 mm). The total
+    // acceleration (pressure, gravity and the buoyancy reaction) should vanish; the lattice
+    // moment alone leaves (1 - M) g / n, about 12 m/s^2 at n = 0.43.
+    let worst = |form: PressureForm| {
+        let mut c = column(10, 0.005, 100.0, 0.6, soil_porosity(0.016, 0.028));
+        let mut p = *c.solver.params();
+        p.form = form;
+        let domain = Domain::new(
+            DVec3::ZERO,
+            DVec3::new(NSIDE as f64 * 0.004, NSIDE as f64 * 0.004, c.surface + 0.02),
+            [true, true, false],
+        )
+        .unwrap();
+        c.solver = Solver::new(&domain, p, &c.state, &mut c.walls).unwrap();
+        let dt = 1e-9;
+        c.solver.step(&mut c.state, &mut c.walls, dt).unwrap();
+        (0..c.state.len())
+            .filter(|&i| c.surface - c.state.position[i].z > 0.008)
+            .map(|i| {
+                (c.state.acceleration[i] + c.state.external_force[i] / c.state.mass[i]).length()
+            })
+            .fold(0.0, f64::max)
+    };
+    let (paper, volume) = (worst(PressureForm::Paper), worst(PressureForm::Volume));
+    eprintln!(
+        "largest residual acceleration below two rows: paper form {paper:.1} m/s^2, volume form {volume:.1} m/s^2"
+    );
+    assert!(volume < 0.05 * G30, "volume form {volume}");
+    assert!(paper > 0.5 * G30, "paper form {paper}");
 }
