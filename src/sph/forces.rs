@@ -105,13 +105,28 @@ pub(crate) fn fluid_rates(
     acc: &mut [DVec3],
     drs: &mut [f64],
 ) {
+    // One monomorphised loop per form, so that the form is not tested per pair.
+    match c.form {
+        PressureForm::Volume => rates::<true>(list, points, shifts, kernel, c, acc, drs),
+        PressureForm::Paper => rates::<false>(list, points, shifts, kernel, c, acc, drs),
+    }
+}
+
+fn rates<const VOLUME: bool>(
+    list: &NeighborList,
+    points: &[Point],
+    shifts: &[DVec3; 27],
+    kernel: &Wendland,
+    c: &PairConstants,
+    acc: &mut [DVec3],
+    drs: &mut [f64],
+) {
     let support2 = kernel.support2();
-    let volume_form = c.form == PressureForm::Volume;
     acc.par_iter_mut()
         .zip(drs.par_iter_mut())
         .enumerate()
         .for_each(|(i, (a_out, d_out))| {
-            let pi = &points[i];
+            let pi = points[i];
             let mut a = DVec3::ZERO;
             let mut d = 0.0;
             for nb in list.of(i) {
@@ -122,11 +137,11 @@ pub(crate) fn fluid_rates(
                     // Inside the Verlet skin but outside the kernel.
                     continue;
                 }
-                let (w, f) = kernel.w_and_f(r2);
+                let (w, f) = kernel.w_and_f_inside(r2);
                 let grad = f * r;
                 let inv_rr = pi.inv_rs * pj.inv_rs;
                 // Eq. (7) pressure term with the tensile correction of Eq. (9).
-                let (ai, aj) = if volume_form {
+                let (ai, aj) = if VOLUME {
                     (pi.pv * inv_rr, pj.pv * inv_rr)
                 } else {
                     (pi.pv, pj.pv)
@@ -144,10 +159,10 @@ pub(crate) fn fluid_rates(
                 let visc = pj.m * c.mu_sum * f * r2 * inv_rr / (r2 + c.eta2);
                 a += visc * (pi.v_visc - pj.v_visc);
                 // Eq. (6), with m_j (paper) or V_j = m_j / rs_j (volume form).
-                let mc = if volume_form { pj.m * pj.inv_rs } else { pj.m };
+                let mc = if VOLUME { pj.m * pj.inv_rs } else { pj.m };
                 d += mc * (pi.v_cont - pj.v_cont).dot(grad);
             }
             *a_out = a + c.gravity;
-            *d_out = if volume_form { d / pi.inv_rs } else { d };
+            *d_out = if VOLUME { d / pi.inv_rs } else { d };
         });
 }

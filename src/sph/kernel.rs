@@ -86,6 +86,16 @@ impl Wendland {
         (self.alpha * t3 * t * (1.0 + 2.0 * q), self.grad_factor * t3)
     }
 
+    /// As [`Wendland::w_and_f`] for a caller that has already checked `r2 < 4 h^2`.
+    #[inline]
+    pub fn w_and_f_inside(&self, r2: f64) -> (f64, f64) {
+        debug_assert!(r2 < self.support2);
+        let q = r2.sqrt() * self.inv_h;
+        let t = 1.0 - 0.5 * q;
+        let t3 = t * t * t;
+        (self.alpha * t3 * t * (1.0 + 2.0 * q), self.grad_factor * t3)
+    }
+
     /// `grad_i W(|r_ij|, h)` (1/m^4) for `r_ij = x_i - x_j`.
     #[inline]
     pub fn grad(&self, r_ij: DVec3) -> DVec3 {
@@ -157,6 +167,8 @@ mod tests {
             // dW/dr agrees with the vector form.
             let rl = r.length();
             assert!((k.dw_dr(rl) * r / rl - g).length() < 1e-9 * scale);
+            let r2 = r.length_squared();
+            assert_eq!(k.w_and_f(r2), k.w_and_f_inside(r2));
         }
     }
 }
