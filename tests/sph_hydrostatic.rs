@@ -363,6 +363,17 @@ fn porous_column_within_one_percent() {
 }
 
 #[test]
+fn porous_column_at_twice_the_sound_speed() {
+    // NOTES: results must not hinge on c_s. At 200 m/s instead of 100 m/s the settled porous
+    // column meets the same figure (relaxation time halved with the acoustic period).
+    let mut c = column(10, 0.006, 200.0, 0.6, soil_porosity(0.016, 0.028));
+    let o = settle(&mut c, RELAX.0, 0.5 * RELAX.1, RELAX.2);
+    report("porous h/dp = 1.5 at c_s = 200 m/s", &o);
+    assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
+    assert_at_rest(&o);
+}
+
+#[test]
 fn column_on_an_accelerating_base() {
     // The base accelerates upward at 10 g from rest: the pressure must follow rho (g + a) z,
     // through the wall acceleration term of Eq. (16). (Without it the dummies would hold only
