@@ -284,6 +284,24 @@ fn bad_setups_are_refused_with_reasons() {
     sl.external_force.pop();
     let e = solver.step(&mut sl, &mut walls, 1e-6).unwrap_err();
     assert!(e.to_string().contains("external_force"), "{e}");
+    // Porosity and external force are checked at every step (the coupling rewrites them).
+    let mut sp = s.clone();
+    sp.porosity[4] = 1.5;
+    let e = solver
+        .step(&mut sp, &mut walls, 1e-6)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("id 4") && e.contains("porosity") && e.contains("1.5"),
+        "{e}"
+    );
+    let mut sf = s.clone();
+    sf.external_force[6].z = f64::NAN;
+    let e = solver
+        .step(&mut sf, &mut walls, 1e-6)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("id 6") && e.contains("external_force"), "{e}");
     // A fixed wall at rest accepts the fluid.
     let fixed = WallSet::new(
         vec![PlanarWall {

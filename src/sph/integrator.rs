@@ -259,6 +259,29 @@ impl Solver {
                 });
             }
         }
+        // The inputs the coupling rewrites between steps.
+        let bad = (0..nf).into_par_iter().position_first(|i| {
+            let n = state.porosity[i];
+            !(n.is_finite() && n > 0.0 && n <= 1.0 && state.external_force[i].is_finite())
+        });
+        if let Some(i) = bad {
+            let n = state.porosity[i];
+            return Err(if n.is_finite() && n > 0.0 && n <= 1.0 {
+                SphError::BadValue {
+                    field: "external_force",
+                    id: state.id[i],
+                    value: state.external_force[i].max_element(),
+                    allowed: "must be finite",
+                }
+            } else {
+                SphError::BadValue {
+                    field: "porosity",
+                    id: state.id[i],
+                    value: n,
+                    allowed: "must lie in (0, 1]",
+                }
+            });
+        }
         for buf in [&mut self.v_half, &mut self.v_pred, &mut self.body_acc] {
             buf.resize(nf, DVec3::ZERO);
         }
