@@ -137,8 +137,9 @@ fn rates<const VOLUME: bool>(
                     // Inside the Verlet skin but outside the kernel.
                     continue;
                 }
+                // grad W = f r: kept as the scalar f, so that each term below multiplies r
+                // (or a velocity difference) once by a scalar coefficient.
                 let (w, f) = kernel.w_and_f_inside(r2);
-                let grad = f * r;
                 let inv_rr = pi.inv_rs * pj.inv_rs;
                 // Eq. (7) pressure term with the tensile correction of Eq. (9).
                 let (ai, aj) = if VOLUME {
@@ -154,13 +155,13 @@ fn rates<const VOLUME: bool>(
                 };
                 let ratio = w * c.inv_w_dp;
                 let ratio2 = ratio * ratio;
-                a -= (pj.m * (sum + rij * ratio2 * ratio2)) * grad;
+                let pressure = -pj.m * (sum + rij * ratio2 * ratio2) * f;
                 // Eq. (8): r . grad W = f r^2.
                 let visc = pj.m * c.mu_sum * f * r2 * inv_rr / (r2 + c.eta2);
-                a += visc * (pi.v_visc - pj.v_visc);
+                a += pressure * r + visc * (pi.v_visc - pj.v_visc);
                 // Eq. (6), with m_j (paper) or V_j = m_j / rs_j (volume form).
                 let mc = if VOLUME { pj.m * pj.inv_rs } else { pj.m };
-                d += mc * (pi.v_cont - pj.v_cont).dot(grad);
+                d += mc * f * (pi.v_cont - pj.v_cont).dot(r);
             }
             *a_out = a + c.gravity;
             *d_out = if VOLUME { d / pi.inv_rs } else { d };
