@@ -357,3 +357,41 @@ fn verlet_skin_gives_the_same_flow_as_rebuilding_every_step() {
     );
     assert!(dv < 1e-9 * scale && dx < 1e-12, "dv {dv}, dx {dx}");
 }
+
+#[test]
+fn restart_from_a_copied_state_continues_bit_for_bit() {
+    // Checkpoint contract: the state (with its list anchors) is all a run needs. A fresh
+    // solver and wall set for a copy of the state at step 150 give the same bits at step 300 as
+    // the uninterrupted run, across list rebuilds and a sliding wall.
+    let steps = |s: &mut FluidState, walls: &mut WallSet, solver: &mut Solver, n: usize| {
+        let dt = 2e-5;
+        for _ in 0..n {
+            solver.step(s, walls, dt).unwrap();
+        }
+    };
+    let (domain, p, mut a, mut walls_a) = walled_case();
+    let mut solver_a = Solver::new(&domain, p, &a, &mut walls_a).unwrap();
+    steps(&mut a, &mut walls_a, &mut solver_a, 150);
+    let checkpoint = a.clone();
+    steps(&mut a, &mut walls_a, &mut solver_a, 150);
+
+    let (_, _, _, mut walls_b) = walled_case();
+    let mut b = checkpoint;
+    let mut solver_b = Solver::new(&domain, p, &b, &mut walls_b).unwrap();
+    steps(&mut b, &mut walls_b, &mut solver_b, 150);
+    eprintln!(
+        "rebuilds: uninterrupted {}, restarted {}",
+        solver_a.rebuilds(),
+        solver_b.rebuilds()
+    );
+    assert!(solver_a.rebuilds() >= 3 && solver_b.rebuilds() >= 2);
+    let bits = |s: &FluidState| -> Vec<u64> {
+        s.position
+            .iter()
+            .chain(&s.velocity)
+            .flat_map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+            .chain(s.superficial_density.iter().map(|x| x.to_bits()))
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+}

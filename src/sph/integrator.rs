@@ -29,7 +29,11 @@
 //!
 //! Neighbour lists reach `2h + skin` and are rebuilt (positions wrapped into the periodic box
 //! at that moment) when some point has moved more than `skin / 2` since the last build; every
-//! reduction is order-fixed, so the bits do not depend on the thread count.
+//! reduction is order-fixed, so the bits do not depend on the thread count. The positions of
+//! the last build and its time are kept in the state ([`FluidState::list_anchor`]); a new
+//! solver for a restored state rebuilds the same lists from them, so a restart continues bit
+//! for bit. Dummies of a sliding wall are brought into the periodic box by whole periods chosen
+//! at each build from the wall's displacement alone, for the same reason.
 
 use super::eos::Tait;
 use super::forces::{PairConstants, Point, fluid_rates};
@@ -355,6 +359,10 @@ impl Solver {
         for k in 0..walls.len() {
             self.points_x[nf + k] = walls.position(k);
         }
+        if !self.built && self.params.skin > 0.0 && state.list_anchor.len() == nf {
+            // A restored state: rebuild the lists it was using, from its anchors.
+            self.rebuild_from_anchor(state, walls, t);
+        }
         let need = !self.built
             || self.params.skin == 0.0
             || self.x_at_build.len() != n
@@ -366,7 +374,7 @@ impl Solver {
                 .reduce(|| 0.0, f64::max)
                 > 0.25 * self.params.skin * self.params.skin;
         if need {
-            self.rebuild(state, walls);
+            self.rebuild(state, walls, t);
         }
         // Fluid points and the fields the walls read.
         let eos = self.eos;
@@ -434,19 +442,43 @@ impl Solver {
 
     /// Wraps every point into the periodic box, bins, and builds the lists: fluid particles
     /// see fluid and dummies, dummies see fluid only.
-    fn rebuild(&mut self, state: &mut FluidState, walls: &mut WallSet) {
+    fn rebuild(&mut self, state: &mut FluidState, walls: &mut WallSet, t: f64) {
         let nf = state.len();
         let domain = self.domain;
         for (i, x) in state.position.iter_mut().enumerate() {
             *x = domain.wrap(*x).0;
             self.points_x[i] = *x;
         }
+        walls.wrap_periods(&domain);
         for k in 0..walls.len() {
-            let x = self.points_x[nf + k];
-            let w = domain.wrap(x).0;
-            walls.offset[k] += w - x;
             self.points_x[nf + k] = walls.position(k);
         }
+        state.list_anchor.clear();
+        state.list_anchor.extend_from_slice(&state.position);
+        state.list_time = t;
+        self.build_lists(nf);
+    }
+
+    /// The lists of the last build recorded in `state`: fluid at its anchors, walls as they
+    /// stood at the anchor time. Leaves `points_x` at the present time `t`.
+    fn rebuild_from_anchor(&mut self, state: &FluidState, walls: &mut WallSet, t: f64) {
+        let nf = state.len();
+        walls.move_to(state.list_time);
+        walls.wrap_periods(&self.domain);
+        self.points_x[..nf].copy_from_slice(&state.list_anchor);
+        for k in 0..walls.len() {
+            self.points_x[nf + k] = walls.position(k);
+        }
+        self.build_lists(nf);
+        walls.move_to(t);
+        self.points_x[..nf].copy_from_slice(&state.position);
+        for k in 0..walls.len() {
+            self.points_x[nf + k] = walls.position(k);
+        }
+    }
+
+    /// Bins `points_x` and builds the lists from it.
+    fn build_lists(&mut self, nf: usize) {
         self.grid.bin(&self.points_x);
         let nf32 = nf as u32;
         self.list

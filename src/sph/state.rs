@@ -6,7 +6,8 @@
 //! and an external force (N) that the coupling fills (the `f_int` of Eq. 7, with its sign).
 //!
 //! The integrator also keeps the rates of its last force evaluation (acceleration without the
-//! external force, density rate), so that a restored checkpoint continues bit for bit.
+//! external force, density rate) and the positions at its last neighbour-list build, so that a
+//! restored checkpoint continues bit for bit.
 //!
 //! Positions along periodic axes lie in the box up to half the Verlet skin: they are wrapped
 //! when the neighbour lists are rebuilt, not every step.
@@ -46,6 +47,13 @@ pub struct FluidState {
     /// Whether `acceleration` and `density_rate` belong to the present state. Clear it after
     /// changing positions, velocities or porosity by hand to force a fresh evaluation.
     pub rates_valid: bool,
+    /// Fluid positions at the last neighbour-list build, and its time (s): a solver created
+    /// for a restored state rebuilds the very same lists from them, so that a run continues
+    /// bit for bit. Empty before the first build (or to force a fresh one).
+    #[serde(default)]
+    pub list_anchor: Vec<DVec3>,
+    #[serde(default)]
+    pub list_time: f64,
 }
 
 impl FluidState {
@@ -91,6 +99,8 @@ impl FluidState {
             acceleration: vec![DVec3::ZERO; n],
             density_rate: vec![0.0; n],
             rates_valid: false,
+            list_anchor: Vec::new(),
+            list_time: 0.0,
             position: positions,
         };
         s.validate()?;

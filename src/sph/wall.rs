@@ -116,8 +116,10 @@ pub struct WallSet {
     walls: Vec<PlanarWall>,
     /// Dummy positions with the wall at its initial place (m).
     reference: Vec<DVec3>,
-    /// Whole periods added to keep dummies of a sliding wall inside periodic axes (m).
-    pub(crate) offset: Vec<DVec3>,
+    /// Whole periods added to keep dummies of a sliding wall inside periodic axes, fixed at
+    /// each list build from the wall's displacement alone (so a restart recomputes them).
+    periods: Vec<[i32; 3]>,
+    lengths: DVec3,
     wall_of: Vec<u32>,
     volume: f64,
     /// Per wall at the present time: displacement, velocity, acceleration.
@@ -131,7 +133,8 @@ impl WallSet {
         WallSet {
             walls: Vec::new(),
             reference: Vec::new(),
-            offset: Vec::new(),
+            periods: Vec::new(),
+            lengths: DVec3::ZERO,
             wall_of: Vec::new(),
             volume: 0.0,
             kinematics: Vec::new(),
@@ -201,7 +204,8 @@ impl WallSet {
             }
         }
         let n = set.reference.len();
-        set.offset = vec![DVec3::ZERO; n];
+        set.periods = vec![[0; 3]; n];
+        set.lengths = domain.lengths();
         set.dummies = vec![
             Dummy {
                 velocity: DVec3::ZERO,
@@ -260,7 +264,19 @@ impl WallSet {
     /// Position of dummy `k` at the present kinematics (m).
     #[inline]
     pub fn position(&self, k: usize) -> DVec3 {
-        self.reference[k] + self.kinematics[self.wall_of[k] as usize][0] + self.offset[k]
+        let p = self.periods[k];
+        self.reference[k]
+            + self.kinematics[self.wall_of[k] as usize][0]
+            + DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) * self.lengths
+    }
+
+    /// Chooses, for the present kinematics, the whole periods that bring every dummy into the
+    /// periodic box (at a list build).
+    pub(crate) fn wrap_periods(&mut self, domain: &Domain) {
+        for k in 0..self.reference.len() {
+            let x = self.reference[k] + self.kinematics[self.wall_of[k] as usize][0];
+            self.periods[k] = domain.wrap(x).1;
+        }
     }
 
     /// Velocity `u_0` of the wall of dummy `k` (m/s).
