@@ -302,6 +302,15 @@ fn bad_setups_are_refused_with_reasons() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("id 6") && e.contains("external_force"), "{e}");
+    // Eq. (13): c_s = 40 m/s allows 4 m/s.
+    let mut sm = s.clone();
+    assert!(solver.check_mach(&sm).is_ok());
+    sm.velocity[9] = DVec3::new(4.5, 0.0, 0.0);
+    let e = solver.check_mach(&sm).unwrap_err().to_string();
+    assert!(
+        e.contains("id 9") && e.contains("4.5") && e.contains("Eq. 13"),
+        "{e}"
+    );
     // A fixed wall at rest accepts the fluid.
     let fixed = WallSet::new(
         vec![PlanarWall {

@@ -235,6 +235,23 @@ impl Solver {
         }
     }
 
+    /// Eq. (13): the density error is about `M^2` for Mach number `M = |u|/c_s`, so the paper
+    /// keeps `c_s >= 10 u_max`. Refuses a state faster than `c_s / 10`, naming the particle and
+    /// both speeds (the step does not call it: a transient may pass; the caller decides).
+    pub fn check_mach(&self, state: &FluidState) -> Result<(), SphError> {
+        let limit = 0.1 * self.params.c_s;
+        match (0..state.len()).find(|&i| state.velocity[i].length() > limit) {
+            Some(i) => Err(SphError::BadValue {
+                field: "velocity",
+                id: state.id[i],
+                value: state.velocity[i].length(),
+                allowed: "must stay below c_s / 10 (Eq. 13: Mach <= 0.1 keeps the density error \
+                          under 1 %); raise c_s",
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// Advances by `dt` (s); see the module doc for the scheme. On error the state may be
     /// partly advanced and should be discarded.
     pub fn step(
