@@ -16,7 +16,7 @@
 //! | Eqs. (7)-(9) | momentum, Morris viscosity, tensile term | `forces::fluid_rates` |
 //! | Eq. (10) | porosity | supplied in [`FluidState::porosity`] (coupling) |
 //! | Eqs. (11)-(12) | Tait equation of state | [`Tait::pressure`] |
-//! | Eq. (13) | `c_s` criteria | [`Solver::new`] (hydrostatic), [`SphParams::c_s`] |
+//! | Eq. (13) | `c_s` criteria | [`Solver::check_mach`], [`Solver::new`] (hydrostatic) |
 //! | Eqs. (14)-(15) | no-slip dummy velocity | `WallSet::extrapolate` |
 //! | Eq. (16) | dummy pressure with `a_w` | `WallSet::extrapolate` |
 //! | Eq. (17) | dummy density | [`Tait::density`] |
