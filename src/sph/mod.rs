@@ -25,6 +25,17 @@
 //! (what Eq. 6 evolves); the intrinsic density `rho = rs / n` enters the equation of state;
 //! Eqs. (7)-(8) use `rs` throughout; the volume a particle stands for is `m / rs`.
 //! Units are SI: m, kg, s, N, Pa.
+//!
+//! Deviations and known discretisation facts (tests in `tests/sph_*.rs` measure each):
+//! - the default [`PressureForm::Volume`] discretises Eqs. (6)-(7) with volumes `m/rs`; the
+//!   printed form ([`PressureForm::Paper`]) is kept as an option but leaves accelerations of
+//!   order `g` across a porosity step (0.43 -> 1), so the porous column needs the volume form;
+//! - at the paper's `h/dp = 1.25` the kernel's lattice moments are 0.982 (pressure gradient)
+//!   and 0.970 (Morris viscous operator) instead of 1: hydrostatic pressure settles 1.8-2 %
+//!   above `rho g z` and steady Poiseuille flow 3 % above the series. At `h/dp = 1.5` both
+//!   are within 1 % (0.3 % and 1.5 % measured);
+//! - the CFL limit uses the porous wave speed `c_s / sqrt(n)`;
+//! - Eq. (16) uses `rs (g + f/m - a_w)`, equal to the paper's `rho (g - a_w)` for pure fluid.
 
 pub mod eos;
 pub mod forces;
