@@ -61,8 +61,9 @@ pub(crate) struct Point {
     pub v_visc: DVec3,
     /// Velocity for continuity (m/s): the fluid's own, or the wall's `u_0`.
     pub v_cont: DVec3,
-    /// Mass (kg).
-    pub m: f64,
+    /// Mass `m` (kg) for the paper form, volume `V = m / rs` (m^3) for the volume form, in
+    /// which `m_j / (rs_i rs_j) = V_j / rs_i` lets the `1 / rs_i` leave the pair loop.
+    pub mw: f64,
     /// `1 / rs` (m^3/kg).
     pub inv_rs: f64,
     /// `P / rs^2` for the paper form, `P` for the volume form; its sign is the pressure's.
@@ -84,6 +85,15 @@ pub(crate) struct PairConstants {
 }
 
 impl PressureForm {
+    /// The value a point carries in [`Point::mw`] for mass `m` and density `rs`.
+    #[inline]
+    pub(crate) fn mw(self, m: f64, rs: f64) -> f64 {
+        match self {
+            PressureForm::Paper => m,
+            PressureForm::Volume => m / rs,
+        }
+    }
+
     /// The value a point carries in [`Point::pv`] for pressure `p` and density `rs`.
     #[inline]
     pub(crate) fn pv(self, p: f64, rs: f64) -> f64 {
@@ -140,30 +150,31 @@ fn rates<const VOLUME: bool>(
                 // grad W = f r: kept as the scalar f, so that each term below multiplies r
                 // (or a velocity difference) once by a scalar coefficient.
                 let (w, f) = kernel.w_and_f_inside(r2);
-                let inv_rr = pi.inv_rs * pj.inv_rs;
-                // Eq. (7) pressure term with the tensile correction of Eq. (9).
-                let (ai, aj) = if VOLUME {
-                    (pi.pv * inv_rr, pj.pv * inv_rr)
-                } else {
-                    (pi.pv, pj.pv)
-                };
-                let sum = ai + aj;
-                let rij = if ai > 0.0 && aj > 0.0 {
+                // Eq. (7) pressure term with the tensile correction of Eq. (9). In the volume
+                // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
+                // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
+                // applied after the loop.
+                let sum = pi.pv + pj.pv;
+                let rij = if pi.pv > 0.0 && pj.pv > 0.0 {
                     0.01 * sum
                 } else {
-                    0.2 * (ai.abs() + aj.abs())
+                    0.2 * (pi.pv.abs() + pj.pv.abs())
                 };
                 let ratio = w * c.inv_w_dp;
                 let ratio2 = ratio * ratio;
-                let pressure = -pj.m * (sum + rij * ratio2 * ratio2) * f;
-                // Eq. (8): r . grad W = f r^2.
-                let visc = pj.m * c.mu_sum * f * r2 * inv_rr / (r2 + c.eta2);
+                let pressure = -pj.mw * (sum + rij * ratio2 * ratio2) * f;
+                // Eq. (8): r . grad W = f r^2; `1 / (rs_i rs_j)` (paper) or `1 / rs_i` after
+                // the loop (volume form).
+                let visc = if VOLUME {
+                    pj.mw * c.mu_sum * f * r2 / (r2 + c.eta2)
+                } else {
+                    pj.mw * c.mu_sum * f * r2 * pi.inv_rs * pj.inv_rs / (r2 + c.eta2)
+                };
                 a += pressure * r + visc * (pi.v_visc - pj.v_visc);
-                // Eq. (6), with m_j (paper) or V_j = m_j / rs_j (volume form).
-                let mc = if VOLUME { pj.m * pj.inv_rs } else { pj.m };
-                d += mc * f * (pi.v_cont - pj.v_cont).dot(r);
+                // Eq. (6), with m_j (paper) or V_j (volume form, times rs_i after the loop).
+                d += pj.mw * f * (pi.v_cont - pj.v_cont).dot(r);
             }
-            *a_out = a + c.gravity;
+            *a_out = if VOLUME { a * pi.inv_rs } else { a } + c.gravity;
             *d_out = if VOLUME { d / pi.inv_rs } else { d };
         });
 }

@@ -408,7 +408,7 @@ impl Solver {
                     x: self.points_x[i],
                     v_visc: self.v_pred[i],
                     v_cont: self.v_pred[i],
-                    m: state.mass[i],
+                    mw: form.mw(state.mass[i], rs),
                     inv_rs: 1.0 / rs,
                     pv: form.pv(*p, rs),
                 };
@@ -441,7 +441,7 @@ impl Solver {
                     x: self.points_x[nf + k],
                     v_visc: d.velocity,
                     v_cont: walls_ref.wall_velocity(k),
-                    m: rs * volume,
+                    mw: form.mw(rs * volume, rs),
                     inv_rs: 1.0 / rs,
                     pv: form.pv(d.pressure, rs),
                 };
