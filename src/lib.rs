@@ -32,3 +32,4 @@ pub mod coupling;
 pub mod domain;
 pub mod geometry;
 pub mod neighbor;
+pub mod sph;
