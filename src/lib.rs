@@ -8,7 +8,9 @@
 //! # The main loop (paper Section 2.4), as it is being built
 //! One SPH step of the pore fluid, then the fluid-grain interaction forces, then N DEM
 //! sub-steps with those forces held. Built so far: the grain geometry every DEM sub-step rests
-//! on — shapes, mass properties, the broad phase, and the narrow phase of block contacts.
+//! on (shapes, mass properties, the broad phase, the narrow phase of block contacts), the SPH
+//! pore fluid on its own ([`sph`], porosity supplied from outside), and the drag laws of the
+//! coupling ([`coupling`]).
 //!
 //! # Where the paper lives in the code
 //! | paper | what | where |
@@ -20,6 +22,9 @@
 //! | Sec. 2.2 | contact point at the centroid of the overlap volume | [`geometry::overlap_block_block`], [`geometry::overlap_block_wall`] |
 //! | Table 1 | spheres (rolling friction applies to them only) | [`geometry::Sphere`], [`geometry::contact_sphere`] |
 //! | Sec. 2.4 | cell grid for neighbour search, periodic sides | [`neighbor`], [`domain`] |
+//! | Eqs. 5-17 | SPH kernel, continuity, momentum, equation of state, walls | [`sph`] (its own table) |
+//! | Eqs. 19, 22-25 | drag (Ergun / Wen-Yu) and total interaction force | [`coupling::drag`] |
+//! | Eq. 32 (erratum) | Kozeny-Carman permeability | [`coupling::kozeny_carman_permeability`] |
 //!
 //! # Contact geometry definitions (NOTES, "contact geometry choices")
 //! Block-block: contact point = centroid of the overlap volume; normal = area vector of the
