@@ -3,6 +3,7 @@
 //!
 //! Units are SI throughout (m, kg, s, N, Pa).
 
+pub mod dem;
 pub mod domain;
 pub mod geometry;
 pub mod neighbor;

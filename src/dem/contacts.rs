@@ -1,0 +1,296 @@
+//! Grain-grain contacts: persistent per-pair state, the parallel per-pair force pass, and the
+//! fixed-order gather onto grains.
+//!
+//! Every candidate pair of the broad phase has a slot holding its contact history (shear
+//! displacement, rolling moment) and its narrow-phase cache. Slots are sorted by a
+//! [`ContactKey`] made of the two grains' ids and the periodic shift between their *unwrapped*
+//! positions, which does not change when a grain is wrapped into the box: on a rebuild the new
+//! candidate list is sorted by key and merged with the old one, so that history survives
+//! rebuilds and periodic wraps, and the slot order (hence every sum) is independent of the
+//! grid's traversal and of the thread count.
+//!
+//! Forces are computed per pair in parallel into a per-pair buffer; each grain then sums its
+//! pairs in the order of a CSR table built at rebuild (gather, not scatter: no atomics).
+
+use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
+use super::{GrainState, Shape, ShapeLibrary};
+use crate::domain::{Domain, Image};
+use crate::geometry::Pose;
+use crate::geometry::contact_sphere::{contact_block_sphere, contact_sphere_sphere};
+use crate::geometry::narrow::{NarrowStats, PairCache, narrow_block_block};
+use crate::geometry::overlap_block_block::OverlapScratch;
+use crate::neighbor::CandidatePair;
+use glam::{DMat3, DVec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Identity of a grain-grain contact: ids `a < b` and the periodic shift `k` (box lengths per
+/// axis) such that the separation is `unwrapped(b) + k L - unwrapped(a)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct ContactKey {
+    pub a: u64,
+    pub b: u64,
+    pub shift: [i32; 3],
+}
+
+/// One candidate pair: grain indices (`id[a] < id[b]`), the image of `b` seen from `a`, and its
+/// persistent state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(crate) struct PairSlot {
+    pub a: u32,
+    pub b: u32,
+    pub image: Image,
+    pub key: ContactKey,
+    pub hist: ContactHistory,
+    pub cache: PairCache,
+    pub hint: u32,
+}
+
+/// What one pair did this step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct PairOut {
+    /// Force on `b` (N); `a` gets the opposite.
+    pub force: DVec3,
+    /// Torques about each centroid (N m).
+    pub torque_a: DVec3,
+    pub torque_b: DVec3,
+    /// Signed normal force (N).
+    pub fn_: f64,
+    /// Overlap depth (m), 0 when not touching.
+    pub depth: f64,
+    /// Lever arms |contact point - centroid| (m).
+    pub arm_a: f64,
+    pub arm_b: f64,
+    /// Contact point (world, relative to `a`'s centroid) (m).
+    pub branch: DVec3,
+}
+
+/// Per-task scratch for the pair pass.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct PairScratch {
+    pub overlap: OverlapScratch,
+    pub stats: NarrowStats,
+}
+
+/// The persistent grain-grain contact list.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ContactList {
+    pub slots: Vec<PairSlot>,
+    pub out: Vec<PairOut>,
+    /// `csr[csr_start[k]..csr_start[k + 1]]`: the pairs of grain `k` as `(pair, is_b)`.
+    pub csr_start: Vec<u32>,
+    pub csr: Vec<(u32, bool)>,
+    spare: Vec<PairSlot>,
+    cursor: Vec<u32>,
+}
+
+/// Read-only inputs of the pair pass.
+pub(crate) struct PairInputs<'a> {
+    pub state: &'a GrainState,
+    pub rot: &'a [DMat3],
+    pub library: &'a ShapeLibrary,
+    pub domain: &'a Domain,
+    pub law: &'a ContactLaw,
+    pub dt: f64,
+}
+
+impl ContactList {
+    /// Replaces the candidate pairs with `pairs` (grid order), carrying the state of pairs
+    /// that were already candidates. Allocation-free once buffers have grown.
+    pub fn rebuild(&mut self, pairs: &[CandidatePair], state: &GrainState) {
+        self.spare.clear();
+        for p in pairs {
+            let (mut a, mut b, mut image) = (p.i, p.j, p.image);
+            if state.id[a as usize] > state.id[b as usize] {
+                std::mem::swap(&mut a, &mut b);
+                image = image.inverse();
+            }
+            let s = image.periods();
+            let (pa, pb) = (state.periods[a as usize], state.periods[b as usize]);
+            let key = ContactKey {
+                a: state.id[a as usize],
+                b: state.id[b as usize],
+                shift: [
+                    s[0] - pb[0] + pa[0],
+                    s[1] - pb[1] + pa[1],
+                    s[2] - pb[2] + pa[2],
+                ],
+            };
+            self.spare.push(PairSlot {
+                a,
+                b,
+                image,
+                key,
+                hist: ContactHistory::default(),
+                cache: PairCache::new(DVec3::ZERO),
+                hint: 0,
+            });
+        }
+        self.spare.sort_unstable_by_key(|s| s.key);
+        // Merge: both lists are sorted by key.
+        let mut old = 0;
+        for new in self.spare.iter_mut() {
+            while old < self.slots.len() && self.slots[old].key < new.key {
+                old += 1;
+            }
+            if old < self.slots.len() && self.slots[old].key == new.key {
+                let o = &self.slots[old];
+                new.hist = o.hist;
+                new.cache = o.cache;
+                new.hint = o.hint;
+            } else {
+                // A fresh pair: a zero axis asks the pair pass to seed the narrow phase with
+                // the centroid direction.
+                new.cache.axis = DVec3::ZERO;
+            }
+        }
+        std::mem::swap(&mut self.slots, &mut self.spare);
+        self.out.clear();
+        self.out.resize(self.slots.len(), PairOut::default());
+        // CSR of pairs per grain, in slot order.
+        let n = state.len();
+        self.csr_start.clear();
+        self.csr_start.resize(n + 1, 0);
+        for s in &self.slots {
+            self.csr_start[s.a as usize + 1] += 1;
+            self.csr_start[s.b as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.csr_start[k + 1] += self.csr_start[k];
+        }
+        self.csr.clear();
+        self.csr.resize(self.csr_start[n] as usize, (0, false));
+        // Fill with a cursor per grain, in slot order.
+        let cursor = &mut self.cursor;
+        cursor.clear();
+        cursor.extend_from_slice(&self.csr_start[..n]);
+        for (p, s) in self.slots.iter().enumerate() {
+            let ca = &mut cursor[s.a as usize];
+            self.csr[*ca as usize] = (p as u32, false);
+            *ca += 1;
+            let cb = &mut cursor[s.b as usize];
+            self.csr[*cb as usize] = (p as u32, true);
+            *cb += 1;
+        }
+    }
+
+    /// The per-pair force pass, in parallel over `scratch.len()` contiguous blocks of pairs.
+    pub fn compute(&mut self, inp: &PairInputs, scratch: &mut [PairScratch]) {
+        let n = self.slots.len();
+        if n == 0 {
+            return;
+        }
+        let chunk = n.div_ceil(scratch.len()).max(1);
+        self.slots
+            .par_chunks_mut(chunk)
+            .zip(self.out.par_chunks_mut(chunk))
+            .zip(scratch.par_iter_mut())
+            .for_each(|((slots, outs), sc)| {
+                for (slot, out) in slots.iter_mut().zip(outs.iter_mut()) {
+                    *out = pair_force(slot, inp, sc);
+                }
+            });
+    }
+}
+
+/// The geometry of one pair's contact, in the world frame: unit normal from `a` to `b`, depth,
+/// contact point.
+#[inline]
+fn pair_geometry(
+    slot: &mut PairSlot,
+    inp: &PairInputs,
+    xa: DVec3,
+    xb: DVec3,
+    sc: &mut PairScratch,
+) -> Option<(DVec3, f64, DVec3)> {
+    let (a, b) = (slot.a as usize, slot.b as usize);
+    let st = inp.state;
+    let sa = &inp.library.shapes()[st.shape[a] as usize];
+    let sb = &inp.library.shapes()[st.shape[b] as usize];
+    let reach = sa.bounding_radius() + sb.bounding_radius();
+    let d = xb - xa;
+    if d.length_squared() >= reach * reach {
+        return None;
+    }
+    match (sa, sb) {
+        (Shape::Sphere(ra), Shape::Sphere(rb)) => {
+            contact_sphere_sphere(*ra, *rb, d).map(|c| (c.normal, c.depth, xa + c.point))
+        }
+        (Shape::Block(pa), Shape::Block(pb)) => {
+            let ra = inp.rot[a];
+            let pose_a = Pose { rot: ra, pos: xa };
+            let pose_b = Pose {
+                rot: inp.rot[b],
+                pos: xb,
+            };
+            let rel = pose_a.relative(&pose_b);
+            if slot.cache.axis.length_squared() == 0.0 {
+                slot.cache = PairCache::new(rel.pos);
+            }
+            let o = narrow_block_block(
+                pa,
+                pb,
+                &rel,
+                &st.odometer[a],
+                &st.odometer[b],
+                &mut slot.cache,
+                &mut sc.overlap,
+                &mut sc.stats,
+            )?;
+            Some((ra * o.normal, o.depth, xa + ra * o.centroid))
+        }
+        (Shape::Block(pa), Shape::Sphere(rb)) => {
+            let ra = inp.rot[a];
+            let c = ra.transpose() * d;
+            let pc = contact_block_sphere(pa, *rb, c, &mut slot.hint)?;
+            Some((ra * pc.normal, pc.depth, xa + ra * pc.point))
+        }
+        (Shape::Sphere(ra_), Shape::Block(pb)) => {
+            let rb = inp.rot[b];
+            let c = rb.transpose() * (-d);
+            let pc = contact_block_sphere(pb, *ra_, c, &mut slot.hint)?;
+            Some((-(rb * pc.normal), pc.depth, xb + rb * pc.point))
+        }
+    }
+}
+
+/// One pair's force this step; resets the history of a pair that no longer touches.
+#[inline]
+fn pair_force(slot: &mut PairSlot, inp: &PairInputs, sc: &mut PairScratch) -> PairOut {
+    let (a, b) = (slot.a as usize, slot.b as usize);
+    let st = inp.state;
+    let xa = st.position[a];
+    let xb = st.position[b] + inp.domain.image_shift(slot.image);
+    let Some((normal, depth, point)) = pair_geometry(slot, inp, xa, xb, sc) else {
+        slot.hist = ContactHistory::default();
+        return PairOut::default();
+    };
+    let (ra, rb) = (point - xa, point - xb);
+    let (wa, wb) = (st.angular_velocity[a], st.angular_velocity[b]);
+    let vrel = (st.velocity[b] + wb.cross(rb)) - (st.velocity[a] + wa.cross(ra));
+    let (ma, mb) = (st.mass[a], st.mass[b]);
+    let shapes = inp.library.shapes();
+    let r_roll = match (&shapes[st.shape[a] as usize], &shapes[st.shape[b] as usize]) {
+        (Shape::Sphere(r1), Shape::Sphere(r2)) => r1 * r2 / (r1 + r2),
+        _ => 0.0,
+    };
+    let kin = ContactKinematics {
+        normal,
+        depth,
+        vrel,
+        wrel: wb - wa,
+        m_eff: ma * mb / (ma + mb),
+        r_roll,
+    };
+    let ContactForce { force, moment, fn_ } = inp.law.evaluate(&kin, inp.dt, &mut slot.hist);
+    PairOut {
+        force,
+        torque_a: -ra.cross(force) - moment,
+        torque_b: rb.cross(force) + moment,
+        fn_,
+        depth,
+        arm_a: ra.length(),
+        arm_b: rb.length(),
+        branch: ra,
+    }
+}

@@ -1,0 +1,138 @@
+//! The DEM engine: the solid phase of the paper (Section 2.2, Table 1), which PFC3D's rigid
+//! blocks did for the authors. Convex polyhedral blocks (and spheres) move as rigid bodies with
+//! their full principal inertia, touch through linear spring-dashpot contacts with Coulomb
+//! friction, and meet rigid planar walls (the shaking base) and periodic faces in x and y.
+//!
+//! # One step ([`DemSystem::step`], velocity Verlet / central difference as PFC)
+//! 1. half kick of linear and angular momentum with the forces of time `t`;
+//! 2. drift: positions by `v dt`, orientations by the splitting of [`integrate`];
+//! 3. walls to `t + dt`;
+//! 4. broad phase when a grain has travelled half the Verlet skin (wrap into the box, rebuild,
+//!    merge contact history by key), narrow phase and contact law per candidate pair in
+//!    parallel into a per-pair buffer, grain-wall contacts, fixed-order gather per grain;
+//! 5. gravity, external (fluid) force and torque slots, PFC local damping;
+//! 6. second half kick.
+//!
+//! Units: SI (m, kg, s, N, N m). World frame for every vector stored per grain; body frames
+//! only inside the narrow phase and Euler's equations.
+//!
+//! # Determinism
+//! Per-pair results depend only on that pair; each grain sums its pairs in the order of a CSR
+//! table built at rebuild (pairs sorted by contact key), so the results are bit-identical for
+//! any thread count. No atomics, no locks, and no allocation in the step once buffers are warm.
+
+mod contacts;
+pub mod integrate;
+pub mod law;
+mod shape;
+mod state;
+mod system;
+pub mod timestep;
+mod wall;
+
+#[cfg(test)]
+mod tests;
+
+pub use contacts::ContactKey;
+pub use law::{ContactLaw, NormalDamping, RollingModel};
+pub use shape::{Shape, ShapeLibrary};
+pub use state::GrainState;
+pub use system::{ContactView, DemConfig, DemSystem, GrainInit};
+pub use timestep::CriticalStep;
+pub use wall::{Wall, WallMotion};
+
+use crate::neighbor::GridError;
+
+/// Bad input to the DEM engine. Every variant names the value and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DemError {
+    /// A parameter outside its allowed range.
+    #[error("{name} = {value:e} is not allowed: {allowed}")]
+    Parameter {
+        name: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+    /// A vector parameter that is not finite (or not a unit vector where one is needed).
+    #[error("{name} = {value:?} is not allowed: {allowed}")]
+    Vector {
+        name: &'static str,
+        value: [f64; 3],
+        allowed: &'static str,
+    },
+    /// The requested time step exceeds the critical step times the safety factor.
+    #[error(
+        "time step {requested:e} s is above the stable limit {allowed:e} s (critical step \
+         {critical:e} s of grain {grain} ({kind}) times safety factor {safety}); use at most \
+         {allowed:e} s"
+    )]
+    TimeStep {
+        requested: f64,
+        critical: f64,
+        allowed: f64,
+        safety: f64,
+        grain: u64,
+        kind: &'static str,
+    },
+    /// A grain refers to a shape the library does not hold.
+    #[error("grain {id} uses shape {shape}, but the shape library holds {len} shapes")]
+    UnknownShape { id: u64, shape: usize, len: usize },
+    /// Two grains with the same id.
+    #[error("grain id {0} is used twice: ids must be unique")]
+    DuplicateId(u64),
+    /// A block not stored in its principal frame.
+    #[error(
+        "block shape {index} is not in its principal frame (centroid offset {centroid:e} m, \
+         off-diagonal inertia share {off_diagonal:e}); call Polyhedron::to_principal first"
+    )]
+    NotPrincipal {
+        index: usize,
+        centroid: f64,
+        off_diagonal: f64,
+    },
+    /// A grain that does not fit the broad-phase grid or the box.
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    /// A malformed saved state.
+    #[error("inconsistent grain state: {0}")]
+    State(String),
+}
+
+/// A finite, strictly positive parameter, or an error naming it.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, DemError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(DemError::Parameter {
+            name,
+            value,
+            allowed: "must be finite and > 0",
+        })
+    }
+}
+
+/// A finite parameter `>= 0`, or an error naming it.
+pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64, DemError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(DemError::Parameter {
+            name,
+            value,
+            allowed: "must be finite and >= 0",
+        })
+    }
+}
+
+/// A finite vector, or an error naming it.
+pub(crate) fn finite_vec(name: &'static str, v: glam::DVec3) -> Result<glam::DVec3, DemError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(DemError::Vector {
+            name,
+            value: v.to_array(),
+            allowed: "every component must be finite",
+        })
+    }
+}

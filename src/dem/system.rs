@@ -1,0 +1,653 @@
+//! [`DemSystem`]: owns the grains, shapes, walls, contacts and broad phase, and advances them
+//! (the loop is in the [module doc](super)).
+
+use super::contacts::{ContactList, PairInputs, PairScratch};
+use super::integrate::{drift, kick};
+use super::timestep::CriticalStep;
+use super::wall::{WallContact, grain_wall};
+use super::{
+    ContactKey, ContactLaw, DemError, GrainState, ShapeLibrary, Wall, finite_vec, non_negative,
+    positive,
+};
+use crate::domain::Domain;
+use crate::geometry::narrow::{NarrowStats, Odometer};
+use crate::geometry::overlap_block_wall::WallScratch;
+use crate::neighbor::VerletPairs;
+use glam::{DMat3, DQuat, DVec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Run parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DemConfig {
+    /// The box; periodic axes wrap grains and see contacts across faces.
+    pub domain: Domain,
+    /// Time step (s).
+    pub dt: f64,
+    /// Gravity (m/s^2), any direction (the 2 degree slope is gravity tilted in x).
+    pub gravity: DVec3,
+    /// Grain-grain contact law.
+    pub law: ContactLaw,
+    /// Grain-wall contact law; `None` uses the grain-grain law (NOTES).
+    pub wall_law: Option<ContactLaw>,
+    /// PFC local (non-viscous) damping coefficient alpha in [0, 1): each component of the
+    /// total force loses `alpha |F_i|` against the velocity component (and likewise torques).
+    /// For quasi-static preparation only (NOTES, "Damping").
+    pub local_damping: f64,
+    /// Verlet skin (m); `None`: a fifth of the largest bounding radius.
+    pub skin: Option<f64>,
+    /// Safety factor on the critical step, in (0, 1] (see [`super::timestep`]).
+    pub safety: f64,
+    /// Expected coordination for the critical-step bound before contacts exist.
+    pub expected_coordination: f64,
+}
+
+impl DemConfig {
+    /// Defaults: no gravity, Table 1 contact law, no local damping, safety 1, expected
+    /// coordination 6 (NOTES: "with 6 contacts").
+    pub fn new(domain: Domain, dt: f64) -> DemConfig {
+        DemConfig {
+            domain,
+            dt,
+            gravity: DVec3::ZERO,
+            law: ContactLaw::table1(),
+            wall_law: None,
+            local_damping: 0.0,
+            skin: None,
+            safety: 1.0,
+            expected_coordination: 6.0,
+        }
+    }
+}
+
+/// A grain to place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrainInit {
+    /// Stable unique id.
+    pub id: u64,
+    /// Index into the shape library.
+    pub shape: usize,
+    /// Centroid (m).
+    pub position: DVec3,
+    /// Body-to-world rotation (normalised here).
+    pub orientation: DQuat,
+    /// Velocity (m/s).
+    pub velocity: DVec3,
+    /// Angular velocity, world frame (rad/s).
+    pub angular_velocity: DVec3,
+    /// Density (kg/m^3).
+    pub density: f64,
+}
+
+impl GrainInit {
+    /// A grain at rest, unrotated.
+    pub fn at_rest(id: u64, shape: usize, position: DVec3, density: f64) -> GrainInit {
+        GrainInit {
+            id,
+            shape,
+            position,
+            orientation: DQuat::IDENTITY,
+            velocity: DVec3::ZERO,
+            angular_velocity: DVec3::ZERO,
+            density,
+        }
+    }
+}
+
+/// Grains, walls and contacts in motion.
+#[derive(Debug, Clone)]
+pub struct DemSystem {
+    config: DemConfig,
+    library: ShapeLibrary,
+    state: GrainState,
+    walls: Vec<Wall>,
+    /// `wall_contacts[k * stride + w]`, `stride = max(walls, 1)`.
+    wall_contacts: Vec<WallContact>,
+    wall_force: Vec<DVec3>,
+    contacts: ContactList,
+    broad: VerletPairs,
+    travel_at_build: Vec<f64>,
+    radii: Vec<f64>,
+    rot: Vec<DMat3>,
+    pair_scratch: Vec<PairScratch>,
+    wall_scratch: Vec<WallScratch>,
+    time: f64,
+    steps: u64,
+    primed: bool,
+}
+
+impl DemSystem {
+    /// Builds a system; checks every input and refuses a time step above the critical step
+    /// bound for the expected coordination.
+    pub fn new(
+        config: DemConfig,
+        library: ShapeLibrary,
+        grains: &[GrainInit],
+        walls: Vec<Wall>,
+    ) -> Result<DemSystem, DemError> {
+        config.law.validate()?;
+        if let Some(l) = &config.wall_law {
+            l.validate()?;
+        }
+        positive("time step dt (s)", config.dt)?;
+        finite_vec("gravity (m/s^2)", config.gravity)?;
+        if !(config.local_damping.is_finite() && (0.0..1.0).contains(&config.local_damping)) {
+            return Err(DemError::Parameter {
+                name: "local damping alpha",
+                value: config.local_damping,
+                allowed: "must lie in [0, 1)",
+            });
+        }
+        if !(config.safety.is_finite() && config.safety > 0.0 && config.safety <= 1.0) {
+            return Err(DemError::Parameter {
+                name: "time-step safety factor",
+                value: config.safety,
+                allowed: "must lie in (0, 1]",
+            });
+        }
+        non_negative("expected coordination", config.expected_coordination)?;
+        let mut state = GrainState::default();
+        let mut ids: Vec<u64> = grains.iter().map(|g| g.id).collect();
+        ids.sort_unstable();
+        if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(DemError::DuplicateId(w[0]));
+        }
+        for g in grains {
+            let shape = library.get(g.shape).ok_or(DemError::UnknownShape {
+                id: g.id,
+                shape: g.shape,
+                len: library.len(),
+            })?;
+            positive("grain density (kg/m^3)", g.density)?;
+            finite_vec("grain position (m)", g.position)?;
+            finite_vec("grain velocity (m/s)", g.velocity)?;
+            finite_vec("grain angular velocity (rad/s)", g.angular_velocity)?;
+            let ql = g.orientation.length();
+            if !(ql.is_finite() && ql > 0.0) {
+                return Err(DemError::Vector {
+                    name: "grain orientation (quaternion x, y, z)",
+                    value: [g.orientation.x, g.orientation.y, g.orientation.z],
+                    allowed: "must be a finite, non-zero quaternion",
+                });
+            }
+            state.id.push(g.id);
+            state.shape.push(g.shape as u32);
+            state.position.push(g.position);
+            state.periods.push([0; 3]);
+            state.orientation.push(g.orientation / ql);
+            state.velocity.push(g.velocity);
+            state.angular_velocity.push(g.angular_velocity);
+            state.mass.push(g.density * shape.volume());
+            state.inertia.push(g.density * shape.body_moments());
+            state.force.push(DVec3::ZERO);
+            state.torque.push(DVec3::ZERO);
+            state.external_force.push(DVec3::ZERO);
+            state.external_torque.push(DVec3::ZERO);
+            state.odometer.push(Odometer::default());
+        }
+        DemSystem::from_state(config, library, state, walls)
+    }
+
+    /// A system from a saved grain state (contact history starts afresh).
+    pub fn from_state(
+        config: DemConfig,
+        library: ShapeLibrary,
+        state: GrainState,
+        walls: Vec<Wall>,
+    ) -> Result<DemSystem, DemError> {
+        state.check_lengths().map_err(DemError::State)?;
+        for (k, &s) in state.shape.iter().enumerate() {
+            if s as usize >= library.len() {
+                return Err(DemError::UnknownShape {
+                    id: state.id[k],
+                    shape: s as usize,
+                    len: library.len(),
+                });
+            }
+        }
+        let rmax = library.max_bounding_radius();
+        let skin = match config.skin {
+            Some(s) => positive("Verlet skin (m)", s)?,
+            None => 0.2 * rmax.max(f64::MIN_POSITIVE),
+        };
+        let broad = VerletPairs::new(&config.domain, rmax.max(f64::MIN_POSITIVE), skin)?;
+        let n = state.len();
+        let stride = walls.len().max(1);
+        let radii = state
+            .shape
+            .iter()
+            .map(|&s| library.shapes()[s as usize].bounding_radius())
+            .collect();
+        let mut sys = DemSystem {
+            config,
+            library,
+            walls,
+            wall_contacts: vec![WallContact::default(); n * stride],
+            wall_force: Vec::new(),
+            contacts: ContactList::default(),
+            broad,
+            travel_at_build: Vec::new(),
+            radii,
+            rot: vec![DMat3::IDENTITY; n],
+            pair_scratch: Vec::new(),
+            wall_scratch: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            primed: false,
+            state,
+        };
+        sys.wall_force = vec![DVec3::ZERO; sys.walls.len()];
+        sys.set_time_step(config.dt)?;
+        Ok(sys)
+    }
+
+    /// Sets the time step, refusing one above `safety x` the critical step (the larger of the
+    /// expected-coordination bound and the current contacts' estimate).
+    pub fn set_time_step(&mut self, dt: f64) -> Result<(), DemError> {
+        positive("time step dt (s)", dt)?;
+        let mut c = self.critical_step_bound();
+        let now = self.critical_step();
+        if now.critical < c.critical {
+            c = now;
+        }
+        let allowed = self.config.safety * c.critical;
+        if dt > allowed {
+            return Err(DemError::TimeStep {
+                requested: dt,
+                critical: c.critical,
+                allowed,
+                safety: self.config.safety,
+                grain: c.grain,
+                kind: c.kind(),
+            });
+        }
+        self.config.dt = dt;
+        Ok(())
+    }
+
+    /// Checks the current step against the current contacts' critical step.
+    pub fn check_time_step(&mut self) -> Result<(), DemError> {
+        self.set_time_step(self.config.dt)
+    }
+
+    fn stiffness_max(&self) -> f64 {
+        let mut k = self.config.law.kn.max(self.config.law.ks);
+        if let Some(l) = &self.config.wall_law {
+            k = k.max(l.kn.max(l.ks));
+        }
+        k
+    }
+
+    /// The critical step bound for the expected coordination, every lever arm at the
+    /// bounding radius.
+    pub fn critical_step_bound(&self) -> CriticalStep {
+        let z = self.config.expected_coordination;
+        let k = self.stiffness_max();
+        let mut c = CriticalStep::NONE;
+        for i in 0..self.state.len() {
+            let r = self.radii[i];
+            let imin = self.state.inertia[i].min_element();
+            c.include(
+                self.state.id[i],
+                self.state.mass[i],
+                imin,
+                z * k,
+                z * k * r * r,
+            );
+        }
+        c
+    }
+
+    /// The critical step over the contacts of the last force evaluation (PFC's estimate).
+    pub fn critical_step(&self) -> CriticalStep {
+        let n = self.state.len();
+        let kg = self.config.law.kn.max(self.config.law.ks);
+        let kw = self.config.wall_law.map_or(kg, |l| l.kn.max(l.ks));
+        let stride = self.walls.len().max(1);
+        let mut c = CriticalStep::NONE;
+        for i in 0..n {
+            let (mut sk, mut skr) = (0.0, 0.0);
+            for &(p, is_b) in self.grain_pairs(i) {
+                let o = &self.contacts.out[p as usize];
+                if o.depth > 0.0 {
+                    let arm = if is_b { o.arm_b } else { o.arm_a };
+                    sk += kg;
+                    skr += kg * arm * arm;
+                }
+            }
+            for w in 0..self.walls.len() {
+                let wc = &self.wall_contacts[i * stride + w];
+                if wc.depth > 0.0 {
+                    sk += kw;
+                    skr += kw * wc.arm * wc.arm;
+                }
+            }
+            let imin = self.state.inertia[i].min_element();
+            c.include(self.state.id[i], self.state.mass[i], imin, sk, skr);
+        }
+        c
+    }
+
+    fn grain_pairs(&self, i: usize) -> &[(u32, bool)] {
+        let cs = &self.contacts.csr_start;
+        if cs.len() <= i + 1 {
+            return &[];
+        }
+        &self.contacts.csr[cs[i] as usize..cs[i + 1] as usize]
+    }
+
+    /// Advances one step of `dt` (velocity Verlet).
+    pub fn step(&mut self) {
+        if !self.primed {
+            self.compute_forces(0.0);
+            self.primed = true;
+        }
+        let dt = self.config.dt;
+        kick(&mut self.state, 0.5 * dt);
+        drift(&mut self.state, dt);
+        self.time += dt;
+        let t = self.time;
+        self.walls.iter_mut().for_each(|w| w.advance(t, dt));
+        self.compute_forces(dt);
+        kick(&mut self.state, 0.5 * dt);
+        self.steps += 1;
+    }
+
+    /// Advances `n` steps.
+    pub fn steps(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// Forces and torques at the current positions; `dt_hist` is the time over which
+    /// tangential history advances (0 when priming, so that a restart does not add a step).
+    fn compute_forces(&mut self, dt_hist: f64) {
+        let tasks = 4 * rayon::current_num_threads().max(1);
+        if self.pair_scratch.len() != tasks {
+            self.pair_scratch.resize_with(tasks, PairScratch::default);
+            self.wall_scratch.resize_with(tasks, WallScratch::default);
+        }
+        self.rot
+            .par_iter_mut()
+            .zip(self.state.orientation.par_iter())
+            .for_each(|(r, q)| *r = DMat3::from_quat(*q));
+        self.broad_phase();
+        let inputs = PairInputs {
+            state: &self.state,
+            rot: &self.rot,
+            library: &self.library,
+            domain: &self.config.domain,
+            law: &self.config.law,
+            dt: dt_hist,
+        };
+        self.contacts.compute(&inputs, &mut self.pair_scratch);
+        self.gather(dt_hist);
+    }
+
+    /// Wraps and rebuilds when some grain travelled more than half the skin since the last
+    /// build (the same test [`VerletPairs::update`] makes, so that wrapping happens exactly at
+    /// rebuilds and images stay valid in between).
+    fn broad_phase(&mut self) {
+        let half = 0.5 * self.broad.skin();
+        let odo = &self.state.odometer;
+        let stale = self.travel_at_build.len() != odo.len()
+            || odo
+                .iter()
+                .zip(&self.travel_at_build)
+                .any(|(o, t0)| o.travel - t0 > half);
+        if !stale {
+            return;
+        }
+        let domain = self.config.domain;
+        for (x, p) in self.state.position.iter_mut().zip(&mut self.state.periods) {
+            let (w, crossed) = domain.wrap(*x);
+            *x = w;
+            for k in 0..3 {
+                p[k] -= crossed[k];
+            }
+        }
+        self.travel_at_build.clear();
+        self.travel_at_build
+            .extend(self.state.odometer.iter().map(|o| o.travel));
+        let travel = &self.travel_at_build;
+        let rebuilt = self.broad.update(&self.state.position, &self.radii, travel);
+        // Same criterion on the same odometers: VerletPairs rebuilds exactly when we do.
+        debug_assert!(rebuilt);
+        self.contacts.rebuild(self.broad.pairs(), &self.state);
+    }
+
+    /// Per grain: contact forces in CSR order, walls, gravity, external slots, local damping.
+    fn gather(&mut self, dt_hist: f64) {
+        let n = self.state.len();
+        if n == 0 {
+            return;
+        }
+        let tasks = self.wall_scratch.len();
+        let chunk = n.div_ceil(tasks).max(1);
+        let stride = self.walls.len().max(1);
+        let mut force = std::mem::take(&mut self.state.force);
+        let mut torque = std::mem::take(&mut self.state.torque);
+        let st = &self.state;
+        let contacts = &self.contacts;
+        let walls = &self.walls;
+        let rot = &self.rot;
+        let library = &self.library;
+        let wall_law = self.config.wall_law.as_ref().unwrap_or(&self.config.law);
+        let g = self.config.gravity;
+        let alpha = self.config.local_damping;
+        force
+            .par_chunks_mut(chunk)
+            .zip(torque.par_chunks_mut(chunk))
+            .zip(self.wall_contacts.par_chunks_mut(chunk * stride))
+            .zip(self.wall_scratch.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (((fs, ts), wcs), scratch))| {
+                for (j, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
+                    let k = c * chunk + j;
+                    let (mut fk, mut tk) = (DVec3::ZERO, DVec3::ZERO);
+                    let (s, e) = (contacts.csr_start[k], contacts.csr_start[k + 1]);
+                    for &(p, is_b) in &contacts.csr[s as usize..e as usize] {
+                        let o = &contacts.out[p as usize];
+                        if is_b {
+                            fk += o.force;
+                            tk += o.torque_b;
+                        } else {
+                            fk -= o.force;
+                            tk += o.torque_a;
+                        }
+                    }
+                    for (w, wall) in walls.iter().enumerate() {
+                        let wc = &mut wcs[j * stride + w];
+                        grain_wall(
+                            k, wall, st, &rot[k], library, wall_law, dt_hist, wc, scratch,
+                        );
+                        fk += wc.force;
+                        tk += wc.torque;
+                    }
+                    fk += st.mass[k] * g + st.external_force[k];
+                    tk += st.external_torque[k];
+                    if alpha > 0.0 {
+                        fk -= alpha * fk.abs() * signum0(st.velocity[k]);
+                        tk -= alpha * tk.abs() * signum0(st.angular_velocity[k]);
+                    }
+                    *f = fk;
+                    *t = tk;
+                }
+            });
+        self.state.force = force;
+        self.state.torque = torque;
+        for (w, total) in self.wall_force.iter_mut().enumerate() {
+            let mut sum = DVec3::ZERO;
+            for k in 0..n {
+                sum -= self.wall_contacts[k * stride + w].force;
+            }
+            *total = sum;
+        }
+    }
+
+    /// The grains.
+    pub fn state(&self) -> &GrainState {
+        &self.state
+    }
+
+    /// The grains, mutable: change values (velocities, external slots), never the lengths.
+    /// Forces are re-evaluated at the next step only through its own loop, so a change of
+    /// position takes effect one half-kick late; set positions before the first step.
+    pub fn state_mut(&mut self) -> &mut GrainState {
+        &mut self.state
+    }
+
+    /// External force slots (N), kept until changed (the fluid coupling fills them).
+    pub fn external_force_mut(&mut self) -> &mut [DVec3] {
+        &mut self.state.external_force
+    }
+
+    /// External torque slots (N m).
+    pub fn external_torque_mut(&mut self) -> &mut [DVec3] {
+        &mut self.state.external_torque
+    }
+
+    /// Sets gravity (m/s^2), e.g. to ramp a g-level or a tilt.
+    pub fn set_gravity(&mut self, g: DVec3) -> Result<(), DemError> {
+        self.config.gravity = finite_vec("gravity (m/s^2)", g)?;
+        Ok(())
+    }
+
+    /// The shape library.
+    pub fn library(&self) -> &ShapeLibrary {
+        &self.library
+    }
+
+    /// The run parameters.
+    pub fn config(&self) -> &DemConfig {
+        &self.config
+    }
+
+    /// The walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// The walls, mutable (to drive a wall's motion step by step).
+    pub fn walls_mut(&mut self) -> &mut [Wall] {
+        &mut self.walls
+    }
+
+    /// The force each wall received from the grains at the last force evaluation (N).
+    pub fn wall_forces(&self) -> &[DVec3] {
+        &self.wall_force
+    }
+
+    /// Model time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.steps
+    }
+
+    /// Broad-phase rebuilds so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.broad.builds()
+    }
+
+    /// Narrow-phase counters summed over tasks.
+    pub fn narrow_stats(&self) -> NarrowStats {
+        let mut s = NarrowStats::default();
+        for p in &self.pair_scratch {
+            s.skipped += p.stats.skipped;
+            s.axis_tests += p.stats.axis_tests;
+            s.gjk_calls += p.stats.gjk_calls;
+            s.overlaps += p.stats.overlaps;
+        }
+        s
+    }
+
+    /// Kinetic energy, translational and rotational (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        self.state.kinetic_energy()
+    }
+
+    /// Elastic energy stored in the normal and shear springs of all contacts (J).
+    pub fn elastic_energy(&self) -> f64 {
+        let l = &self.config.law;
+        let wl = self.config.wall_law.as_ref().unwrap_or(l);
+        let mut e = 0.0;
+        for (s, o) in self.contacts.slots.iter().zip(&self.contacts.out) {
+            if o.depth > 0.0 {
+                e += 0.5 * l.kn * o.depth * o.depth + 0.5 * l.ks * s.hist.shear.length_squared();
+            }
+        }
+        for wc in &self.wall_contacts {
+            if wc.depth > 0.0 {
+                e += 0.5 * wl.kn * wc.depth * wc.depth
+                    + 0.5 * wl.ks * wc.hist.shear.length_squared();
+            }
+        }
+        e
+    }
+
+    /// Grain-grain contacts touching at the last force evaluation: key, indices, force on
+    /// `b` (N), signed normal force (N), depth (m).
+    pub fn contacts(&self) -> impl Iterator<Item = ContactView> + '_ {
+        self.contacts
+            .slots
+            .iter()
+            .zip(&self.contacts.out)
+            .filter(|(_, o)| o.depth > 0.0)
+            .map(|(s, o)| ContactView {
+                key: s.key,
+                a: s.a as usize,
+                b: s.b as usize,
+                force: o.force,
+                normal_force: o.fn_,
+                depth: o.depth,
+                branch: o.branch,
+            })
+    }
+
+    /// Mean coordination number: grain-grain contacts with a non-zero normal force, times
+    /// two, over the number of grains (NOTES, "Conventions").
+    pub fn coordination_number(&self) -> f64 {
+        let n = self.state.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let c = self.contacts().filter(|c| c.normal_force != 0.0).count();
+        2.0 * c as f64 / n as f64
+    }
+}
+
+/// One touching grain-grain contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactView {
+    pub key: ContactKey,
+    /// Grain indices.
+    pub a: usize,
+    pub b: usize,
+    /// Force on `b` (N).
+    pub force: DVec3,
+    /// Signed normal force (N).
+    pub normal_force: f64,
+    /// Overlap depth (m).
+    pub depth: f64,
+    /// Contact point relative to `a`'s centroid (m).
+    pub branch: DVec3,
+}
+
+#[inline]
+fn signum0(v: DVec3) -> DVec3 {
+    let s = |x: f64| {
+        if x > 0.0 {
+            1.0
+        } else if x < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
+    };
+    DVec3::new(s(v.x), s(v.y), s(v.z))
+}

@@ -1,0 +1,41 @@
+//! Tests of the DEM engine against independent references (closed forms, finely integrated
+//! ODEs, conservation laws). Slow full-length versions are `#[ignore]`d with the reason.
+
+mod collisions;
+mod determinism;
+mod incline;
+mod restitution;
+mod rotation;
+
+use super::*;
+use crate::domain::Domain;
+use crate::geometry::Polyhedron;
+use glam::DVec3;
+
+/// A closed (non-periodic) cube of side `side` (m) centred on the origin.
+pub(super) fn open_box(side: f64) -> Domain {
+    Domain::new(
+        DVec3::splat(-0.5 * side),
+        DVec3::splat(0.5 * side),
+        [false; 3],
+    )
+    .unwrap()
+}
+
+/// A block moved into its principal frame.
+pub(super) fn principal(p: Polyhedron) -> Polyhedron {
+    p.to_principal().unwrap().0
+}
+
+/// An elastic, frictionless law of stiffness `kn`.
+pub(super) fn elastic(kn: f64) -> ContactLaw {
+    ContactLaw {
+        kn,
+        ks: kn,
+        mu: 0.0,
+        beta_n: 0.0,
+        beta_s: 0.0,
+        normal_damping: NormalDamping::MayPull,
+        rolling: RollingModel::Off,
+    }
+}

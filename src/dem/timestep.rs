@@ -1,0 +1,86 @@
+//! The critical time step, estimated per grain as PFC does (NOTES, "Time steps"):
+//! translation `sqrt(m / sum k)` and rotation `sqrt(I_min / sum k r^2)` over the grain's
+//! contacts, `k` being the larger of the normal and shear stiffness of each contact and `r`
+//! its lever arm (contact point to centroid). Before contacts exist the sums are bounded for
+//! an expected coordination `Z` with every lever arm at the bounding radius.
+//!
+//! Safety factor: the step allowed is `safety * min over grains`; the default safety is 1.
+//! PFC's estimate already sits a factor 2 below the stability limit `2 sqrt(m / k)` of the
+//! central difference scheme for a single spring, and for a sphere the coupled
+//! translation-rotation mode of a shear spring (`omega^2 = k (1/m + r^2/I)`) is still 1.7
+//! times slower than the rotational estimate; smaller safety factors cover coordinations above
+//! the expected one.
+
+use serde::{Deserialize, Serialize};
+
+/// The binding estimate of the critical step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CriticalStep {
+    /// Smallest per-grain critical step (s); infinite with no grain or no stiffness.
+    pub critical: f64,
+    /// Id of the grain that sets it.
+    pub grain: u64,
+    /// Whether translation or rotation sets it.
+    pub rotation: bool,
+}
+
+impl CriticalStep {
+    /// No bound yet.
+    pub const NONE: CriticalStep = CriticalStep {
+        critical: f64::INFINITY,
+        grain: 0,
+        rotation: false,
+    };
+
+    /// Takes the smaller of `self` and the estimate for one grain of mass `m` (kg), smallest
+    /// principal moment `i_min` (kg m^2), summed stiffness `sum_k` (N/m) and summed rotational
+    /// stiffness `sum_kr2` (N m).
+    #[inline]
+    pub fn include(&mut self, id: u64, m: f64, i_min: f64, sum_k: f64, sum_kr2: f64) {
+        if sum_k > 0.0 {
+            let t = (m / sum_k).sqrt();
+            if t < self.critical {
+                *self = CriticalStep {
+                    critical: t,
+                    grain: id,
+                    rotation: false,
+                };
+            }
+        }
+        if sum_kr2 > 0.0 {
+            let t = (i_min / sum_kr2).sqrt();
+            if t < self.critical {
+                *self = CriticalStep {
+                    critical: t,
+                    grain: id,
+                    rotation: true,
+                };
+            }
+        }
+    }
+
+    /// "translation" or "rotation".
+    pub fn kind(&self) -> &'static str {
+        if self.rotation {
+            "rotation"
+        } else {
+            "translation"
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn notes_figure_for_the_smallest_grain() {
+        // NOTES: about 1.2e-6 s for the smallest grains (1.5 mm, quartz 2650 kg/m^3) with six
+        // contacts of 5e5 N/m.
+        let m = 2650.0 * std::f64::consts::PI / 6.0 * 1.5e-3f64.powi(3);
+        let mut c = CriticalStep::NONE;
+        c.include(7, m, 1.0, 6.0 * 5e5, 0.0);
+        assert!((c.critical - 1.25e-6).abs() < 0.05e-6, "{}", c.critical);
+        assert_eq!((c.grain, c.kind()), (7, "translation"));
+    }
+}
