@@ -70,6 +70,8 @@ pub(crate) struct PairOut {
 pub(crate) struct PairScratch {
     pub overlap: OverlapScratch,
     pub stats: NarrowStats,
+    /// Block-block overlaps dropped because their centroid lay outside a bounding sphere.
+    pub rejected: u64,
 }
 
 /// The persistent grain-grain contact list.
@@ -180,6 +182,13 @@ impl ContactList {
         if n == 0 {
             return;
         }
+        if scratch.len() == 1 {
+            let sc = &mut scratch[0];
+            for (slot, out) in self.slots.iter_mut().zip(self.out.iter_mut()) {
+                *out = pair_force(slot, inp, sc);
+            }
+            return;
+        }
         let chunk = n.div_ceil(scratch.len()).max(1);
         self.slots
             .par_chunks_mut(chunk)
@@ -237,6 +246,18 @@ fn pair_geometry(
                 &mut sc.overlap,
                 &mut sc.stats,
             )?;
+            // Guard: the overlap centroid must lie in both bounding spheres. For overlaps of
+            // vanishing volume the geometry can return a centroid far outside both blocks
+            // (seen at depth 2e-10 m: 33 mm away), whose lever arm would spin the grains up;
+            // such a contact is dropped for the step and counted.
+            let tol = 1.0 + 1e-6;
+            let rb_pos = rel.pos;
+            if o.centroid.length() > tol * pa.bounding_radius()
+                || (o.centroid - rb_pos).length() > tol * pb.bounding_radius()
+            {
+                sc.rejected += 1;
+                return None;
+            }
             Some((ra * o.normal, o.depth, xa + ra * o.centroid))
         }
         (Shape::Block(pa), Shape::Sphere(rb)) => {

@@ -37,8 +37,40 @@ pub fn angular_velocity(q: DQuat, inertia: DVec3, l: DVec3) -> DVec3 {
     q * ((q.inverse() * l) / inertia)
 }
 
+/// Below this many grains the per-grain loops run on the calling thread: a parallel dispatch
+/// costs more than the work.
+pub const PARALLEL_MIN: usize = 1024;
+
+// One grain's state in, one out: bundling the arguments would only rename them.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn kick_one(v: &mut DVec3, w: &mut DVec3, f: DVec3, t: DVec3, m: f64, i: DVec3, q: DQuat, h: f64) {
+    *v += f * (h / m);
+    if i.x == i.y && i.y == i.z {
+        *w += t * (h / i.x);
+    } else {
+        let l = angular_momentum(q, i, *w) + t * h;
+        *w = angular_velocity(q, i, l);
+    }
+}
+
 /// Half kick: `v += F/m h`, `L += T h` with `h = dt/2` (or any `h`).
 pub fn kick(s: &mut GrainState, h: f64) {
+    if s.len() < PARALLEL_MIN {
+        for k in 0..s.len() {
+            kick_one(
+                &mut s.velocity[k],
+                &mut s.angular_velocity[k],
+                s.force[k],
+                s.torque[k],
+                s.mass[k],
+                s.inertia[k],
+                s.orientation[k],
+                h,
+            );
+        }
+        return;
+    }
     (
         s.velocity.par_iter_mut(),
         s.angular_velocity.par_iter_mut(),
@@ -49,20 +81,47 @@ pub fn kick(s: &mut GrainState, h: f64) {
         s.orientation.par_iter(),
     )
         .into_par_iter()
-        .for_each(|(v, w, f, t, m, i, q)| {
-            *v += *f * (h / *m);
-            if i.x == i.y && i.y == i.z {
-                *w += *t * (h / i.x);
-            } else {
-                let l = angular_momentum(*q, *i, *w) + *t * h;
-                *w = angular_velocity(*q, *i, l);
-            }
-        });
+        .for_each(|(v, w, f, t, m, i, q)| kick_one(v, w, *f, *t, *m, *i, *q, h));
+}
+
+#[inline]
+fn drift_one(
+    x: &mut DVec3,
+    q: &mut DQuat,
+    w: &mut DVec3,
+    odo: &mut Odometer,
+    v: DVec3,
+    i: DVec3,
+    dt: f64,
+) {
+    *x += v * dt;
+    odo.travel += v.length() * dt;
+    let (nq, turn) = rotate_free(*q, i, *w, dt);
+    odo.turn += turn;
+    if !(i.x == i.y && i.y == i.z) {
+        let l = angular_momentum(*q, i, *w);
+        *w = angular_velocity(nq, i, l);
+    }
+    *q = nq;
 }
 
 /// Drift over `dt`: positions, orientations (free rotation), odometers. The angular velocity
 /// is updated to the new orientation at the same angular momentum.
 pub fn drift(s: &mut GrainState, dt: f64) {
+    if s.len() < PARALLEL_MIN {
+        for k in 0..s.len() {
+            drift_one(
+                &mut s.position[k],
+                &mut s.orientation[k],
+                &mut s.angular_velocity[k],
+                &mut s.odometer[k],
+                s.velocity[k],
+                s.inertia[k],
+                dt,
+            );
+        }
+        return;
+    }
     (
         s.position.par_iter_mut(),
         s.orientation.par_iter_mut(),
@@ -72,17 +131,7 @@ pub fn drift(s: &mut GrainState, dt: f64) {
         s.inertia.par_iter(),
     )
         .into_par_iter()
-        .for_each(|(x, q, w, odo, v, i)| {
-            *x += *v * dt;
-            odo.travel += v.length() * dt;
-            let (nq, turn) = rotate_free(*q, *i, *w, dt);
-            odo.turn += turn;
-            if !(i.x == i.y && i.y == i.z) {
-                let l = angular_momentum(*q, *i, *w);
-                *w = angular_velocity(nq, *i, l);
-            }
-            *q = nq;
-        });
+        .for_each(|(x, q, w, odo, v, i)| drift_one(x, q, w, odo, *v, *i, dt));
 }
 
 /// Torque-free rotation of a body over `dt` (see the module doc). Returns the new unit
@@ -108,9 +157,4 @@ pub fn rotate_free(q: DQuat, inertia: DVec3, w: DVec3, dt: f64) -> (DQuat, f64) 
         lb = r.inverse() * lb;
     }
     (q.normalize(), turned)
-}
-
-/// Resets odometers to zero (they only ever serve differences).
-pub fn reset_odometers(odo: &mut [Odometer]) {
-    odo.iter_mut().for_each(|o| *o = Odometer::default());
 }

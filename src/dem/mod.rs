@@ -22,6 +22,7 @@
 //! any thread count. No atomics, no locks, and no allocation in the step once buffers are warm.
 
 mod contacts;
+pub mod deposit;
 pub mod integrate;
 pub mod law;
 mod shape;
@@ -93,6 +94,12 @@ pub enum DemError {
     /// A grain that does not fit the broad-phase grid or the box.
     #[error(transparent)]
     Grid(#[from] GridError),
+    /// A bad box.
+    #[error(transparent)]
+    Domain(#[from] crate::domain::DomainError),
+    /// A grain shape that cannot be made.
+    #[error(transparent)]
+    Shape(#[from] crate::geometry::ShapeError),
     /// A malformed saved state.
     #[error("inconsistent grain state: {0}")]
     State(String),

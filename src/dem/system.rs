@@ -363,15 +363,20 @@ impl DemSystem {
     /// Forces and torques at the current positions; `dt_hist` is the time over which
     /// tangential history advances (0 when priming, so that a restart does not add a step).
     fn compute_forces(&mut self, dt_hist: f64) {
-        let tasks = 4 * rayon::current_num_threads().max(1);
+        // One task on the calling thread for small systems (a dispatch costs more than the
+        // work); otherwise four per thread, for balance. Results do not depend on it.
+        let tasks = if self.state.len() < super::integrate::PARALLEL_MIN {
+            1
+        } else {
+            4 * rayon::current_num_threads().max(1)
+        };
         if self.pair_scratch.len() != tasks {
             self.pair_scratch.resize_with(tasks, PairScratch::default);
             self.wall_scratch.resize_with(tasks, WallScratch::default);
         }
-        self.rot
-            .par_iter_mut()
-            .zip(self.state.orientation.par_iter())
-            .for_each(|(r, q)| *r = DMat3::from_quat(*q));
+        for (r, q) in self.rot.iter_mut().zip(&self.state.orientation) {
+            *r = DMat3::from_quat(*q);
+        }
         self.broad_phase();
         let inputs = PairInputs {
             state: &self.state,
@@ -436,45 +441,60 @@ impl DemSystem {
         let wall_law = self.config.wall_law.as_ref().unwrap_or(&self.config.law);
         let g = self.config.gravity;
         let alpha = self.config.local_damping;
-        force
-            .par_chunks_mut(chunk)
-            .zip(torque.par_chunks_mut(chunk))
-            .zip(self.wall_contacts.par_chunks_mut(chunk * stride))
-            .zip(self.wall_scratch.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (((fs, ts), wcs), scratch))| {
-                for (j, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
-                    let k = c * chunk + j;
-                    let (mut fk, mut tk) = (DVec3::ZERO, DVec3::ZERO);
-                    let (s, e) = (contacts.csr_start[k], contacts.csr_start[k + 1]);
-                    for &(p, is_b) in &contacts.csr[s as usize..e as usize] {
-                        let o = &contacts.out[p as usize];
-                        if is_b {
-                            fk += o.force;
-                            tk += o.torque_b;
-                        } else {
-                            fk -= o.force;
-                            tk += o.torque_a;
-                        }
+        let per_chunk = |c: usize,
+                         fs: &mut [DVec3],
+                         ts: &mut [DVec3],
+                         wcs: &mut [WallContact],
+                         scratch: &mut WallScratch| {
+            for (j, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
+                let k = c * chunk + j;
+                let (mut fk, mut tk) = (DVec3::ZERO, DVec3::ZERO);
+                let (s, e) = (contacts.csr_start[k], contacts.csr_start[k + 1]);
+                for &(p, is_b) in &contacts.csr[s as usize..e as usize] {
+                    let o = &contacts.out[p as usize];
+                    if is_b {
+                        fk += o.force;
+                        tk += o.torque_b;
+                    } else {
+                        fk -= o.force;
+                        tk += o.torque_a;
                     }
-                    for (w, wall) in walls.iter().enumerate() {
-                        let wc = &mut wcs[j * stride + w];
-                        grain_wall(
-                            k, wall, st, &rot[k], library, wall_law, dt_hist, wc, scratch,
-                        );
-                        fk += wc.force;
-                        tk += wc.torque;
-                    }
-                    fk += st.mass[k] * g + st.external_force[k];
-                    tk += st.external_torque[k];
-                    if alpha > 0.0 {
-                        fk -= alpha * fk.abs() * signum0(st.velocity[k]);
-                        tk -= alpha * tk.abs() * signum0(st.angular_velocity[k]);
-                    }
-                    *f = fk;
-                    *t = tk;
                 }
-            });
+                for (w, wall) in walls.iter().enumerate() {
+                    let wc = &mut wcs[j * stride + w];
+                    grain_wall(
+                        k, wall, st, &rot[k], library, wall_law, dt_hist, wc, scratch,
+                    );
+                    fk += wc.force;
+                    tk += wc.torque;
+                }
+                fk += st.mass[k] * g + st.external_force[k];
+                tk += st.external_torque[k];
+                if alpha > 0.0 {
+                    fk -= alpha * fk.abs() * signum0(st.velocity[k]);
+                    tk -= alpha * tk.abs() * signum0(st.angular_velocity[k]);
+                }
+                *f = fk;
+                *t = tk;
+            }
+        };
+        if tasks == 1 {
+            per_chunk(
+                0,
+                &mut force,
+                &mut torque,
+                &mut self.wall_contacts,
+                &mut self.wall_scratch[0],
+            );
+        } else {
+            force
+                .par_chunks_mut(chunk)
+                .zip(torque.par_chunks_mut(chunk))
+                .zip(self.wall_contacts.par_chunks_mut(chunk * stride))
+                .zip(self.wall_scratch.par_iter_mut())
+                .enumerate()
+                .for_each(|(c, (((fs, ts), wcs), scratch))| per_chunk(c, fs, ts, wcs, scratch));
+        }
         self.state.force = force;
         self.state.torque = torque;
         for (w, total) in self.wall_force.iter_mut().enumerate() {
@@ -512,6 +532,13 @@ impl DemSystem {
     pub fn set_gravity(&mut self, g: DVec3) -> Result<(), DemError> {
         self.config.gravity = finite_vec("gravity (m/s^2)", g)?;
         Ok(())
+    }
+
+    /// Position of grain `k` with the periodic crossings undone (m).
+    pub fn unwrapped_position(&self, k: usize) -> DVec3 {
+        let p = self.state.periods[k];
+        let len = self.config.domain.lengths();
+        self.state.position[k] + DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) * len
     }
 
     /// The shape library.
@@ -564,6 +591,12 @@ impl DemSystem {
             s.overlaps += p.stats.overlaps;
         }
         s
+    }
+
+    /// Block-block overlaps dropped so far because the geometry returned a contact point
+    /// outside a block's bounding sphere (vanishing overlap volume; see the pair pass).
+    pub fn rejected_overlaps(&self) -> u64 {
+        self.pair_scratch.iter().map(|p| p.rejected).sum()
     }
 
     /// Kinetic energy, translational and rotational (J).

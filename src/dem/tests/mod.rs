@@ -2,7 +2,9 @@
 //! ODEs, conservation laws). Slow full-length versions are `#[ignore]`d with the reason.
 
 mod collisions;
+mod deposit;
 mod determinism;
+mod history;
 mod incline;
 mod restitution;
 mod rotation;
