@@ -112,7 +112,8 @@ impl DepositSpec {
     }
 
     /// The loose initial system: grains on a lattice of cells one largest bounding diameter
-    /// (plus 5 %) wide, lowest first, at rest with random orientations.
+    /// (plus 5 %) wide, lowest first, jittered within their cells, at rest with random
+    /// orientations.
     pub fn initial_system(&self) -> Result<DemSystem, DemError> {
         self.validate()?;
         let generator = BlockGenerator::new(self.sphericity)?;
@@ -145,6 +146,14 @@ impl DepositSpec {
                 // An orientation stream apart from the shape streams of the same seed.
                 let mut rng = grain_rng(self.seed ^ 0x005e_ed0f_0de9, k as u64);
                 let q = uniform_rotation(rng.random(), rng.random(), rng.random());
+                // Jitter within the cell's free margin, so that grains do not fall in columns
+                // straight onto one another (which friction can hold as towers).
+                let free = 0.5 * cx.min(cy).min(cell) - library.shapes()[k].bounding_radius();
+                let jitter = DVec3::new(
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                ) * (2.0 * free.max(0.0));
                 GrainInit {
                     orientation: q,
                     ..GrainInit::at_rest(
@@ -154,7 +163,7 @@ impl DepositSpec {
                             (ix as f64 + 0.5) * cx,
                             (iy as f64 + 0.5) * cy,
                             (iz as f64 + 0.5) * cell,
-                        ),
+                        ) + jitter,
                         self.density,
                     )
                 }

@@ -48,8 +48,9 @@ fn loose_lattice_has_no_overlaps_and_a_deposit_round_trips_through_json() {
 }
 
 #[test]
-#[ignore = "about a minute, and it does not settle yet: blocks resting on the base keep rocking \
-            (KE / released PE stalls near 4e-3, base load about 0.7 of the weight after 0.08 s)"]
+#[ignore = "about a minute, and it does not settle yet: 40 blocks collapse by 0.1 s (Z about \
+            3.2, base load 0.99 of the weight) but kinetic energy keeps bursting (1e-10 to 5e-8 J) \
+            instead of decaying, so KE / released PE does not reach 1e-5 by 0.08 s"]
 fn small_deposit_settles_onto_its_base_and_round_trips() {
     let spec = small_spec(40, 0.0095);
     let t = std::time::Instant::now();
