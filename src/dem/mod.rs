@@ -25,6 +25,7 @@ mod contacts;
 pub mod deposit;
 pub mod integrate;
 pub mod law;
+mod observe;
 mod shape;
 mod state;
 mod system;
@@ -36,9 +37,10 @@ mod tests;
 
 pub use contacts::ContactKey;
 pub use law::{ContactLaw, NormalDamping, RollingModel};
+pub use observe::ContactView;
 pub use shape::{Shape, ShapeLibrary};
 pub use state::GrainState;
-pub use system::{ContactView, DemConfig, DemSystem, GrainInit};
+pub use system::{DemConfig, DemSystem, GrainInit};
 pub use timestep::CriticalStep;
 pub use wall::{Wall, WallMotion};
 

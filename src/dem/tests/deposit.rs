@@ -48,9 +48,10 @@ fn loose_lattice_has_no_overlaps_and_a_deposit_round_trips_through_json() {
 }
 
 #[test]
-#[ignore = "about a minute, and it does not settle yet: 40 blocks collapse by 0.1 s (Z about \
-            3.2, base load 0.99 of the weight) but kinetic energy keeps bursting (1e-10 to 5e-8 J) \
-            instead of decaying, so KE / released PE does not reach 1e-5 by 0.08 s"]
+#[ignore = "about a minute, and it fails: 40 blocks collapse by 0.1 s (Z about 3), but kinetic \
+            energy keeps bursting (1e-10 to 5e-8 J) instead of decaying; KE / released PE \
+            first dips under 1e-5 at 0.096 s (241,000 steps), when the base carries only 0.964 \
+            of the weight (spheres in the same box behave alike)"]
 fn small_deposit_settles_onto_its_base_and_round_trips() {
     let spec = small_spec(40, 0.0095);
     let t = std::time::Instant::now();

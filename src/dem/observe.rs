@@ -1,0 +1,78 @@
+//! Read-only observations of a [`DemSystem`]: energies, touching contacts, coordination.
+//! Nothing here writes state (ARCHITECTURE.md: measurements never write state).
+
+use super::{ContactKey, DemSystem};
+use glam::DVec3;
+
+impl DemSystem {
+    /// Kinetic energy, translational and rotational (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        self.state.kinetic_energy()
+    }
+
+    /// Elastic energy stored in the normal and shear springs of all contacts (J).
+    pub fn elastic_energy(&self) -> f64 {
+        let l = &self.config.law;
+        let wl = self.config.wall_law.as_ref().unwrap_or(l);
+        let mut e = 0.0;
+        for (s, o) in self.contacts.slots.iter().zip(&self.contacts.out) {
+            if o.depth > 0.0 {
+                e += 0.5 * l.kn * o.depth * o.depth + 0.5 * l.ks * s.hist.shear.length_squared();
+            }
+        }
+        for wc in &self.wall_contacts {
+            if wc.depth > 0.0 {
+                e += 0.5 * wl.kn * wc.depth * wc.depth
+                    + 0.5 * wl.ks * wc.hist.shear.length_squared();
+            }
+        }
+        e
+    }
+
+    /// Grain-grain contacts touching at the last force evaluation: key, indices, force on
+    /// `b` (N), signed normal force (N), depth (m).
+    pub fn contacts(&self) -> impl Iterator<Item = ContactView> + '_ {
+        self.contacts
+            .slots
+            .iter()
+            .zip(&self.contacts.out)
+            .filter(|(_, o)| o.depth > 0.0)
+            .map(|(s, o)| ContactView {
+                key: s.key,
+                a: s.a as usize,
+                b: s.b as usize,
+                force: o.force,
+                normal_force: o.fn_,
+                depth: o.depth,
+                branch: o.branch,
+            })
+    }
+
+    /// Mean coordination number: grain-grain contacts with a non-zero normal force, times
+    /// two, over the number of grains (NOTES, "Conventions").
+    pub fn coordination_number(&self) -> f64 {
+        let n = self.state.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let c = self.contacts().filter(|c| c.normal_force != 0.0).count();
+        2.0 * c as f64 / n as f64
+    }
+}
+
+/// One touching grain-grain contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactView {
+    pub key: ContactKey,
+    /// Grain indices.
+    pub a: usize,
+    pub b: usize,
+    /// Force on `b` (N).
+    pub force: DVec3,
+    /// Signed normal force (N).
+    pub normal_force: f64,
+    /// Overlap depth (m).
+    pub depth: f64,
+    /// Contact point relative to `a`'s centroid (m).
+    pub branch: DVec3,
+}
