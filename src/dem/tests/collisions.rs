@@ -55,16 +55,10 @@ fn gas(steps: u64) -> (f64, u64) {
 }
 
 #[test]
-fn periodic_sphere_gas_conserves_energy() {
-    let (worst, touching) = gas(20_000);
-    assert!(touching > 10_000, "too few collisions: {touching}");
-    assert!(worst < 0.01, "{worst}");
-}
-
-#[test]
-#[ignore = "the full 1e5 steps of the issue take about a minute; the suite runs 2e4"]
 fn periodic_sphere_gas_conserves_energy_over_1e5_steps() {
-    let (worst, _) = gas(100_000);
+    // The issue's full length: about 5 s in release on this machine.
+    let (worst, touching) = gas(100_000);
+    assert!(touching > 50_000, "too few collisions: {touching}");
     assert!(worst < 0.01, "{worst}");
 }
 

@@ -84,3 +84,62 @@ fn box_sticks_below_the_friction_angle_and_slides_above() {
         );
     }
 }
+
+#[test]
+fn a_block_on_a_shaking_base_follows_it_when_friction_holds() {
+    // Base displacement 10 um at 90 Hz (peak acceleration 3.2 m/s^2, far under mu g at 30 g):
+    // a block resting on it must move with it (stick), and the base must report the block's
+    // weight plus the inertial force m a_wall.
+    let h = DVec3::new(1e-3, 1e-3, 0.5e-3);
+    let mut lib = ShapeLibrary::new();
+    let c = lib.add_block(cuboid(h)).unwrap();
+    let rho = 2650.0;
+    let m = rho * 8.0 * h.x * h.y * h.z;
+    let g = 9.81 * 30.0;
+    let k = 5e5;
+    let mut cfg = DemConfig::new(open_box(0.5), 2e-7);
+    cfg.law = ContactLaw {
+        mu: 0.5,
+        beta_n: 0.5,
+        beta_s: 0.5,
+        ..elastic(k)
+    };
+    cfg.gravity = DVec3::new(0.0, 0.0, -g);
+    let (amp, f) = (1e-5, 90.0);
+    let wall = Wall::new(
+        DVec3::Z,
+        DVec3::ZERO,
+        WallMotion::Harmonic {
+            amplitude: DVec3::new(amp, 0.0, 0.0),
+            frequency: f,
+        },
+    )
+    .unwrap();
+    let z = h.z - m * g / k;
+    // Starting with the base's initial velocity, so that no slip is needed at the start.
+    let om = std::f64::consts::TAU * f;
+    let grain = GrainInit {
+        velocity: DVec3::new(amp * om, 0.0, 0.0),
+        ..GrainInit::at_rest(0, c, DVec3::new(0.0, 0.0, z), rho)
+    };
+    let mut sys = DemSystem::new(cfg, lib, &[grain], vec![wall]).unwrap();
+    let (mut worst_v, mut worst_f) = (0.0f64, 0.0f64);
+    for _ in 0..(2.0 / f / 2e-7) as u64 {
+        sys.step();
+        let w = sys.walls()[0];
+        worst_v = worst_v.max((sys.state().velocity[0].x - w.velocity.x).abs());
+        let a_wall = -amp * om * om * (om * sys.time()).sin();
+        // Force the wall receives: the block's weight and minus its inertial force.
+        let want = DVec3::new(-m * a_wall, 0.0, -m * g);
+        worst_f = worst_f.max((sys.wall_forces()[0] - want).length() / (m * g));
+    }
+    let x_rel = sys.state().position[0].x - sys.walls()[0].point.x;
+    eprintln!(
+        "shaking base: max |v - v_wall| = {worst_v:.2e} m/s (peak {:.2e}), max wall force \
+         error {worst_f:.1e} of the weight, relative displacement {x_rel:.1e} m",
+        amp * om
+    );
+    assert!(worst_v < 0.02 * amp * om, "{worst_v}");
+    assert!(worst_f < 0.01, "{worst_f}");
+    assert!(x_rel.abs() < 1e-8, "{x_rel}");
+}
