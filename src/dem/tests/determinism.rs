@@ -203,3 +203,40 @@ fn bad_inputs_are_errors_naming_the_value() {
             .contains("principal")
     );
 }
+
+#[test]
+fn critical_step_over_actual_contacts_follows_pfc() {
+    // Two spheres resting on a wall and touching each other: two contacts each, k = 5e5 N/m at
+    // lever arm ~r. PFC: translation sqrt(m / 2k), rotation sqrt(I / (2 k r^2)) with
+    // I = 0.4 m r^2, so rotation binds at sqrt(0.2 m / k).
+    let r = 1e-3;
+    let mut lib = ShapeLibrary::new();
+    let s = lib.add_sphere(r).unwrap();
+    let m = 2650.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let mut cfg = DemConfig::new(open_box(0.05), 1e-7);
+    cfg.law = elastic(5e5);
+    // A bound for one contact per grain, so that the two actual contacts bind below.
+    cfg.expected_coordination = 1.0;
+    let wall = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap();
+    let d = 1e-7;
+    let grains = [
+        GrainInit::at_rest(0, s, DVec3::new(0.0, 0.0, r - d), 2650.0),
+        GrainInit::at_rest(1, s, DVec3::new(2.0 * r - d, 0.0, r - d), 2650.0),
+    ];
+    let mut sys = DemSystem::new(cfg, lib, &grains, vec![wall]).unwrap();
+    sys.step();
+    let c = sys.critical_step();
+    let want = (0.2 * m / 5e5).sqrt();
+    eprintln!(
+        "critical step over contacts: {:.4e} s ({}), PFC by hand {want:.4e} s",
+        c.critical,
+        c.kind()
+    );
+    assert_eq!((c.grain, c.kind()), (0, "rotation"));
+    assert!((c.critical - want).abs() < 1e-3 * want, "{c:?}");
+    // The contact estimate binds once it is below the expected-coordination bound.
+    let mut tight = sys.clone();
+    assert!(tight.set_time_step(0.9 * want).is_ok());
+    let e = tight.set_time_step(1.1 * want).unwrap_err().to_string();
+    assert!(e.contains("rotation"), "{e}");
+}
