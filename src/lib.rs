@@ -10,7 +10,8 @@
 //! sub-steps with those forces held. Built so far: the grain geometry every DEM sub-step rests
 //! on (shapes, mass properties, the broad phase, the narrow phase of block contacts), the SPH
 //! pore fluid on its own ([`sph`], porosity supplied from outside), and the drag laws of the
-//! coupling ([`coupling`]).
+//! coupling ([`coupling`]), and the DEM engine ([`dem`]: rigid blocks and spheres, contact
+//! law, walls, periodic sides).
 //!
 //! # Where the paper lives in the code
 //! | paper | what | where |
@@ -22,6 +23,7 @@
 //! | Sec. 2.2 | contact point at the centroid of the overlap volume | [`geometry::overlap_block_block`], [`geometry::overlap_block_wall`] |
 //! | Table 1 | spheres (rolling friction applies to them only) | [`geometry::Sphere`], [`geometry::contact_sphere`] |
 //! | Sec. 2.4 | cell grid for neighbour search, periodic sides | [`neighbor`], [`domain`] |
+//! | Sec. 2.2, Table 1 | linear contact law, damping, friction, rigid-body motion | [`dem`] |
 //! | Eqs. 5-17 | SPH kernel, continuity, momentum, equation of state, walls | [`sph`] (its own table) |
 //! | Eqs. 19, 22-25 | drag (Ergun / Wen-Yu) and total interaction force | [`coupling::drag`] |
 //! | Eq. 32 (erratum) | Kozeny-Carman permeability | [`coupling::kozeny_carman_permeability`] |
@@ -34,6 +36,7 @@
 //! wall, wall normal, deepest vertex. See [`geometry::overlap_block_block`].
 
 pub mod coupling;
+pub mod dem;
 pub mod domain;
 pub mod geometry;
 pub mod neighbor;
