@@ -299,3 +299,67 @@ fn normal_and_depth_turn_smoothly_as_a_block_rotates() {
     }
     eprintln!("{report}");
 }
+
+/// Vanishing overlaps (depths 1e-13 to 1e-9 m against 2 mm grains, down to round-off) must
+/// still give a contact point inside the overlap: the DEM found centroids far outside both
+/// blocks there, whose lever arms spun grains up. Face-face pairs (nearly parallel faces, the
+/// worst conditioned) and random poses, each with the centre line and with a poor slab axis
+/// (as a stale cache gives).
+#[test]
+fn vanishing_overlaps_keep_their_contact_point_inside_the_lens() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let generator = quicksand::geometry::BlockGenerator::new(0.98).unwrap();
+    let mut s = OverlapScratch::new();
+    let (mut checked, mut worst) = (0, 0.0f64);
+    for k in 0..1000 {
+        let a = generator.generate(2e-3, &mut rng).unwrap();
+        let b = generator.generate(2e-3, &mut rng).unwrap();
+        let depth = 10f64.powf(-13.0 + 4.0 * rng.random::<f64>());
+        let rel = if k % 2 == 0 {
+            // Face-face, with a slight tilt of B's face.
+            let f = rng.random_range(0..a.faces().len());
+            let g = rng.random_range(0..b.faces().len());
+            let [i, j, l] = a.faces()[f];
+            let p =
+                (a.vertices()[i as usize] + a.vertices()[j as usize] + a.vertices()[l as usize])
+                    / 3.0;
+            let mut pose =
+                place_face_against(&b, g, a.normals()[f], p, depth, rng.random::<f64>() * 6.0);
+            let tilt = DQuat::from_axis_angle(random_unit(&mut rng), 1e-7 * rng.random::<f64>());
+            pose.rot = glam::DMat3::from_quat(tilt) * pose.rot;
+            pose
+        } else {
+            // Apart along a random line, then pushed `depth` past first contact along GJK's
+            // closest-point direction.
+            let q = random_rotation(&mut rng);
+            let u = random_unit(&mut rng);
+            let mut pose = Pose::new(q, u * 2.5e-3);
+            let mut h = [0, 0];
+            let g = gjk_distance(&a, &b, &pose, u, &mut h, 1e-14);
+            pose.pos -= g.axis * (g.distance + depth);
+            pose
+        };
+        for axis in [
+            rel.pos.normalize(),
+            (rel.pos.normalize() + 0.7 * random_unit(&mut rng)).normalize(),
+        ] {
+            let mut hints = [0, 0];
+            if let SlabOutcome::Overlapping(o) =
+                overlap_block_block(&a, &b, &rel, axis, &mut hints, &mut s)
+            {
+                checked += 1;
+                let off_a = o.centroid.length() / a.bounding_radius();
+                let off_b = (o.centroid - rel.pos).length() / b.bounding_radius();
+                worst = worst.max(off_a.max(off_b));
+                assert!(
+                    off_a <= 1.0 + 1e-9 && off_b <= 1.0 + 1e-9,
+                    "pair {k} depth {depth:e}: centroid {} outside ({off_a}, {off_b})",
+                    o.centroid
+                );
+                assert!(o.volume >= 0.0 && o.depth >= 0.0 && o.depth < 1e-6);
+            }
+        }
+    }
+    eprintln!("{checked} vanishing overlaps, worst centroid distance / bounding radius {worst:.6}");
+    assert!(checked > 500, "{checked}");
+}

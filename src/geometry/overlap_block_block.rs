@@ -75,6 +75,8 @@ pub struct OverlapScratch {
     poly: Vec<DVec3>,
     tmp: Vec<DVec3>,
     lens: Vec<DVec3>,
+    /// The clipped boundary polygons: (first point in `lens`, point count, on A's surface).
+    pieces: Vec<(u32, u32, bool)>,
 }
 
 impl OverlapScratch {
@@ -227,7 +229,6 @@ struct Integrals {
     origin: DVec3,
     vol6: f64,
     moment: DVec3,
-    area_vec: DVec3,
 }
 
 impl Integrals {
@@ -244,7 +245,6 @@ impl Integrals {
             self.moment += v6 * (p0 + p1 + p2);
             area += (p1 - p0).cross(p2 - p0);
         }
-        self.area_vec += 0.5 * area;
         0.5 * area
     }
 }
@@ -333,13 +333,11 @@ pub fn overlap_block_block(
     ) {
         return SlabOutcome::NoVolume;
     }
-    let mut acc = Integrals {
-        origin: va,
-        vol6: 0.0,
-        moment: DVec3::ZERO,
-        area_vec: DVec3::ZERO,
-    };
+    // Clip first, integrate after: the divergence-theorem origin must lie in the lens itself,
+    // or for a vanishing overlap the tetrahedra from a far origin cancel to round-off and the
+    // centroid lands anywhere (seen at depth 2e-10 m: 33 mm away).
     s.lens.clear();
+    s.pieces.clear();
     let av = a.vertices();
     for &f in &s.kept_a {
         let [i, j, k] = a.faces()[f as usize];
@@ -348,12 +346,11 @@ pub fn overlap_block_block(
             .extend_from_slice(&[av[i as usize], av[j as usize], av[k as usize]]);
         clip_by_planes(&mut s.poly, &s.planes_b, &mut s.tmp);
         if s.poly.len() >= 3 {
-            acc.add(&s.poly);
+            s.pieces
+                .push((s.lens.len() as u32, s.poly.len() as u32, true));
             s.lens.extend_from_slice(&s.poly);
         }
     }
-    let area_a = acc.area_vec;
-    acc.area_vec = DVec3::ZERO;
     let bv = b.vertices();
     for &f in &s.kept_b {
         let [i, j, k] = b.faces()[f as usize];
@@ -365,30 +362,61 @@ pub fn overlap_block_block(
         ]);
         clip_by_planes(&mut s.poly, &s.planes_a, &mut s.tmp);
         if s.poly.len() >= 3 {
-            acc.add(&s.poly);
+            s.pieces
+                .push((s.lens.len() as u32, s.poly.len() as u32, false));
             s.lens.extend_from_slice(&s.poly);
         }
     }
-    let area_b = acc.area_vec;
+    if s.lens.is_empty() {
+        return SlabOutcome::NoVolume;
+    }
+    let (mut lo, mut hi) = (s.lens[0], s.lens[0]);
+    for p in &s.lens {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let mut acc = Integrals {
+        origin: 0.5 * (lo + hi),
+        vol6: 0.0,
+        moment: DVec3::ZERO,
+    };
+    let (mut area_a, mut area_b) = (DVec3::ZERO, DVec3::ZERO);
+    for &(start, len, on_a) in &s.pieces {
+        let piece = &s.lens[start as usize..(start + len) as usize];
+        let av = acc.add(piece);
+        if on_a {
+            area_a += av;
+        } else {
+            area_b += av;
+        }
+    }
     let volume = acc.vol6 / 6.0;
     let svec = area_a - area_b;
     let slen = svec.length();
     if volume.is_nan() || slen.is_nan() || volume <= 0.0 || slen <= 0.0 {
         return SlabOutcome::NoVolume;
     }
-    let centroid = acc.origin + acc.moment / (4.0 * acc.vol6);
+    let mut centroid = acc.origin + acc.moment / (4.0 * acc.vol6);
+    // Last line of defence for lenses thinner than round-off resolves: the centroid of a
+    // convex region lies within its bounding box; outside it, the box centre stands in.
+    let margin = 1e-9 * (hi - lo).length();
+    if centroid.cmplt(lo - DVec3::splat(margin)).any()
+        || centroid.cmpgt(hi + DVec3::splat(margin)).any()
+    {
+        centroid = acc.origin;
+    }
     let normal = svec / slen;
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut dlo, mut dhi) = (f64::INFINITY, f64::NEG_INFINITY);
     for p in &s.lens {
         let h = normal.dot(*p);
-        lo = lo.min(h);
-        hi = hi.max(h);
+        dlo = dlo.min(h);
+        dhi = dhi.max(h);
     }
     SlabOutcome::Overlapping(Overlap {
         volume,
         centroid,
         normal,
-        depth: hi - lo,
+        depth: dhi - dlo,
         area: 0.5 * slen,
     })
 }
