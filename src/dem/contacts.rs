@@ -44,8 +44,6 @@ pub(crate) struct PairSlot {
     pub hist: ContactHistory,
     pub cache: PairCache,
     pub hint: u32,
-    /// Last sound block-block contact point, A's frame (NaN: none yet) (m).
-    pub last_point: DVec3,
 }
 
 /// What one pair did this step.
@@ -72,8 +70,6 @@ pub(crate) struct PairOut {
 pub(crate) struct PairScratch {
     pub overlap: OverlapScratch,
     pub stats: NarrowStats,
-    /// Block-block overlaps whose centroid lay outside a bounding sphere (point replaced).
-    pub rejected: u64,
 }
 
 /// The persistent grain-grain contact list.
@@ -128,7 +124,6 @@ impl ContactList {
                 hist: ContactHistory::default(),
                 cache: PairCache::new(DVec3::ZERO),
                 hint: 0,
-                last_point: DVec3::NAN,
             });
         }
         self.spare.sort_unstable_by_key(|s| s.key);
@@ -143,7 +138,6 @@ impl ContactList {
                 new.hist = o.hist;
                 new.cache = o.cache;
                 new.hint = o.hint;
-                new.last_point = o.last_point;
             } else {
                 // A fresh pair: a zero axis asks the pair pass to seed the narrow phase with
                 // the centroid direction.
@@ -250,27 +244,9 @@ fn pair_geometry(
                 &mut sc.overlap,
                 &mut sc.stats,
             )?;
-            // Guard: the overlap centroid must lie in both bounding spheres. For overlaps of
-            // vanishing volume the geometry can return a centroid far outside both blocks
-            // (seen at depth 2e-10 m: 33 mm away), whose lever arm would spin the grains up.
-            // Dropping the contact for the step would jolt a resting contact, so the last
-            // good contact point (A's frame) stands in, or, for a new contact, the point on
-            // the line of centres split by the bounding radii; such steps are counted.
-            let tol = 1.0 + 1e-6;
-            let mut c = o.centroid;
-            if c.length() > tol * pa.bounding_radius()
-                || (c - rel.pos).length() > tol * pb.bounding_radius()
-            {
-                sc.rejected += 1;
-                c = if slot.last_point.is_finite() {
-                    slot.last_point
-                } else {
-                    rel.pos * (pa.bounding_radius() / reach)
-                };
-            } else {
-                slot.last_point = c;
-            }
-            Some((ra * o.normal, o.depth, xa + ra * c))
+            // The geometry keeps the overlap centroid inside the lens, down to vanishing
+            // overlaps (geometry::overlap_block_block).
+            Some((ra * o.normal, o.depth, xa + ra * o.centroid))
         }
         (Shape::Block(pa), Shape::Sphere(rb)) => {
             let ra = inp.rot[a];
@@ -296,7 +272,6 @@ fn pair_force(slot: &mut PairSlot, inp: &PairInputs, sc: &mut PairScratch) -> Pa
     let xb = st.position[b] + inp.domain.image_shift(slot.image);
     let Some((normal, depth, point)) = pair_geometry(slot, inp, xa, xb, sc) else {
         slot.hist = ContactHistory::default();
-        slot.last_point = DVec3::NAN;
         return PairOut::default();
     };
     let (ra, rb) = (point - xa, point - xb);

@@ -591,12 +591,6 @@ impl DemSystem {
         }
         s
     }
-
-    /// Block-block contact steps so far whose overlap centroid from the geometry lay outside a
-    /// block's bounding sphere (vanishing overlap volume) and was replaced (see the pair pass).
-    pub fn rejected_overlaps(&self) -> u64 {
-        self.pair_scratch.iter().map(|p| p.rejected).sum()
-    }
 }
 
 #[inline]
