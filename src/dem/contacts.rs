@@ -225,6 +225,16 @@ fn pair_geometry(
         }
         (Shape::Block(pa), Shape::Block(pb)) => {
             let ra = inp.rot[a];
+            // A provably separated pair costs its cache check only, not a relative pose.
+            if slot.cache.provably_apart(
+                pa.bounding_radius(),
+                pb.bounding_radius(),
+                &st.odometer[a],
+                &st.odometer[b],
+            ) {
+                sc.stats.skipped += 1;
+                return None;
+            }
             let pose_a = Pose { rot: ra, pos: xa };
             let pose_b = Pose {
                 rot: inp.rot[b],
