@@ -15,10 +15,12 @@ pub(super) fn small_spec(grains: usize, side: f64) -> DepositSpec {
         seed: 2026,
         g_level: 30.0,
         law: ContactLaw::table1(),
-        local_damping: 0.7,
-        ke_ratio: 1e-5,
+        // PFC's customary 0.7 leaves a small box still rearranging at 0.08 s; 0.3 with a strict
+        // energy criterion settles it at about 0.065 s.
+        local_damping: 0.3,
+        ke_ratio: 1e-8,
         dt: 4e-7,
-        max_steps: 200_000,
+        max_steps: 600_000,
     }
 }
 
@@ -48,10 +50,7 @@ fn loose_lattice_has_no_overlaps_and_a_deposit_round_trips_through_json() {
 }
 
 #[test]
-#[ignore = "about a minute, and it fails: 40 blocks collapse by 0.1 s (Z about 3), but kinetic \
-            energy keeps bursting (1e-10 to 5e-8 J) instead of decaying; KE / released PE \
-            first dips under 1e-5 at 0.096 s (241,000 steps), when the base carries only 0.964 \
-            of the weight (spheres in the same box behave alike)"]
+#[ignore = "a deposit settling run: 163,000 steps of 40 blocks, about 25 s in release"]
 fn small_deposit_settles_onto_its_base_and_round_trips() {
     let spec = small_spec(40, 0.0095);
     let t = std::time::Instant::now();
