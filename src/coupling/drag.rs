@@ -11,6 +11,7 @@
 //! Units: SI. Porosity `n` is dimensionless in (0, 1]; velocities m/s; `mu` Pa s.
 
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 
 /// What a drag law sees of one grain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,20 +33,32 @@ pub trait DragLaw: Sync {
     /// `beta` (kg m^-3 s^-1) of Eq. 19.
     fn beta(&self, input: &DragInput) -> f64;
 
-    /// Drag force on the grain, Eq. 19 (N), for a grain of volume `volume` (m^3).
-    fn drag(&self, input: &DragInput, volume: f64) -> DVec3 {
+    /// `beta / (1 - n)` (kg m^-3 s^-1), finite as `n -> 1`: a grain alone in clear fluid
+    /// takes the law's own limit (Eq. 19's ratio, evaluated just below `n = 1`).
+    fn beta_per_solid(&self, input: &DragInput) -> f64 {
         let solid = 1.0 - input.porosity;
-        if solid <= 0.0 {
-            // A grain alone in clear fluid: Eq. 19's beta / (1 - n) stays finite as n -> 1,
-            // take it at the limit from the law itself.
-            let eps = 1e-9;
+        let eps = 1e-9;
+        if solid <= eps {
             let probe = DragInput {
                 porosity: 1.0 - eps,
                 ..*input
             };
-            return self.beta(&probe) * volume / eps * input.slip;
+            return self.beta(&probe) / eps;
         }
-        self.beta(input) * volume / solid * input.slip
+        self.beta(input) / solid
+    }
+
+    /// Drag force on the grain, Eq. 19 (N), for a grain of volume `volume` (m^3).
+    fn drag(&self, input: &DragInput, volume: f64) -> DVec3 {
+        self.beta_per_solid(input) * volume * input.slip
+    }
+
+    /// The coefficient `K` (N s/m) of the drag term of Eq. 25 at this slip:
+    /// `F_D / n = K (u_fluid - u_grain)`. A grain of mass `m` relaxes to the fluid in `m / K`;
+    /// the fluid around it in `n rho_f V / ((1 - n) K)` (NOTES: `n (1 - n) rho_s / beta` and
+    /// `n^2 rho_f / beta`).
+    fn coefficient(&self, input: &DragInput, volume: f64) -> f64 {
+        self.beta_per_solid(input) * volume / input.porosity
     }
 
     /// Total fluid force on the grain, Eq. 25 (N): drag over porosity plus buoyancy, for
@@ -98,6 +111,25 @@ impl DragLaw for ErgunWenYu {
                     * n.powf(-2.65);
             }
             0.75 * drag_coefficient(re) * n * (1.0 - n) / d * i.fluid_density * slip * n.powf(-2.65)
+        }
+    }
+}
+
+/// The drag laws a run can name (static dispatch: the per-grain loop calls no trait object).
+/// New laws (Di Felice, Beetstra) join here.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DragModel {
+    /// [`ErgunWenYu`], the paper's law.
+    #[default]
+    ErgunWenYu,
+}
+
+impl DragLaw for DragModel {
+    #[inline]
+    fn beta(&self, input: &DragInput) -> f64 {
+        match self {
+            DragModel::ErgunWenYu => ErgunWenYu.beta(input),
         }
     }
 }

@@ -522,6 +522,42 @@ impl DemSystem {
         &mut self.state.external_force
     }
 
+    /// Replaces the external force slots with `forces` (N) so that they act over the whole of
+    /// the next step: the force of the last evaluation, which the first half kick uses, is
+    /// corrected by the change. A coupling that holds its forces over N steps then passes
+    /// exactly `F N dt` of impulse (exact without local damping, whose nonlinear term is
+    /// re-evaluated only at the next evaluation).
+    pub fn set_external_forces(&mut self, forces: &[DVec3]) -> Result<(), DemError> {
+        if forces.len() != self.state.len() {
+            return Err(DemError::State(format!(
+                "{} external forces for {} grains",
+                forces.len(),
+                self.state.len()
+            )));
+        }
+        if let Some(k) = forces.iter().position(|f| !f.is_finite()) {
+            return Err(DemError::Vector {
+                name: "external force",
+                value: forces[k].to_array(),
+                allowed: "every component must be finite",
+            });
+        }
+        let primed = self.primed;
+        for ((slot, total), f) in self
+            .state
+            .external_force
+            .iter_mut()
+            .zip(self.state.force.iter_mut())
+            .zip(forces)
+        {
+            if primed {
+                *total += *f - *slot;
+            }
+            *slot = *f;
+        }
+        Ok(())
+    }
+
     /// External torque slots (N m).
     pub fn external_torque_mut(&mut self) -> &mut [DVec3] {
         &mut self.state.external_torque

@@ -11,7 +11,7 @@ pub enum GridError {
     BadCutoff(f64),
     /// A periodic side too short for the cutoff.
     #[error(
-        "periodic axis {axis} is {length} m long, shorter than 3 x cutoff = {min} m: a neighbour \
+        "periodic axis {axis} is {length} m long, shorter than 2 x cutoff = {min} m: a neighbour \
          would be seen through more than one image; enlarge the box or reduce the cutoff"
     )]
     PeriodTooShort { axis: char, length: f64, min: f64 },
@@ -45,11 +45,14 @@ impl CellGrid {
         let mut dims = [1usize; 3];
         for (k, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
             let n = (len[k] / cutoff).floor().max(1.0);
-            if domain.periodic()[k] && n < 3.0 {
+            // Two cells suffice: the stencil then visits the other cell through two different
+            // images, and at most one of them can lie within the cutoff when the period is at
+            // least twice the cutoff. One cell would see a point and its own image.
+            if domain.periodic()[k] && n < 2.0 {
                 return Err(GridError::PeriodTooShort {
                     axis,
                     length: len[k],
-                    min: 3.0 * cutoff,
+                    min: 2.0 * cutoff,
                 });
             }
             // Cap the count so that huge sparse boxes do not allocate absurd grids.

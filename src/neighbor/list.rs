@@ -213,10 +213,27 @@ mod tests {
 
     #[test]
     fn matches_brute_force_fully_periodic_minimal_box() {
-        // Exactly three cells per axis: the tightest box the grid accepts.
+        // Exactly three cells per axis.
         let d = Domain::new(DVec3::splat(-0.5), DVec3::splat(0.5), [true; 3]).unwrap();
         check_against_brute(d, 1.0 / 3.0, false, 300);
         check_against_brute(d, 1.0 / 3.0, true, 300);
+    }
+
+    #[test]
+    fn matches_brute_force_with_two_cells_per_periodic_axis() {
+        // A 24 mm deposit side with the fluid's 11 mm cutoff: two cells across x and y, the
+        // other cell seen through two images.
+        let d = Domain::new(
+            DVec3::ZERO,
+            DVec3::new(0.024, 0.024, 0.05),
+            [true, true, false],
+        )
+        .unwrap();
+        assert_eq!(CellGrid::new(&d, 0.011).unwrap().dims()[..2], [2, 2]);
+        check_against_brute(d, 0.011, false, 400);
+        check_against_brute(d, 0.011, true, 400);
+        let full = Domain::new(DVec3::ZERO, DVec3::splat(0.024), [true; 3]).unwrap();
+        check_against_brute(full, 0.011, false, 300);
     }
 
     #[test]
@@ -244,13 +261,13 @@ mod tests {
     fn short_period_is_refused_with_numbers() {
         let d = Domain::new(
             DVec3::ZERO,
-            DVec3::new(0.02, 0.048, 0.1),
+            DVec3::new(0.019, 0.048, 0.1),
             [true, true, false],
         )
         .unwrap();
         let e = CellGrid::new(&d, 0.01).unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("axis x") && msg.contains("0.03"), "{msg}");
+        assert!(msg.contains("axis x") && msg.contains("0.02 m"), "{msg}");
     }
 
     #[test]

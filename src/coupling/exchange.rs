@@ -1,0 +1,492 @@
+//! The fluid-grain exchange of one SPH step: porosity (Eq. 10), fluid velocity and porosity at
+//! the grains (Eqs. 20-21), the interaction force (Eqs. 19, 22-25) and its reaction on the
+//! fluid (Eq. 26 in the corrected form of NOTES).
+//!
+//! Three gather passes, each parallel over its own index and summing its neighbours in the
+//! cell grid's fixed order, so the bits do not depend on the thread count (no atomics):
+//! 1. fluid over grains (and ghost grains): `n_i = 1 - sum_a W(r_ai, h) V_a`, Eq. 10;
+//! 2. grain over fluid: `S_a = sum_j V_j W(r_aj, h)`, `u_a = sum_j V_j W u_j / S_a` (Eq. 20),
+//!    `n_a = sum_j V_j W n_j / S_a` (Eq. 21), then the drag and `F_a = F_D / n_a - V_a rho_f g`
+//!    (Eq. 25);
+//! 3. fluid over grains: `f_i = - sum_a V_i W(r_ai, h) / S_a F_a` (Eq. 26 corrected), so that
+//!    `sum_i f_i = - sum_a F_a` to round-off.
+//!
+//! Choices NOTES asks to be stated:
+//! - a fluid particle stands for the volume `V_j = m_j / rs_j` wherever the paper writes
+//!   `m_j / rho_j` (its share of mixture space, about `dp^3`);
+//! - the walls' dummy particles take no part in Eqs. 20, 21 and 26: the grains exchange momentum
+//!   with fluid particles only, and none leaks into a wall. The dummies' porosity is the Shepard
+//!   continuation of the fluid's ([`crate::sph::WallSet`]) and their mass `n_w rho_w dp^3`;
+//! - ghost grains: each grain closer than `2h` to a mirror plane (the base wall) is mirrored
+//!   across it, for Eq. 10 only, as the dummies mirror the fluid; without them the first
+//!   particle row sees no solid below the wall and its porosity comes out about 0.57 instead of
+//!   0.43 (NOTES). Ghosts carry no force;
+//! - porosity is floored at [`ExchangeParams::porosity_floor`] (a grain cluster denser than the
+//!   kernel can resolve would drive Eq. 10 to zero or below); floored particles are counted in
+//!   [`ExchangeStats::floored`];
+//! - a grain with no fluid particle in its support (above the free surface) feels no fluid force
+//!   and gives none.
+//!
+//! Units: SI. Periodic images come from [`Domain`] through the cell grid.
+
+use super::drag::{DragInput, DragLaw, DragModel};
+use crate::domain::{Domain, Image};
+use crate::neighbor::CellGrid;
+use crate::sph::{FluidState, Wendland};
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Options of the exchange.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ExchangeParams {
+    /// The drag law.
+    pub drag: DragModel,
+    /// Lowest porosity Eq. 10 may return (dimensionless, in (0, 1)).
+    pub porosity_floor: f64,
+    /// Whether the fluid feels the reaction (two-way coupling); off gives one-way coupling, in
+    /// which the grains feel the fluid and the fluid does not feel the grains.
+    pub two_way: bool,
+}
+
+impl Default for ExchangeParams {
+    /// Ergun / Wen-Yu, two-way, porosity floored at 0.1.
+    fn default() -> Self {
+        ExchangeParams {
+            drag: DragModel::ErgunWenYu,
+            porosity_floor: 0.1,
+            two_way: true,
+        }
+    }
+}
+
+/// The fluid's material constants the exchange needs, and the gravity of Eq. 25's buoyancy.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FluidMaterial {
+    /// Smoothing length `h` (m): the support is `2h`.
+    pub h: f64,
+    /// Intrinsic fluid density `rho_f` (kg/m^3) of Eq. 25.
+    pub density: f64,
+    /// Dynamic viscosity (Pa s).
+    pub viscosity: f64,
+    /// Gravity (m/s^2) in the buoyancy term of Eq. 25.
+    pub gravity: DVec3,
+}
+
+/// A plane across which grains are mirrored for Eq. 10 (the base wall): `point` on it, unit
+/// `normal` pointing into the fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MirrorPlane {
+    pub point: DVec3,
+    pub normal: DVec3,
+}
+
+/// What the exchange reads of the grains (one entry per grain in each slice).
+#[derive(Debug, Clone, Copy)]
+pub struct GrainsView<'a> {
+    /// Centroids (m); may lie outside the box along periodic axes (wrapped here).
+    pub position: &'a [DVec3],
+    /// Velocities (m/s).
+    pub velocity: &'a [DVec3],
+    /// Volumes `V_a` (m^3).
+    pub volume: &'a [f64],
+    /// Volume-equivalent diameters `d_a` (m).
+    pub diameter: &'a [f64],
+    /// Masses (kg), for the grains' drag relaxation time.
+    pub mass: &'a [f64],
+}
+
+/// The exchange's results at one grain.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct GrainCoupling {
+    /// Fluid velocity at the grain, Eq. 20 (m/s).
+    pub fluid_velocity: DVec3,
+    /// Porosity at the grain, Eq. 21.
+    pub porosity: f64,
+    /// `S_a = sum_j V_j W(r_aj, h)`: the fluid's share of the kernel (about 1 inside the fluid).
+    pub shepard: f64,
+    /// Total interaction force, Eq. 25 (N).
+    pub force: DVec3,
+    /// Its drag part `F_D / n_a` (N), the quantity the paper normalises by the buoyant weight.
+    pub drag: DVec3,
+    /// Drag coefficient `K` (N s/m): `F_D / n_a = K (u_fluid - u_grain)`.
+    pub coefficient: f64,
+}
+
+/// Summary of one exchange.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExchangeStats {
+    /// Fluid particles whose Eq. 10 porosity fell below the floor.
+    pub floored: usize,
+    /// Smallest fluid porosity (after the floor).
+    pub min_porosity: f64,
+    /// Grains with no fluid in their support.
+    pub dry_grains: usize,
+    /// Shortest drag relaxation time of a grain, `m_a / K_a` (s), and its index.
+    pub grain_relaxation: (f64, usize),
+    /// Shortest drag relaxation time of the fluid around a grain,
+    /// `n_a rho_f V_a / ((1 - n_a) K_a)` (s), and the grain's index.
+    pub fluid_relaxation: (f64, usize),
+}
+
+/// Errors of the exchange's set-up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExchangeError {
+    /// A parameter out of range.
+    #[error("coupling parameter `{key}` = {value}: {allowed}")]
+    BadParameter {
+        key: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+    /// Slices of the grain view of different lengths.
+    #[error("grain field `{field}` has {got} entries, expected {expected}")]
+    LengthMismatch {
+        field: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    /// The neighbour grid refused the box.
+    #[error("coupling neighbour grid: {0}")]
+    Grid(#[from] crate::neighbor::GridError),
+}
+
+/// Parameters and scratch buffers of the exchange (reused, so a step allocates nothing once
+/// warm). State belongs to the caller.
+#[derive(Debug)]
+pub struct Exchange {
+    params: ExchangeParams,
+    material: FluidMaterial,
+    kernel: Wendland,
+    domain: Domain,
+    mirrors: Vec<MirrorPlane>,
+    shifts: [DVec3; 27],
+    grain_grid: CellGrid,
+    fluid_grid: CellGrid,
+    /// Wrapped grain centroids, then ghosts.
+    gx: Vec<DVec3>,
+    gvol: Vec<f64>,
+    n_real: usize,
+    /// Wrapped fluid positions and volumes `m / rs`.
+    fx: Vec<DVec3>,
+    fvol: Vec<f64>,
+    grains: Vec<GrainCoupling>,
+}
+
+impl Exchange {
+    /// An exchange in `domain` for a fluid of `material`, with grains mirrored across `mirrors`.
+    pub fn new(
+        domain: &Domain,
+        material: FluidMaterial,
+        params: ExchangeParams,
+        mirrors: Vec<MirrorPlane>,
+    ) -> Result<Exchange, ExchangeError> {
+        let bad = |key, value, allowed| ExchangeError::BadParameter {
+            key,
+            value,
+            allowed,
+        };
+        if !(params.porosity_floor > 0.0 && params.porosity_floor < 1.0) {
+            return Err(bad(
+                "porosity_floor",
+                params.porosity_floor,
+                "must lie in (0, 1): porosity divides the fluid's density",
+            ));
+        }
+        for (key, v) in [
+            ("h", material.h),
+            ("fluid density", material.density),
+            ("viscosity", material.viscosity),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(key, v, "must be a positive finite number"));
+            }
+        }
+        if !material.gravity.is_finite() {
+            return Err(bad(
+                "gravity",
+                material.gravity.max_element(),
+                "must be finite",
+            ));
+        }
+        for m in &mirrors {
+            if !(m.point.is_finite() && (m.normal.length() - 1.0).abs() < 1e-12) {
+                return Err(bad(
+                    "mirror normal length",
+                    m.normal.length(),
+                    "a mirror plane needs a finite point and a unit normal",
+                ));
+            }
+        }
+        let kernel = Wendland::new(material.h);
+        let mut shifts = [DVec3::ZERO; 27];
+        for (c, s) in shifts.iter_mut().enumerate() {
+            *s = domain.image_shift(Image(c as u8));
+        }
+        Ok(Exchange {
+            params,
+            material,
+            grain_grid: CellGrid::new(domain, kernel.support())?,
+            fluid_grid: CellGrid::new(domain, kernel.support())?,
+            kernel,
+            domain: *domain,
+            mirrors,
+            shifts,
+            gx: Vec::new(),
+            gvol: Vec::new(),
+            n_real: 0,
+            fx: Vec::new(),
+            fvol: Vec::new(),
+            grains: Vec::new(),
+        })
+    }
+
+    /// The options.
+    pub fn params(&self) -> &ExchangeParams {
+        &self.params
+    }
+
+    /// The fluid constants.
+    pub fn material(&self) -> &FluidMaterial {
+        &self.material
+    }
+
+    /// Per-grain results of the last [`Exchange::exchange`].
+    pub fn grains(&self) -> &[GrainCoupling] {
+        &self.grains
+    }
+
+    /// Bins the grains and their ghosts.
+    fn bin_grains(&mut self, grains: &GrainsView<'_>) -> Result<(), ExchangeError> {
+        let n = grains.position.len();
+        for (field, got) in [
+            ("velocity", grains.velocity.len()),
+            ("volume", grains.volume.len()),
+            ("diameter", grains.diameter.len()),
+            ("mass", grains.mass.len()),
+        ] {
+            if got != n {
+                return Err(ExchangeError::LengthMismatch {
+                    field,
+                    expected: n,
+                    got,
+                });
+            }
+        }
+        self.gx.clear();
+        self.gvol.clear();
+        let domain = self.domain;
+        self.gx
+            .extend(grains.position.iter().map(|x| domain.wrap(*x).0));
+        self.gvol.extend_from_slice(grains.volume);
+        self.n_real = n;
+        let reach = self.kernel.support();
+        for m in &self.mirrors {
+            for a in 0..n {
+                let d = (self.gx[a] - m.point).dot(m.normal);
+                if d >= 0.0 && d < reach {
+                    let ghost = domain.wrap(self.gx[a] - 2.0 * d * m.normal).0;
+                    self.gx.push(ghost);
+                    self.gvol.push(grains.volume[a]);
+                }
+            }
+        }
+        self.grain_grid.bin(&self.gx);
+        Ok(())
+    }
+
+    /// Eq. 10 at `points` (wrapped here), with ghosts, floored; returns how many were floored.
+    /// Usable on its own, e.g. to give each fluid particle its initial mass.
+    pub fn porosity_at(
+        &mut self,
+        points: &[DVec3],
+        grains: &GrainsView<'_>,
+        out: &mut [f64],
+    ) -> Result<usize, ExchangeError> {
+        if out.len() != points.len() {
+            return Err(ExchangeError::LengthMismatch {
+                field: "porosity output",
+                expected: points.len(),
+                got: out.len(),
+            });
+        }
+        self.bin_grains(grains)?;
+        Ok(self.porosity_pass(points, out))
+    }
+
+    fn porosity_pass(&self, points: &[DVec3], out: &mut [f64]) -> usize {
+        let floor = self.params.porosity_floor;
+        let (grid, gx, gvol, shifts, kernel) = (
+            &self.grain_grid,
+            &self.gx,
+            &self.gvol,
+            &self.shifts,
+            &self.kernel,
+        );
+        let domain = self.domain;
+        out.par_iter_mut()
+            .zip(points)
+            .map(|(n, x)| {
+                let x = domain.wrap(*x).0;
+                let mut solid = 0.0;
+                grid.for_each_candidate(x, |a, image| {
+                    let a = a as usize;
+                    let r2 = (x - (gx[a] + shifts[image.0 as usize])).length_squared();
+                    solid += kernel.w_and_f(r2).0 * gvol[a];
+                });
+                let v = 1.0 - solid;
+                if v < floor {
+                    *n = floor;
+                    1
+                } else {
+                    *n = v;
+                    0
+                }
+            })
+            .sum()
+    }
+
+    /// One exchange at the present state: writes `fluid.porosity` (Eq. 10) and
+    /// `fluid.external_force` (Eq. 26 corrected; zero with one-way coupling), and the per-grain
+    /// results read by [`Exchange::grains`] (Eqs. 20-21, 25).
+    pub fn exchange(
+        &mut self,
+        fluid: &mut FluidState,
+        grains: &GrainsView<'_>,
+    ) -> Result<ExchangeStats, ExchangeError> {
+        self.bin_grains(grains)?;
+        // Pass 1: porosity.
+        let mut porosity = std::mem::take(&mut fluid.porosity);
+        porosity.resize(fluid.position.len(), 1.0);
+        let floored = self.porosity_pass(&fluid.position, &mut porosity);
+        fluid.porosity = porosity;
+        // Pass 2: at the grains.
+        let domain = self.domain;
+        self.fx.clear();
+        self.fx
+            .extend(fluid.position.iter().map(|x| domain.wrap(*x).0));
+        self.fvol.clear();
+        self.fvol.extend(
+            fluid
+                .mass
+                .iter()
+                .zip(&fluid.superficial_density)
+                .map(|(m, rs)| m / rs),
+        );
+        self.fluid_grid.bin(&self.fx);
+        let n = self.n_real;
+        self.grains.resize(n, GrainCoupling::default());
+        let (grid, fx, fvol, shifts, kernel) = (
+            &self.fluid_grid,
+            &self.fx,
+            &self.fvol,
+            &self.shifts,
+            &self.kernel,
+        );
+        let gx = &self.gx;
+        let mat = self.material;
+        let law = self.params.drag;
+        let fluid_v = &fluid.velocity;
+        let fluid_n = &fluid.porosity;
+        self.grains.par_iter_mut().enumerate().for_each(|(a, out)| {
+            let x = gx[a];
+            let (mut s, mut su, mut sn) = (0.0, DVec3::ZERO, 0.0);
+            grid.for_each_candidate(x, |j, image| {
+                let j = j as usize;
+                let r2 = (x - (fx[j] + shifts[image.0 as usize])).length_squared();
+                let w = kernel.w_and_f(r2).0 * fvol[j];
+                s += w;
+                su += w * fluid_v[j];
+                sn += w * fluid_n[j];
+            });
+            *out = if s > 0.0 {
+                let input = DragInput {
+                    porosity: sn / s,
+                    slip: su / s - grains.velocity[a],
+                    diameter: grains.diameter[a],
+                    fluid_density: mat.density,
+                    viscosity: mat.viscosity,
+                };
+                let vol = grains.volume[a];
+                let drag = law.drag(&input, vol) / input.porosity;
+                GrainCoupling {
+                    fluid_velocity: su / s,
+                    porosity: input.porosity,
+                    shepard: s,
+                    force: drag - vol * mat.density * mat.gravity,
+                    drag,
+                    coefficient: law.coefficient(&input, vol),
+                }
+            } else {
+                GrainCoupling {
+                    porosity: 1.0,
+                    ..GrainCoupling::default()
+                }
+            };
+        });
+        // Pass 3: the reaction on the fluid.
+        let two_way = self.params.two_way;
+        let (ggrid, gres) = (&self.grain_grid, &self.grains);
+        fluid
+            .external_force
+            .resize(fluid.position.len(), DVec3::ZERO);
+        fluid
+            .external_force
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, f)| {
+                let mut sum = DVec3::ZERO;
+                if two_way {
+                    let x = fx[i];
+                    ggrid.for_each_candidate(x, |a, image| {
+                        let a = a as usize;
+                        if a >= n || gres[a].shepard == 0.0 {
+                            return;
+                        }
+                        let r2 = (x - (gx[a] + shifts[image.0 as usize])).length_squared();
+                        let w = kernel.w_and_f(r2).0;
+                        if w > 0.0 {
+                            sum += (w / gres[a].shepard) * gres[a].force;
+                        }
+                    });
+                }
+                *f = -fvol[i] * sum;
+            });
+        Ok(self.stats(grains, floored, &fluid.porosity))
+    }
+
+    fn stats(&self, grains: &GrainsView<'_>, floored: usize, porosity: &[f64]) -> ExchangeStats {
+        let mut st = ExchangeStats {
+            floored,
+            min_porosity: porosity.iter().copied().fold(1.0, f64::min),
+            dry_grains: 0,
+            grain_relaxation: (f64::INFINITY, 0),
+            fluid_relaxation: (f64::INFINITY, 0),
+        };
+        for (a, g) in self.grains.iter().enumerate() {
+            if g.shepard == 0.0 {
+                st.dry_grains += 1;
+                continue;
+            }
+            if g.coefficient > 0.0 {
+                let ts = grains.mass[a] / g.coefficient;
+                if ts < st.grain_relaxation.0 {
+                    st.grain_relaxation = (ts, a);
+                }
+                let solid = 1.0 - g.porosity;
+                if solid > 0.0 {
+                    let tf = g.porosity * self.material.density * grains.volume[a]
+                        / (solid * g.coefficient);
+                    if tf < st.fluid_relaxation.0 {
+                        st.fluid_relaxation = (tf, a);
+                    }
+                }
+            }
+        }
+        st
+    }
+}
+
+#[cfg(test)]
+#[path = "exchange_tests.rs"]
+mod tests;

@@ -1,0 +1,325 @@
+//! The coupled loop of paper Section 2.4: [`Simulation`] owns the fluid, its walls, the grains
+//! and the exchange between them, and [`Simulation::step`] is the one loop.
+//!
+//! One step, of `dt_sph = N dt_dem`:
+//! 1. porosity at the fluid particles (Eq. 10), fluid velocity and porosity at the grains
+//!    (Eqs. 20-21), interaction forces (Eqs. 19, 22-25) and their reaction on the fluid
+//!    (Eq. 26 corrected): [`Exchange::exchange`], from the positions and velocities of time `t`;
+//! 2. the drag relaxation limits checked against the step (explicit coupling must resolve them);
+//! 3. one SPH step with the reaction held over it ([`Solver::step`]): the fluid receives the
+//!    impulse `f_i dt_sph`;
+//! 4. N DEM sub-steps with the interaction forces held ([`DemSystem::set_external_forces`]):
+//!    the grains receive `F_a N dt_dem`, the opposite of the fluid's impulse.
+//!
+//! So the exchange conserves momentum exactly (to round-off) over each step. Grains may be
+//! held (the porous block, the reference run of the sedimentation pressure): then the DEM is
+//! not advanced and the grains keep their positions and velocities.
+//!
+//! The coupling owns only the exchange: [`crate::sph`] and [`crate::dem`] do not know of each
+//! other. Units: SI.
+
+use crate::coupling::exchange::{
+    Exchange, ExchangeError, ExchangeParams, ExchangeStats, FluidMaterial, GrainsView, MirrorPlane,
+};
+use crate::dem::{DemError, DemSystem};
+use crate::sph::{FluidState, Solver, SphError, SphParams, WallSet};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+
+/// Whether the grains move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GrainMotion {
+    /// N DEM sub-steps per SPH step.
+    Free,
+    /// Grains stay where they are (the DEM is not advanced).
+    Held,
+}
+
+/// Options of the coupled loop.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CoupledConfig {
+    /// DEM sub-steps per SPH step, `N` (paper Section 2.4); `dt_sph = N dt_dem`.
+    pub substeps: u32,
+    /// Free or held grains.
+    pub grains: GrainMotion,
+    /// The exchange's options (drag law, one- or two-way, porosity floor).
+    pub exchange: ExchangeParams,
+    /// Safety on the drag relaxation times: the step must not exceed `relaxation_safety` times
+    /// the shortest of them (NOTES: "step at most half of it").
+    pub relaxation_safety: f64,
+}
+
+impl Default for CoupledConfig {
+    /// N = 1, free grains, the default exchange, relaxation safety 0.5.
+    fn default() -> Self {
+        CoupledConfig {
+            substeps: 1,
+            grains: GrainMotion::Free,
+            exchange: ExchangeParams::default(),
+            relaxation_safety: 0.5,
+        }
+    }
+}
+
+/// What stops a coupled run. Each names the limit or value and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CouplingError {
+    #[error("fluid: {0}")]
+    Sph(#[from] SphError),
+    #[error("grains: {0}")]
+    Dem(#[from] DemError),
+    #[error("exchange: {0}")]
+    Exchange(#[from] ExchangeError),
+    /// The fluid and the grains live in different boxes.
+    #[error("the fluid's box {fluid} differs from the grains' box {grains}: they must be equal")]
+    DomainMismatch { fluid: String, grains: String },
+    /// A bad option.
+    #[error("coupling option `{key}` = {value}: {allowed}")]
+    BadOption {
+        key: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+    /// A step the explicit exchange cannot resolve.
+    #[error(
+        "SPH step {dt:e} s exceeds {safety} x the {which} drag relaxation time {tau:e} s \
+         (at grain id {grain}): the explicitly held drag would overshoot. Use dt_sph <= {max:e} \
+         s (fewer DEM sub-steps or a smaller DEM step), or a lower viscosity"
+    )]
+    Relaxation {
+        which: &'static str,
+        dt: f64,
+        tau: f64,
+        safety: f64,
+        max: f64,
+        grain: u64,
+    },
+}
+
+/// Wall-clock time spent in each stage since the simulation was built.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    pub exchange: Duration,
+    pub sph: Duration,
+    pub dem: Duration,
+}
+
+/// The coupled system.
+#[derive(Debug)]
+pub struct Simulation {
+    fluid: FluidState,
+    walls: WallSet,
+    sph: Solver,
+    dem: DemSystem,
+    exchange: Exchange,
+    config: CoupledConfig,
+    volume: Vec<f64>,
+    diameter: Vec<f64>,
+    forces: Vec<DVec3>,
+    last: Option<ExchangeStats>,
+    times: StageTimes,
+    steps: u64,
+}
+
+impl Simulation {
+    /// Couples `fluid` (with `walls`, parameters `sph`) to the grains of `dem`, with grains
+    /// mirrored across `mirrors` for Eq. 10. The boxes must be equal; the SPH step
+    /// `N dt_dem` is checked against the fluid's limits here and against the drag relaxation
+    /// times at every step.
+    pub fn new(
+        sph: SphParams,
+        fluid: FluidState,
+        mut walls: WallSet,
+        dem: DemSystem,
+        config: CoupledConfig,
+        mirrors: Vec<MirrorPlane>,
+    ) -> Result<Simulation, CouplingError> {
+        let domain = dem.config().domain;
+        if config.substeps == 0 {
+            return Err(CouplingError::BadOption {
+                key: "substeps",
+                value: 0.0,
+                allowed: "must be at least 1",
+            });
+        }
+        if !(config.relaxation_safety > 0.0 && config.relaxation_safety <= 1.0) {
+            return Err(CouplingError::BadOption {
+                key: "relaxation_safety",
+                value: config.relaxation_safety,
+                allowed: "must lie in (0, 1]",
+            });
+        }
+        let solver = Solver::new(&domain, sph, &fluid, &mut walls)?;
+        let material = FluidMaterial {
+            h: sph.h,
+            density: sph.rho0,
+            viscosity: sph.mu,
+            // Buoyancy (Eq. 25) comes from the gravity the grains feel; a body force that
+            // drives the fluid alone (the porous block) gives none.
+            gravity: dem.config().gravity,
+        };
+        let exchange = Exchange::new(&domain, material, config.exchange, mirrors)?;
+        let lib = dem.library();
+        let st = dem.state();
+        let shape_of = |k: usize| &lib.shapes()[st.shape[k] as usize];
+        let volume = (0..st.len()).map(|k| shape_of(k).volume()).collect();
+        let diameter = (0..st.len())
+            .map(|k| shape_of(k).equivalent_diameter())
+            .collect();
+        let mut sim = Simulation {
+            fluid,
+            walls,
+            sph: solver,
+            dem,
+            exchange,
+            config,
+            volume,
+            diameter,
+            forces: Vec::new(),
+            last: None,
+            times: StageTimes::default(),
+            steps: 0,
+        };
+        sim.dem.check_time_step()?;
+        sim.sph.limits(&sim.fluid).check(sim.dt())?;
+        Ok(sim)
+    }
+
+    /// The SPH step `N dt_dem` (s).
+    pub fn dt(&self) -> f64 {
+        self.config.substeps as f64 * self.dem.config().dt
+    }
+
+    /// Model time (s).
+    pub fn time(&self) -> f64 {
+        self.fluid.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The fluid.
+    pub fn fluid(&self) -> &FluidState {
+        &self.fluid
+    }
+
+    /// The fluid, mutable (e.g. to damp a start-up transient); keep its lengths.
+    pub fn fluid_mut(&mut self) -> &mut FluidState {
+        &mut self.fluid
+    }
+
+    /// The fluid's walls.
+    pub fn walls(&self) -> &WallSet {
+        &self.walls
+    }
+
+    /// The fluid solver.
+    pub fn solver(&self) -> &Solver {
+        &self.sph
+    }
+
+    /// The grains.
+    pub fn dem(&self) -> &DemSystem {
+        &self.dem
+    }
+
+    /// The grains, mutable.
+    pub fn dem_mut(&mut self) -> &mut DemSystem {
+        &mut self.dem
+    }
+
+    /// The exchange (per-grain results of the last step).
+    pub fn exchange(&self) -> &Exchange {
+        &self.exchange
+    }
+
+    /// Statistics of the last exchange.
+    pub fn last_exchange(&self) -> Option<&ExchangeStats> {
+        self.last.as_ref()
+    }
+
+    /// Options.
+    pub fn config(&self) -> &CoupledConfig {
+        &self.config
+    }
+
+    /// Changes free / held grains (e.g. release grains after a fluid-only start).
+    pub fn set_grain_motion(&mut self, motion: GrainMotion) {
+        self.config.grains = motion;
+    }
+
+    /// Time per stage so far.
+    pub fn stage_times(&self) -> StageTimes {
+        self.times
+    }
+
+    /// Volumes of the grains (m^3), by grain index.
+    pub fn grain_volumes(&self) -> &[f64] {
+        &self.volume
+    }
+
+    /// Advances one SPH step and its N DEM sub-steps. A refused step (a limit) leaves the state
+    /// as it was but for the derived porosity and reaction fields; an error from inside the
+    /// fluid step means the run diverged.
+    pub fn step(&mut self) -> Result<(), CouplingError> {
+        let t0 = Instant::now();
+        let st = self.dem.state();
+        let view = GrainsView {
+            position: &st.position,
+            velocity: &st.velocity,
+            volume: &self.volume,
+            diameter: &self.diameter,
+            mass: &st.mass,
+        };
+        // Porosity and the reaction are derived fields, recomputed at every step: a refusal
+        // below leaves the state (positions, velocities, densities) as it was.
+        let stats = self.exchange.exchange(&mut self.fluid, &view)?;
+        self.last = Some(stats);
+        self.check_relaxation(&stats)?;
+        let t1 = Instant::now();
+        let dt = self.dt();
+        self.sph.step(&mut self.fluid, &mut self.walls, dt)?;
+        let t2 = Instant::now();
+        if self.config.grains == GrainMotion::Free {
+            self.forces.clear();
+            self.forces
+                .extend(self.exchange.grains().iter().map(|g| g.force));
+            self.dem.set_external_forces(&self.forces)?;
+            self.dem.steps(self.config.substeps as u64);
+        }
+        let t3 = Instant::now();
+        self.times.exchange += t1 - t0;
+        self.times.sph += t2 - t1;
+        self.times.dem += t3 - t2;
+        self.steps += 1;
+        Ok(())
+    }
+
+    fn check_relaxation(&self, stats: &ExchangeStats) -> Result<(), CouplingError> {
+        let dt = self.dt();
+        let safety = self.config.relaxation_safety;
+        let free = self.config.grains == GrainMotion::Free;
+        let grain = if free {
+            stats.grain_relaxation
+        } else {
+            (f64::INFINITY, 0)
+        };
+        for (which, (tau, a)) in [("fluid", stats.fluid_relaxation), ("grain", grain)] {
+            if dt > safety * tau {
+                return Err(CouplingError::Relaxation {
+                    which,
+                    dt,
+                    tau,
+                    safety,
+                    max: safety * tau,
+                    grain: self.dem.state().id[a],
+                });
+            }
+        }
+        Ok(())
+    }
+}
