@@ -163,7 +163,8 @@ fn momentum_given_to_the_fluid_is_the_opposite_of_the_grains() {
     // The drag is not negligible: slip is of order 1 m/s here.
     let drag: f64 = ex.grains().iter().map(|c| c.drag.length()).sum();
     assert!(drag > 0.5 * scale, "{drag} vs {scale}");
-    // One-way: the fluid feels nothing, the grains the same forces.
+    // One-way: the fluid does not see the grains (porosity 1, no reaction); the grains feel a
+    // fluid of porosity 1.
     let mut one_way = Exchange::new(
         &d,
         material(),
@@ -176,7 +177,8 @@ fn momentum_given_to_the_fluid_is_the_opposite_of_the_grains() {
     .unwrap();
     one_way.exchange(&mut fluid, &g.view()).unwrap();
     assert!(fluid.external_force.iter().all(|f| *f == DVec3::ZERO));
-    assert_eq!(one_way.grains(), ex.grains());
+    assert!(fluid.porosity.iter().all(|&n| n == 1.0));
+    assert!(one_way.grains().iter().all(|g| g.porosity == 1.0));
 }
 
 #[test]

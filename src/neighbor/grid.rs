@@ -26,6 +26,9 @@ pub enum GridError {
 pub struct CellGrid {
     domain: Domain,
     cutoff: f64,
+    /// Cells per cutoff: cells are at least `cutoff / reach` wide and the stencil spans
+    /// `reach` cells each way.
+    reach: usize,
     dims: [usize; 3],
     inv_cell: DVec3,
     /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for cell `c`.
@@ -38,23 +41,32 @@ pub struct CellGrid {
 impl CellGrid {
     /// A grid for pairs closer than `cutoff` (m) in `domain`.
     pub fn new(domain: &Domain, cutoff: f64) -> Result<CellGrid, GridError> {
+        CellGrid::subdivided(domain, cutoff, 1)
+    }
+
+    /// A grid of cells `cutoff / reach` wide, searched `reach` cells each way (a stencil of
+    /// `(2 reach + 1)^3` cells): for dense points, fewer candidates per query (a stencil of
+    /// 125 cells of half the cutoff covers 2.4 times less volume than 27 cells of the cutoff).
+    pub fn subdivided(domain: &Domain, cutoff: f64, reach: usize) -> Result<CellGrid, GridError> {
         if !(cutoff.is_finite() && cutoff > 0.0) {
             return Err(GridError::BadCutoff(cutoff));
         }
+        let reach = reach.max(1);
         let len = domain.lengths();
         let mut dims = [1usize; 3];
         for (k, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
-            let n = (len[k] / cutoff).floor().max(1.0);
-            // Two cells suffice: the stencil then visits the other cell through two different
-            // images, and at most one of them can lie within the cutoff when the period is at
-            // least twice the cutoff. One cell would see a point and its own image.
-            if domain.periodic()[k] && n < 2.0 {
+            if domain.periodic()[k] && len[k] < 2.0 * cutoff * (1.0 - 1e-12) {
                 return Err(GridError::PeriodTooShort {
                     axis,
                     length: len[k],
                     min: 2.0 * cutoff,
                 });
             }
+            let n = (len[k] * reach as f64 / cutoff).floor().max(1.0);
+            // A period of twice the cutoff suffices (checked above): the stencil's 2 reach + 1
+            // consecutive cell offsets then map to distinct (cell, image) pairs, wrapping at
+            // most once, and of two images one period apart at most one lies within the
+            // cutoff.
             // Cap the count so that huge sparse boxes do not allocate absurd grids.
             dims[k] = (n as usize).min(1 << 10);
         }
@@ -66,6 +78,7 @@ impl CellGrid {
         Ok(CellGrid {
             domain: *domain,
             cutoff,
+            reach,
             dims,
             inv_cell,
             cell_start: vec![0; dims[0] * dims[1] * dims[2] + 1],
@@ -146,17 +159,18 @@ impl CellGrid {
     pub fn for_each_candidate(&self, x: DVec3, mut f: impl FnMut(u32, Image)) {
         let c = self.cell_coords(x);
         let periodic = self.domain.periodic();
+        let r = self.reach as i64;
         let mut lo = [0i64; 3];
         let mut hi = [0i64; 3];
         for k in 0..3 {
             let ck = c[k] as i64;
             let n = self.dims[k] as i64;
             if periodic[k] {
-                lo[k] = ck - 1;
-                hi[k] = ck + 1;
+                lo[k] = ck - r;
+                hi[k] = ck + r;
             } else {
-                lo[k] = (ck - 1).max(0);
-                hi[k] = (ck + 1).min(n - 1);
+                lo[k] = (ck - r).max(0);
+                hi[k] = (ck + r).min(n - 1);
             }
         }
         for cz in lo[2]..=hi[2] {

@@ -183,8 +183,12 @@ mod tests {
     }
 
     fn check_against_brute(domain: Domain, cutoff: f64, half: bool, n: usize) {
+        check_subdivided(domain, cutoff, half, n, 1);
+    }
+
+    fn check_subdivided(domain: Domain, cutoff: f64, half: bool, n: usize, reach: usize) {
         let pos = random_points(&domain, n, 7);
-        let mut grid = CellGrid::new(&domain, cutoff).unwrap();
+        let mut grid = CellGrid::subdivided(&domain, cutoff, reach).unwrap();
         grid.bin(&pos);
         let mut list = NeighborList::new();
         list.build(&grid, &pos, half, |_, _, _| true);
@@ -234,6 +238,22 @@ mod tests {
         check_against_brute(d, 0.011, true, 400);
         let full = Domain::new(DVec3::ZERO, DVec3::splat(0.024), [true; 3]).unwrap();
         check_against_brute(full, 0.011, false, 300);
+    }
+
+    #[test]
+    fn subdivided_grids_match_brute_force() {
+        let d = Domain::new(
+            DVec3::ZERO,
+            DVec3::new(0.024, 0.03, 0.05),
+            [true, true, false],
+        )
+        .unwrap();
+        for reach in [2, 3] {
+            check_subdivided(d, 0.011, false, 500, reach);
+            check_subdivided(d, 0.011, true, 500, reach);
+        }
+        let full = Domain::new(DVec3::ZERO, DVec3::splat(0.0221), [true; 3]).unwrap();
+        check_subdivided(full, 0.011, false, 300, 2);
     }
 
     #[test]

@@ -1,0 +1,398 @@
+//! `quicksand validate sedimentation`: paper Section 3.1, Figs. 2 and 3, measured as NOTES
+//! says.
+//!
+//! Runs, all from a fluid column first relaxed with the grains held (velocities damped with a
+//! 1 ms time constant, a start-up procedure, not part of the model):
+//! 1. one-way, at a step of a tenth of the smallest time constant: the velocity histories
+//!    against Eq. 28 with the corrected time constant `2 rho_p r^2 / (9 mu)`;
+//! 2. one-way at the case's step: terminal velocities against Stokes;
+//! 3. two-way, free grains, and 4. two-way, grains held (the reference): the excess base and
+//!    top pressure of run 3 over run 4, averaged over a fluid row and a time window and
+//!    normalised by the grains' buoyant weight over the cross-section (Fig. 3: 1 at the base,
+//!    0 at the top); and the two-way terminal velocities, whose excess over Stokes is the
+//!    fluid the grains drag along (NOTES: 10-25 % for r/h of 0.1-0.2).
+
+use crate::io::IoError;
+use crate::io::csv::write_csv;
+use crate::io::plot::{Mark, Plot, Series, write_png};
+use crate::scenario::sedimentation::Sedimentation;
+use crate::sph::FluidState;
+use crate::step::{CouplingError, GrainMotion, Simulation};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Durations of the runs (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SedimentationRun {
+    /// Damped start of the fluid.
+    pub start: f64,
+    /// One-way history run (at the fine step).
+    pub history: f64,
+    /// One-way terminal run.
+    pub terminal: f64,
+    /// Two-way runs (free and held).
+    pub two_way: f64,
+    /// Start of the averaging window of the two-way runs, as a fraction of their length.
+    pub window_from: f64,
+}
+
+impl SedimentationRun {
+    /// The validation: 0.1 s of two-way settling (the column's slowest acoustic mode decays in
+    /// about 0.3 s at mu = 5 Pa s; the window averages over 15 of its periods).
+    pub fn full() -> SedimentationRun {
+        SedimentationRun {
+            start: 0.01,
+            history: 5e-4,
+            terminal: 0.005,
+            two_way: 0.1,
+            window_from: 0.3,
+        }
+    }
+
+    /// The suite's reduced run: the one-way checks in full, the two-way runs short. The
+    /// damped start is not shortened: after 10 ms the column's slowest acoustic mode is down to
+    /// about 1e-6 m/s (1 % of the smallest terminal velocity), after 5 ms to 8e-6.
+    pub fn reduced() -> SedimentationRun {
+        SedimentationRun {
+            start: 0.01,
+            history: 5e-4,
+            terminal: 0.003,
+            two_way: 0.004,
+            window_from: 0.5,
+        }
+    }
+}
+
+/// Per grain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrainResult {
+    pub radius: f64,
+    /// `h / d`.
+    pub h_over_d: f64,
+    /// Stokes (m/s).
+    pub stokes: f64,
+    /// One-way and two-way terminal settling speeds (m/s).
+    pub one_way: f64,
+    pub two_way: f64,
+    /// Largest `|v - v_Eq28| / v_t` over the history run.
+    pub history_error: f64,
+}
+
+/// Everything the case measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SedimentationResult {
+    pub grains: Vec<GrainResult>,
+    /// Fig. 3: window means of the normalised excess pressure at the base row and the top row.
+    pub base: f64,
+    pub top: f64,
+    /// Standard deviation of the normalised base value over the window (its noise).
+    pub base_noise: f64,
+    /// The buoyant weight over the section (Pa) used to normalise.
+    pub signal: f64,
+    /// Largest relative momentum imbalance of the exchange over the two-way run.
+    pub max_imbalance: f64,
+    /// Time series: (t, one-way v per grain, Eq. 28 per grain) of the history run.
+    pub history: Vec<Vec<f64>>,
+    /// Time series: (t, two-way v per grain, normalised base, normalised top).
+    pub two_way_series: Vec<Vec<f64>>,
+}
+
+/// Relaxes the fluid of `sim` (grains held) for `t` seconds, damping velocities with a 1 ms
+/// time constant.
+fn damped_start(sim: &mut Simulation, t: f64) -> Result<FluidState, CouplingError> {
+    let damp = (-sim.dt() / 1e-3).exp();
+    while sim.time() < t - 0.5 * sim.dt() {
+        sim.step()?;
+        sim.fluid_mut().velocity.iter_mut().for_each(|v| *v *= damp);
+    }
+    Ok(sim.fluid().clone())
+}
+
+fn speeds(sim: &Simulation) -> Vec<f64> {
+    sim.dem().state().velocity.iter().map(|v| -v.z).collect()
+}
+
+/// Mean pressure (Pa) of the particles in `ids` (indices).
+fn mean_pressure(fluid: &FluidState, rows: &[usize]) -> f64 {
+    rows.iter().map(|&i| fluid.pressure[i]).sum::<f64>() / rows.len() as f64
+}
+
+/// Runs the case.
+pub fn run(
+    case: &Sedimentation,
+    plan: &SedimentationRun,
+) -> Result<SedimentationResult, CouplingError> {
+    let ng = case.grains.len();
+    // Run 1: one-way history at a fine step.
+    let one_way = Sedimentation {
+        two_way: false,
+        ..case.clone()
+    };
+    let tau_min = (0..ng)
+        .map(|k| case.time_constant(k))
+        .fold(f64::INFINITY, f64::min);
+    let fine_sub = ((0.1 * tau_min / case.dt_dem).floor() as u32).max(1);
+    let fine = Sedimentation {
+        substeps: fine_sub,
+        ..one_way.clone()
+    };
+    let mut start = one_way.build(GrainMotion::Held)?;
+    let fluid_one = damped_start(&mut start, plan.start)?;
+    let mut sim = fine.build_with_fluid(GrainMotion::Free, Some(fluid_one.clone()))?;
+    let t0 = sim.time();
+    let mut history = Vec::new();
+    let mut history_error: Vec<f64> = vec![0.0; ng];
+    while sim.time() - t0 < plan.history {
+        sim.step()?;
+        let t = sim.time() - t0;
+        let v = speeds(&sim);
+        let mut row = vec![t];
+        row.extend(&v);
+        for (k, err) in history_error.iter_mut().enumerate() {
+            let cf = case.closed_form(k, t);
+            row.push(cf);
+            *err = err.max((v[k] - cf).abs() / case.stokes_velocity(k));
+        }
+        history.push(row);
+    }
+    // Run 2: one-way terminal velocity at the case's step.
+    let mut sim = one_way.build_with_fluid(GrainMotion::Free, Some(fluid_one))?;
+    let one_way_v = terminal(&mut sim, plan.terminal, 0.5, |_| Ok(()))?;
+    // Runs 3 and 4: two-way, free and held, from the same relaxed fluid.
+    let mut start = case.build(GrainMotion::Held)?;
+    let fluid_two = damped_start(&mut start, plan.start)?;
+    let mut free = case.build_with_fluid(GrainMotion::Free, Some(fluid_two.clone()))?;
+    let mut held = case.build_with_fluid(GrainMotion::Held, Some(fluid_two))?;
+    let (base_row, top_row) = rows(case, free.fluid());
+    let signal = case.buoyant_weight_pressure();
+    let t0 = free.time();
+    let mut series = Vec::new();
+    let mut max_imbalance: f64 = 0.0;
+    let mut v_sum = vec![0.0; ng];
+    let mut v_count = 0usize;
+    while free.time() - t0 < plan.two_way - 0.5 * free.dt() {
+        free.step()?;
+        held.step()?;
+        max_imbalance = max_imbalance.max(imbalance(&free));
+        let t = free.time() - t0;
+        let v = speeds(&free);
+        let base = (mean_pressure(free.fluid(), &base_row)
+            - mean_pressure(held.fluid(), &base_row))
+            / signal;
+        let top = (mean_pressure(free.fluid(), &top_row) - mean_pressure(held.fluid(), &top_row))
+            / signal;
+        if t >= plan.window_from * plan.two_way {
+            for k in 0..ng {
+                v_sum[k] += v[k];
+            }
+            v_count += 1;
+        }
+        let mut row = vec![t];
+        row.extend(&v);
+        row.push(base);
+        row.push(top);
+        series.push(row);
+    }
+    let window: Vec<&Vec<f64>> = series
+        .iter()
+        .filter(|r| r[0] >= plan.window_from * plan.two_way)
+        .collect();
+    let mean = |col: usize| window.iter().map(|r| r[col]).sum::<f64>() / window.len() as f64;
+    let base = mean(ng + 1);
+    let top = mean(ng + 2);
+    let base_noise = (window
+        .iter()
+        .map(|r| (r[ng + 1] - base).powi(2))
+        .sum::<f64>()
+        / window.len() as f64)
+        .sqrt();
+    let grains = (0..ng)
+        .map(|k| GrainResult {
+            radius: case.grains[k].radius,
+            h_over_d: case.h / (2.0 * case.grains[k].radius),
+            stokes: case.stokes_velocity(k),
+            one_way: one_way_v[k],
+            two_way: v_sum[k] / v_count.max(1) as f64,
+            history_error: history_error[k],
+        })
+        .collect();
+    Ok(SedimentationResult {
+        grains,
+        base,
+        top,
+        base_noise,
+        signal,
+        max_imbalance,
+        history,
+        two_way_series: series,
+    })
+}
+
+/// Runs `sim` for `t` seconds and returns each grain's mean settling speed over the last
+/// `last` fraction of it; `each` is called after every step.
+fn terminal(
+    sim: &mut Simulation,
+    t: f64,
+    last: f64,
+    mut each: impl FnMut(&Simulation) -> Result<(), CouplingError>,
+) -> Result<Vec<f64>, CouplingError> {
+    let t0 = sim.time();
+    let n = sim.dem().state().len();
+    let (mut sum, mut count) = (vec![0.0; n], 0usize);
+    while sim.time() - t0 < t - 0.5 * sim.dt() {
+        sim.step()?;
+        each(sim)?;
+        if sim.time() - t0 >= (1.0 - last) * t {
+            for (s, v) in sum.iter_mut().zip(speeds(sim)) {
+                *s += v;
+            }
+            count += 1;
+        }
+    }
+    Ok(sum.iter().map(|s| s / count.max(1) as f64).collect())
+}
+
+/// Relative momentum imbalance of the last exchange: `|sum f_i + sum F_a| / sum |F_a|`.
+pub fn imbalance(sim: &Simulation) -> f64 {
+    let on_grains: glam::DVec3 = sim.exchange().grains().iter().map(|g| g.force).sum();
+    let scale: f64 = sim
+        .exchange()
+        .grains()
+        .iter()
+        .map(|g| g.force.length())
+        .sum();
+    let on_fluid: glam::DVec3 = sim.fluid().external_force.iter().copied().sum();
+    if scale == 0.0 {
+        return 0.0;
+    }
+    (on_grains + on_fluid).length() / scale
+}
+
+/// Indices of the bottom fluid row and of the row one and a half spacings below the surface.
+fn rows(case: &Sedimentation, fluid: &FluidState) -> (Vec<usize>, Vec<usize>) {
+    let near = |z: f64| {
+        (0..fluid.len())
+            .filter(|&i| (fluid.position[i].z - z).abs() < 0.25 * case.dp)
+            .collect::<Vec<_>>()
+    };
+    (near(0.5 * case.dp), near(case.depth - 1.5 * case.dp))
+}
+
+/// The comparison table as text.
+pub fn table(r: &SedimentationResult) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Sedimentation (paper Section 3.1): terminal settling speeds\n\
+         {:>8} {:>6} {:>11} {:>11} {:>8} {:>11} {:>8} {:>10}",
+        "r (mm)", "h/d", "Stokes", "one-way", "dev %", "two-way", "dev %", "Eq.28 err%"
+    );
+    for g in &r.grains {
+        let _ = writeln!(
+            s,
+            "{:>8.2} {:>6.2} {:>11.4e} {:>11.4e} {:>8.2} {:>11.4e} {:>8.2} {:>10.2}",
+            g.radius * 1e3,
+            g.h_over_d,
+            g.stokes,
+            g.one_way,
+            100.0 * (g.one_way / g.stokes - 1.0),
+            g.two_way,
+            100.0 * (g.two_way / g.stokes - 1.0),
+            100.0 * g.history_error
+        );
+    }
+    let _ = writeln!(
+        s,
+        "Fig. 3 (excess pressure of the free run over the held-grain run / buoyant weight over \
+         the section, {:.4} Pa):\n  base row {:.3} (noise {:.3}), top row {:.3}; expected 1 \
+         and 0\nMomentum exchange: largest relative imbalance {:.2e}",
+        r.signal, r.base, r.base_noise, r.top, r.max_imbalance
+    );
+    s
+}
+
+/// Writes CSV tables, the Fig. 2 and Fig. 3 analogues as PNG, and the table into `out`.
+pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
+    let ng = r.grains.len();
+    let names: Vec<String> = r
+        .grains
+        .iter()
+        .map(|g| format!("r = {:.2} mm", g.radius * 1e3))
+        .collect();
+    let mut header = vec!["t_s".to_string()];
+    header.extend((0..ng).map(|k| format!("v_{k}_m_s")));
+    header.extend((0..ng).map(|k| format!("eq28_{k}_m_s")));
+    let h: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+    write_csv(&out.join("fig2_history.csv"), &h, &r.history)?;
+    let mut header = vec!["t_s".to_string()];
+    header.extend((0..ng).map(|k| format!("v_{k}_m_s")));
+    header.push("base_normalised".into());
+    header.push("top_normalised".into());
+    let h: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+    write_csv(&out.join("fig3_two_way.csv"), &h, &r.two_way_series)?;
+    let mut series = Vec::new();
+    for k in 0..ng {
+        series.push(Series {
+            name: format!("{} one-way", names[k]),
+            points: r
+                .history
+                .iter()
+                .map(|row| (row[0] * 1e3, row[1 + k] * 1e3))
+                .collect(),
+            mark: Mark::Points,
+            colour: k,
+        });
+        series.push(Series {
+            name: format!("{} Eq. 28", names[k]),
+            points: r
+                .history
+                .iter()
+                .map(|row| (row[0] * 1e3, row[1 + ng + k] * 1e3))
+                .collect(),
+            mark: Mark::Line,
+            colour: k,
+        });
+    }
+    write_png(
+        &out.join("fig2_velocity.png"),
+        &Plot {
+            title: "Settling velocity (Fig. 2 analogue)".into(),
+            x_label: "t (ms)".into(),
+            y_label: "settling speed (mm/s)".into(),
+            series,
+            log_x: false,
+            log_y: false,
+        },
+    )?;
+    let col = |c: usize| -> Vec<(f64, f64)> {
+        r.two_way_series
+            .iter()
+            .map(|row| (row[0], row[c]))
+            .collect()
+    };
+    write_png(
+        &out.join("fig3_pressure.png"),
+        &Plot {
+            title: "Normalised excess pressure (Fig. 3 analogue)".into(),
+            x_label: "t (s)".into(),
+            y_label: "dP / (buoyant weight / area)".into(),
+            series: vec![
+                Series {
+                    name: "base row".into(),
+                    points: col(ng + 1),
+                    mark: Mark::Line,
+                    colour: 0,
+                },
+                Series {
+                    name: "top row".into(),
+                    points: col(ng + 2),
+                    mark: Mark::Line,
+                    colour: 1,
+                },
+            ],
+            log_x: false,
+            log_y: false,
+        },
+    )?;
+    std::fs::write(out.join("summary.txt"), table(r)).map_err(|e| IoError::new(out, e))
+}

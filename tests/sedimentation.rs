@@ -1,0 +1,64 @@
+//! Paper Section 3.1 (Figs. 2-3), reduced for the suite: the one-way checks at full fidelity
+//! (histories against Eq. 28 with the corrected time constant, terminal velocities against
+//! Stokes), the two-way runs short (momentum exchange balanced at every step). The full case,
+//! with the Fig. 3 pressure measurement, is `quicksand validate sedimentation` and the ignored
+//! test below.
+
+use quicksand::scenario::sedimentation::Sedimentation;
+use quicksand::validate::sedimentation::{SedimentationRun, run, table, write};
+use std::path::PathBuf;
+
+fn out(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
+}
+
+#[test]
+fn one_way_grains_settle_at_stokes_velocity_along_eq28() {
+    let case = Sedimentation::paper();
+    let r = run(&case, &SedimentationRun::reduced()).unwrap();
+    println!("{}", table(&r));
+    write(&r, &out("sedimentation-reduced")).unwrap();
+    // The history run's SPH step: the validation picks the largest whole number of DEM steps
+    // within a tenth of the smallest time constant.
+    let tau_min = case.time_constant(0);
+    let dt = (0.1 * tau_min / case.dt_dem).floor() * case.dt_dem;
+    for (k, g) in r.grains.iter().enumerate() {
+        // Stokes within 2 % (the figure); at n = 1 and Re < 2e-4 the drag law differs
+        // from Stokes by the Schiller-Naumann term, under 0.05 %.
+        let dev = g.one_way / g.stokes - 1.0;
+        assert!(
+            dev.abs() < 0.02,
+            "r {}: one-way {:.3} %",
+            g.radius,
+            100.0 * dev
+        );
+        // The drag is held over each SPH step, so the history is explicit Euler with
+        // x = dt / tau: v_k = v_t (1 - (1 - x)^k), whose largest distance from Eq. 28 is
+        // x / (2e) of v_t (at t = tau). Add the fluid's residual motion, which the terminal
+        // run measures as the one-way deviation.
+        let x = dt / case.time_constant(k);
+        let bound = x / (2.0 * std::f64::consts::E) + dev.abs();
+        assert!(
+            g.history_error < bound,
+            "r {}: history {:.3} % above the bound {:.3} %",
+            g.radius,
+            100.0 * g.history_error,
+            100.0 * bound
+        );
+    }
+    assert!(r.max_imbalance < 1e-12, "{:e}", r.max_imbalance);
+}
+
+#[test]
+#[ignore = "full Section 3.1 case, several minutes: cargo test --release -- --ignored"]
+fn full_sedimentation_reproduces_fig2_and_fig3() {
+    let case = Sedimentation::paper();
+    let r = run(&case, &SedimentationRun::full()).unwrap();
+    println!("{}", table(&r));
+    write(&r, &out("sedimentation-full")).unwrap();
+    for g in &r.grains {
+        assert!((g.one_way / g.stokes - 1.0).abs() < 0.02);
+    }
+    assert!((r.base - 1.0).abs() < 0.1, "base {}", r.base);
+    assert!(r.top.abs() < 0.1, "top {}", r.top);
+}
