@@ -5,13 +5,12 @@
 //!
 //! Units are SI throughout (m, kg, s, N, Pa); `f64` everywhere.
 //!
-//! # The main loop (paper Section 2.4), as it is being built
-//! One SPH step of the pore fluid, then the fluid-grain interaction forces, then N DEM
-//! sub-steps with those forces held. Built so far: the grain geometry every DEM sub-step rests
-//! on (shapes, mass properties, the broad phase, the narrow phase of block contacts), the SPH
-//! pore fluid on its own ([`sph`], porosity supplied from outside), and the drag laws of the
-//! coupling ([`coupling`]), and the DEM engine ([`dem`]: rigid blocks and spheres, contact
-//! law, walls, periodic sides).
+//! # The main loop (paper Section 2.4)
+//! [`step::Simulation::step`]: porosity at the fluid particles (Eq. 10), the fluid-grain
+//! interaction forces (Eqs. 19-25) and their reaction on the fluid (Eq. 26 corrected), one SPH
+//! step of the pore fluid ([`sph`]), then N DEM sub-steps ([`dem`]) with the interaction forces
+//! held. The exchange conserves momentum to round-off over every step. Initial states of the
+//! named cases are built in [`scenario`]; the paper's validation cases run in [`validate`].
 //!
 //! # Where the paper lives in the code
 //! | paper | what | where |
@@ -25,7 +24,14 @@
 //! | Sec. 2.4 | cell grid for neighbour search, periodic sides | [`neighbor`], [`domain`] |
 //! | Sec. 2.2, Table 1 | linear contact law, damping, friction, rigid-body motion | [`dem`] |
 //! | Eqs. 5-17 | SPH kernel, continuity, momentum, equation of state, walls | [`sph`] (its own table) |
+//! | Eq. 10 | porosity at fluid particles, ghost grains across the base | [`coupling::exchange`] |
+//! | Eqs. 20-21 | fluid velocity and porosity at a grain | [`coupling::Exchange::exchange`] |
 //! | Eqs. 19, 22-25 | drag (Ergun / Wen-Yu) and total interaction force | [`coupling::drag`] |
+//! | Eq. 26 (erratum) | momentum-conserving reaction on the fluid | [`coupling::Exchange::exchange`] |
+//! | Sec. 2.4 | SPH step, then N DEM sub-steps with forces held | [`step::Simulation`] |
+//! | Sec. 3.1, Figs. 2-3 | sedimentation | [`scenario::sedimentation`], [`validate::sedimentation`] |
+//! | Sec. 3.2, Fig. 5 | flow through a porous block | [`scenario::porous_block`], [`validate::porous_block`] |
+//! | Sec. 4 | a deposit under its pore fluid | [`scenario::saturated`], [`validate::static_deposit`] |
 //! | Eq. 32 (erratum) | Kozeny-Carman permeability | [`coupling::kozeny_carman_permeability`] |
 //!
 //! # Contact geometry definitions (NOTES, "contact geometry choices")

@@ -72,9 +72,6 @@ pub enum CouplingError {
     Dem(#[from] DemError),
     #[error("exchange: {0}")]
     Exchange(#[from] ExchangeError),
-    /// The fluid and the grains live in different boxes.
-    #[error("the fluid's box {fluid} differs from the grains' box {grains}: they must be equal")]
-    DomainMismatch { fluid: String, grains: String },
     /// A bad option.
     #[error("coupling option `{key}` = {value}: {allowed}")]
     BadOption {

@@ -569,6 +569,20 @@ impl DemSystem {
         Ok(())
     }
 
+    /// Sets the PFC local damping coefficient in [0, 1) (on for a quasi-static preparation,
+    /// off for dynamics).
+    pub fn set_local_damping(&mut self, alpha: f64) -> Result<(), DemError> {
+        if !(alpha.is_finite() && (0.0..1.0).contains(&alpha)) {
+            return Err(DemError::Parameter {
+                name: "local damping",
+                value: alpha,
+                allowed: "must lie in [0, 1)",
+            });
+        }
+        self.config.local_damping = alpha;
+        Ok(())
+    }
+
     /// Position of grain `k` with the periodic crossings undone (m).
     pub fn unwrapped_position(&self, k: usize) -> DVec3 {
         let p = self.state.periods[k];

@@ -118,7 +118,7 @@ pub fn write_png(path: &Path, plot: &Plot) -> Result<(), IoError> {
                         .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
                         .map_err(|e| err(&e))?,
                     Mark::Points => chart
-                        .draw_series(pts.map(|p| Circle::new(p, 3, c.filled())))
+                        .draw_series(pts.map(|p| Circle::new(p, 5, c.filled())))
                         .map_err(|e| err(&e))?,
                 };
                 anno.label(s.name.as_str()).legend(move |(x, y)| {

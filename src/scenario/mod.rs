@@ -4,4 +4,5 @@
 
 pub mod fill;
 pub mod porous_block;
+pub mod saturated;
 pub mod sedimentation;

@@ -4,3 +4,4 @@
 
 pub mod porous_block;
 pub mod sedimentation;
+pub mod static_deposit;

@@ -112,9 +112,15 @@ fn speeds(sim: &Simulation) -> Vec<f64> {
     sim.dem().state().velocity.iter().map(|v| -v.z).collect()
 }
 
-/// Mean pressure (Pa) of the particles in `ids` (indices).
-fn mean_pressure(fluid: &FluidState, rows: &[usize]) -> f64 {
-    rows.iter().map(|&i| fluid.pressure[i]).sum::<f64>() / rows.len() as f64
+/// Mean excess pressure (Pa) of the particles `rows`: pressure minus the hydrostatic pressure
+/// at each particle's present height below the initial free surface (NOTES' definition). The
+/// hydrostatic part matters: fluid dragged along by a grain moves particles by micrometres, and
+/// `rho g` times that exceeds the grains' whole signal.
+fn mean_excess(fluid: &FluidState, rows: &[usize], rho_g: f64, surface: f64) -> f64 {
+    rows.iter()
+        .map(|&i| fluid.pressure[i] - rho_g * (surface - fluid.position[i].z))
+        .sum::<f64>()
+        / rows.len() as f64
 }
 
 /// Runs the case.
@@ -165,6 +171,7 @@ pub fn run(
     let mut held = case.build_with_fluid(GrainMotion::Held, Some(fluid_two))?;
     let (base_row, top_row) = rows(case, free.fluid());
     let signal = case.buoyant_weight_pressure();
+    let rho_g = case.rho_f * case.g;
     let t0 = free.time();
     let mut series = Vec::new();
     let mut max_imbalance: f64 = 0.0;
@@ -176,11 +183,10 @@ pub fn run(
         max_imbalance = max_imbalance.max(imbalance(&free));
         let t = free.time() - t0;
         let v = speeds(&free);
-        let base = (mean_pressure(free.fluid(), &base_row)
-            - mean_pressure(held.fluid(), &base_row))
-            / signal;
-        let top = (mean_pressure(free.fluid(), &top_row) - mean_pressure(held.fluid(), &top_row))
-            / signal;
+        let excess =
+            |sim: &Simulation, rows: &[usize]| mean_excess(sim.fluid(), rows, rho_g, case.depth);
+        let base = (excess(&free, &base_row) - excess(&held, &base_row)) / signal;
+        let top = (excess(&free, &top_row) - excess(&held, &top_row)) / signal;
         if t >= plan.window_from * plan.two_way {
             for k in 0..ng {
                 v_sum[k] += v[k];
