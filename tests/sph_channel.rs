@@ -1,6 +1,13 @@
 //! Poiseuille and Couette flow between plates (Morris, Fox & Zhu 1997), against the closed-form
 //! series solutions, at the paper's resolution (dp = 4 mm, h = 5 mm), 20 particles across.
 //!
+//! The Morris viscous operator's lattice factor at h/dp = 1.25 is C = 0.970 (computed here
+//! independently of the solver): uncorrected, a body-force-driven flow behaves as with
+//! viscosity `C nu`, 3 % too fast at steady state. The default kernel correction
+//! (`KernelCorrection::Renormalised`) divides the configuration's own viscous moment out; the
+//! tests compare against the series with the true viscosity, and one shows the uncorrected
+//! scheme missing the figure by the lattice factor.
+//!
 //! Geometry: plates at z = 0 and z = L = 80 mm, each with `ceil(2h/dp) = 3` dummy layers, the
 //! box periodic in x and y (40 mm, the smallest whole number of dp holding three neighbour
 //! cells at h = 6 mm). Profiles are layer averages of the x velocity, compared at
@@ -10,7 +17,8 @@ use glam::DVec3;
 use quicksand::domain::Domain;
 use quicksand::sph::state::lattice;
 use quicksand::sph::{
-    ConstantVelocity, Fixed, FluidState, PlanarWall, Solver, SphParams, Tait, WallMotion, WallSet,
+    ConstantVelocity, Fixed, FluidState, KernelCorrection, PlanarWall, Solver, SphParams, Tait,
+    WallMotion, WallSet,
 };
 use std::f64::consts::PI;
 
@@ -25,7 +33,14 @@ struct Channel {
     solver: Solver,
 }
 
-fn channel(h: f64, mu: f64, c_s: f64, body: DVec3, top: Box<dyn WallMotion>) -> Channel {
+fn channel(
+    h: f64,
+    mu: f64,
+    c_s: f64,
+    body: DVec3,
+    top: Box<dyn WallMotion>,
+    correction: KernelCorrection,
+) -> Channel {
     let params = SphParams {
         h,
         dp: DP,
@@ -35,6 +50,7 @@ fn channel(h: f64, mu: f64, c_s: f64, body: DVec3, top: Box<dyn WallMotion>) -> 
         gravity: body,
         skin: 0.001,
         form: Default::default(),
+        correction,
     };
     let domain = Domain::new(DVec3::ZERO, DVec3::new(0.04, 0.04, L), [true, true, false]).unwrap();
     let eos = Tait::new(RHO, c_s);
@@ -170,82 +186,89 @@ fn viscous_lattice_factor(h_over_dp: f64) -> f64 {
 const TIMES: [f64; 5] = [0.02, 0.05, 0.1, 0.2, 0.5];
 
 /// Re = v_max L / nu = `re`; mu = 1 Pa s; c_s = 0.4 m/s (Mach 0.003 at Re 0.1) makes the CFL
-/// limit equal the viscous one. Returns the errors against the series with viscosity `nu` and
-/// with `C nu`.
-fn poiseuille_errors(h: f64, re: f64) -> (Vec<f64>, Vec<f64>) {
+/// limit equal the viscous one. Returns the errors over `v_max` against the series at `TIMES`.
+fn poiseuille_errors(h: f64, re: f64, correction: KernelCorrection) -> Vec<f64> {
     let mu = 1.0;
     let nu = mu / RHO;
     let v_max = re * nu / L;
     let f = 8.0 * nu * v_max / (L * L);
     let c_s = 0.4f64.max(20.0 * v_max);
-    let mut c = channel(h, mu, c_s, DVec3::new(f, 0.0, 0.0), Box::new(Fixed));
-    let cf = viscous_lattice_factor(h / DP);
-    let mut raw = Vec::new();
-    let mut lat = Vec::new();
-    let dt = 0.95 * c.solver.limits(&c.state).max_dt();
-    for &ts in &TIMES {
-        let t_target = ts * L * L / nu;
-        while c.state.time < t_target - 1e-12 {
-            let step = dt.min(t_target - c.state.time);
-            c.solver.step(&mut c.state, &mut c.walls, step).unwrap();
-        }
-        let t = c.state.time;
-        let prof = profile(&c.state);
-        let err = |nu_ref: f64| {
-            prof.iter()
-                .map(|&(z, v)| (v - poiseuille(z, t, f, nu_ref, L)).abs() / v_max)
-                .fold(0.0, f64::max)
-        };
-        raw.push(err(nu));
-        lat.push(err(cf * nu));
-    }
+    let mut c = channel(
+        h,
+        mu,
+        c_s,
+        DVec3::new(f, 0.0, 0.0),
+        Box::new(Fixed),
+        correction,
+    );
+    let errs = run(&mut c, nu, &TIMES, v_max, |z, t| poiseuille(z, t, f, nu, L));
     eprintln!(
-        "poiseuille h/dp {} Re {re}: errors over v_max at nu t/L^2 = {TIMES:?}: against the \
-         series {raw:.4?}; against the series with C nu (C = {cf:.4}) {lat:.4?}",
+        "poiseuille h/dp {} Re {re} {correction:?}: errors over v_max at nu t/L^2 = {TIMES:?}: \
+         {errs:.4?}",
         h / DP
     );
-    (raw, lat)
+    errs
+}
+
+fn couette_errors(re: f64) -> Vec<f64> {
+    let mu = 1.0;
+    let nu = mu / RHO;
+    let v0 = re * nu / L;
+    let mut c = channel(
+        0.005,
+        mu,
+        0.4f64.max(20.0 * v0),
+        DVec3::ZERO,
+        Box::new(ConstantVelocity(DVec3::new(v0, 0.0, 0.0))),
+        KernelCorrection::default(),
+    );
+    let errs = run(&mut c, nu, &TIMES, v0, |z, t| couette(z, t, v0, nu, L));
+    eprintln!("couette h/dp 1.25 Re {re}: errors over v0 at nu t / L^2 = {TIMES:?}: {errs:.4?}");
+    errs
 }
 
 #[test]
 fn poiseuille_flow_paper_resolution() {
-    // h/dp = 1.25: the viscous operator's lattice factor is C = 0.970, so the steady profile
-    // is 3 % above the series (3.3 % at nu t/L^2 = 0.5). Asserted: within 2 % of the series with viscosity C nu at all
-    // times, and within 2 % of the series itself until nu t / L^2 = 0.1 (within 4.5 % after).
-    let (raw, lat) = poiseuille_errors(0.005, 0.1);
-    for (k, t) in TIMES.iter().enumerate() {
-        assert!(lat[k] < 0.02, "nu t/L^2 = {t}: error {}", lat[k]);
-        let bound = if *t <= 0.1 { 0.02 } else { 0.045 };
-        assert!(raw[k] < bound, "nu t/L^2 = {t}: error {}", raw[k]);
-    }
-}
-
-#[test]
-fn poiseuille_flow_within_two_percent() {
-    // h/dp = 1.5 (C = 0.991): the 2 % figure holds against the series itself, at Re 0.1 and 1.
+    // h/dp = 1.25, the kernel correction on (default): within 2 % of the series at every time,
+    // at Re 0.1 and 1.
     for re in [0.1, 1.0] {
-        let (raw, _) = poiseuille_errors(0.006, re);
-        for (t, e) in TIMES.iter().zip(&raw) {
+        let errs = poiseuille_errors(0.005, re, KernelCorrection::default());
+        for (t, e) in TIMES.iter().zip(&errs) {
             assert!(*e < 0.02, "Re {re}, nu t/L^2 = {t}: error {e}");
         }
     }
 }
 
 #[test]
-fn couette_flow_matches_series() {
-    let (mu, re) = (1.0, 0.1);
-    let nu = mu / RHO;
-    let v0 = re * nu / L;
-    let mut c = channel(
-        0.005,
-        mu,
-        0.4,
-        DVec3::ZERO,
-        Box::new(ConstantVelocity(DVec3::new(v0, 0.0, 0.0))),
-    );
-    let errs = run(&mut c, nu, &TIMES, v0, |z, t| couette(z, t, v0, nu, L));
-    eprintln!("couette h/dp 1.25 Re {re}: errors over v0 at nu t / L^2 = {TIMES:?}: {errs:.4?}");
+fn poiseuille_flow_h_over_dp_1_5() {
+    // The h/dp option: h = 6 mm, same figure.
+    let errs = poiseuille_errors(0.006, 0.1, KernelCorrection::default());
     for (t, e) in TIMES.iter().zip(&errs) {
         assert!(*e < 0.02, "nu t/L^2 = {t}: error {e}");
+    }
+}
+
+#[test]
+fn uncorrected_poiseuille_flow_is_off_by_the_lattice_factor() {
+    // Why the correction: without it the steady profile is 1/C - 1 = 3.1 % fast at h/dp 1.25
+    // (C from the kernel formula), beyond the 2 % figure.
+    let errs = poiseuille_errors(0.005, 0.1, KernelCorrection::Off);
+    let c = viscous_lattice_factor(1.25);
+    let steady = *errs.last().unwrap();
+    eprintln!("lattice factor C = {c:.4}: 1/C - 1 = {:.4}", 1.0 / c - 1.0);
+    assert!(steady > 0.02, "uncorrected error {steady}");
+    assert!(
+        (steady - (1.0 / c - 1.0)).abs() < 0.005,
+        "uncorrected error {steady} against 1/C - 1 = {}",
+        1.0 / c - 1.0
+    );
+}
+
+#[test]
+fn couette_flow_matches_series() {
+    for re in [0.1, 1.0] {
+        for (t, e) in TIMES.iter().zip(&couette_errors(re)) {
+            assert!(*e < 0.02, "Re {re}, nu t/L^2 = {t}: error {e}");
+        }
     }
 }

@@ -6,8 +6,8 @@ use glam::DVec3;
 use quicksand::domain::Domain;
 use quicksand::sph::state::lattice;
 use quicksand::sph::{
-    ConstantVelocity, Fixed, FluidState, PlanarWall, PressureForm, Solver, SphError, SphParams,
-    Tait, WallSet,
+    ConstantVelocity, Fixed, FluidState, KernelCorrection, PlanarWall, PressureForm, Solver,
+    SphError, SphParams, Tait, WallSet,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,6 +24,7 @@ fn params(gravity: DVec3, form: PressureForm) -> SphParams {
         gravity,
         skin: 0.001,
         form,
+        correction: Default::default(),
     }
 }
 
@@ -67,13 +68,22 @@ fn periodic_box(seed: u64, porous: bool) -> (Domain, FluidState) {
 
 #[test]
 fn mass_exact_and_momentum_to_round_off_in_periodic_box() {
-    for (form, porous) in [
-        (PressureForm::Volume, false),
-        (PressureForm::Volume, true),
-        (PressureForm::Paper, true),
+    for (form, porous, correction) in [
+        (PressureForm::Volume, false, KernelCorrection::Renormalised),
+        (PressureForm::Volume, true, KernelCorrection::Renormalised),
+        (PressureForm::Paper, true, KernelCorrection::Renormalised),
+        (
+            PressureForm::Volume,
+            true,
+            KernelCorrection::RenormalisedExact,
+        ),
+        (PressureForm::Volume, true, KernelCorrection::Off),
     ] {
         let (domain, mut s) = periodic_box(1, porous);
-        let p = params(DVec3::ZERO, form);
+        let p = SphParams {
+            correction,
+            ..params(DVec3::ZERO, form)
+        };
         let mut walls = WallSet::none();
         let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
         let mass0 = s.total_mass();
@@ -92,7 +102,8 @@ fn mass_exact_and_momentum_to_round_off_in_periodic_box() {
             assert_eq!(s.total_mass().to_bits(), mass0.to_bits());
         }
         eprintln!(
-            "{form:?} porous {porous}: momentum drift over sum m|v| {worst:.2e} after 200 steps, \
+            "{form:?} porous {porous} {correction:?}: momentum drift over sum m|v| {worst:.2e} \
+             after 200 steps, \
              {} rebuilds, KE {:.3e} J",
             solver.rebuilds(),
             s.kinetic_energy()
@@ -101,7 +112,10 @@ fn mass_exact_and_momentum_to_round_off_in_periodic_box() {
             solver.rebuilds() > 1,
             "the test should exercise list rebuilds"
         );
-        assert!(worst < 1e-12, "{form:?}: momentum drift {worst}");
+        assert!(
+            worst < 1e-12,
+            "{form:?} {correction:?}: momentum drift {worst}"
+        );
     }
 }
 
@@ -156,6 +170,53 @@ fn run_walled(steps: usize) -> FluidState {
 }
 
 #[test]
+fn extrapolated_correction_follows_the_exact_one() {
+    // The default correction extrapolates the moment traces of the last two evaluations to the
+    // present one (error of order dt^2 in the rates, like the integrator's predicted state);
+    // `RenormalisedExact` computes them at the present configuration. Over 150 steps of the
+    // walled porous flow (random velocities at Mach 0.004, list rebuilds, a base sliding at
+    // 0.54 m/s, which moves the moments of the rows above it fastest) the difference between
+    // the two must be of the order of the time-discretisation error or below (estimated as the
+    // difference of the exact runs at dt and dt/2), and fall as dt^2.
+    let run = |correction: KernelCorrection, div: usize| {
+        let (domain, p, mut s, mut walls) = walled_case();
+        let p = SphParams { correction, ..p };
+        let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+        let dt = 0.9 * solver.limits(&s).max_dt() / div as f64;
+        for _ in 0..150 * div {
+            solver.step(&mut s, &mut walls, dt).unwrap();
+        }
+        s
+    };
+    let diff = |x: &FluidState, y: &FluidState| {
+        x.velocity
+            .iter()
+            .zip(&y.velocity)
+            .map(|(u, v)| (*u - *v).length())
+            .fold(0.0, f64::max)
+    };
+    let exact = run(KernelCorrection::RenormalisedExact, 1);
+    let exact2 = run(KernelCorrection::RenormalisedExact, 2);
+    let dv = diff(&run(KernelCorrection::Renormalised, 1), &exact);
+    let dv2 = diff(&run(KernelCorrection::Renormalised, 2), &exact2);
+    let dt_err = diff(&exact, &exact2);
+    let dv_off = diff(&run(KernelCorrection::Off, 1), &exact);
+    eprintln!(
+        "extrapolated vs exact correction: max velocity difference {dv:.2e} m/s at dt, \
+         {dv2:.2e} at dt/2 (ratio {:.2}); exact at dt vs dt/2 {dt_err:.2e}; uncorrected vs \
+         exact {dv_off:.2e}; max speed {:.2e} m/s",
+        dv / dv2,
+        exact.max_speed()
+    );
+    assert!(
+        dv < dt_err,
+        "extrapolated vs exact {dv}, time error {dt_err}"
+    );
+    assert!(dv / dv2 > 3.3, "not second order: {dv} then {dv2}");
+    assert!(dv_off > 10.0 * dv, "the correction should matter: {dv_off}");
+}
+
+#[test]
 fn identical_bits_for_one_and_two_threads() {
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -190,6 +251,11 @@ fn second_order_in_time() {
         let (domain, mut s) = periodic_box(3, true);
         let p = SphParams {
             mu: 0.5,
+            correction: match std::env::var("CORR").as_deref() {
+                Ok("off") => KernelCorrection::Off,
+                Ok("exact") => KernelCorrection::RenormalisedExact,
+                _ => Default::default(),
+            },
             ..params(DVec3::new(3.0, 0.0, -2.0), PressureForm::Volume)
         };
         let mut walls = WallSet::none();
@@ -208,10 +274,29 @@ fn second_order_in_time() {
             .map(|(a, b)| (*a - *b).length())
             .fold(0.0, f64::max)
     };
-    let e: Vec<f64> = [1, 2, 4].iter().map(|&d| err(&run(d))).collect();
+    let rms = |s: &FluidState| {
+        let sum: f64 = s
+            .velocity
+            .iter()
+            .zip(&reference.velocity)
+            .map(|(a, b)| (*a - *b).length_squared())
+            .sum();
+        (sum / s.len() as f64).sqrt()
+    };
+    let runs: Vec<FluidState> = [1, 2, 4].iter().map(|&d| run(d)).collect();
+    let e: Vec<f64> = runs.iter().map(err).collect();
+    let q: Vec<f64> = runs.iter().map(rms).collect();
     let (r1, r2) = (e[0] / e[1], e[1] / e[2]);
-    eprintln!("velocity errors {e:?}; ratios {r1:.2} {r2:.2}");
+    eprintln!(
+        "velocity errors {e:?}; ratios {r1:.2} {r2:.2}; rms errors {q:?}, ratios {:.2} {:.2}",
+        q[0] / q[1],
+        q[1] / q[2]
+    );
     assert!(r1 > 3.3 && r2 > 3.3, "ratios {r1} {r2}: not second order");
+    assert!(
+        q[0] / q[1] > 3.5 && q[1] / q[2] > 3.5,
+        "rms ratios {q:?}: not second order"
+    );
 }
 
 #[test]

@@ -12,18 +12,21 @@
 //! (time constant 0.25 ms) for 0.01 s, a settling procedure applied by the test to the state,
 //! and then run the solver free for 0.01 s; all assertions concern the free phase and the end.
 //!
-//! Two discretisation facts decide the figures (both computed independently in this file):
-//! the kernel-gradient lattice moment `M` is 0.982 at h/dp = 1.25 (the paper's 5 mm / 4 mm)
-//! and 1.0006 at h/dp = 1.5, and the settled pressure is `rho g z / M`. So at the paper's
-//! resolution the 1 % figure holds against `rho g z / M` and the raw error is 1.8-2 %; at
-//! h/dp = 1.5 it holds against `rho g z` itself.
+//! The discretisation fact that decides the figures (computed independently in this file): the
+//! kernel-gradient lattice moment `M` is 0.979 at h/dp = 1.25 (the paper's 5 mm / 4 mm; 0.982
+//! with the tensile term's share) and 1.0006 at h/dp = 1.5, and without correction the settled
+//! pressure is `rho g z / M`, 2 % high at the paper's resolution. The default kernel correction
+//! (`KernelCorrection::Renormalised`) divides the configuration's own moment out, so that all
+//! figures are against `rho g z` itself; what remains is the tensile term's share of the
+//! moment (0.3 %, not divided out). A one-evaluation test checks both residuals against the
+//! lattice sums.
 
 use glam::DVec3;
 use quicksand::domain::Domain;
 use quicksand::sph::state::lattice;
 use quicksand::sph::{
-    ConstantAcceleration, Fixed, FluidState, PlanarWall, PressureForm, Solver, SphParams, Tait,
-    WallSet,
+    ConstantAcceleration, Fixed, FluidState, KernelCorrection, PlanarWall, PressureForm, Solver,
+    SphParams, Tait, WallSet,
 };
 
 const G30: f64 = 30.0 * 9.81;
@@ -71,6 +74,7 @@ fn column_on_base(
         gravity: DVec3::new(0.0, 0.0, -G30),
         skin: 0.001,
         form: Default::default(),
+        correction: Default::default(),
     };
     let domain = Domain::new(
         DVec3::ZERO,
@@ -122,8 +126,6 @@ fn column_on_base(
 struct Outcome {
     /// Largest `|P / P_ref - 1|` below the first two rows.
     max_p_err: f64,
-    /// The same against `P_ref / M` (see [`lattice_moment`]).
-    max_p_err_lattice: f64,
     mean_p_err: f64,
     max_rho_dev: f64,
     min_z: f64,
@@ -171,8 +173,6 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
     }
     let g = G30 + c.base_accel;
     let lift = 0.5 * c.base_accel * c.state.time * c.state.time;
-    let m = lattice_moment(c.solver.params().h / 0.004);
-    let mut max_el: f64 = 0.0;
     let (mut max_e, mut sum_e, mut cnt): (f64, f64, usize) = (0.0, 0.0, 0);
     let mut max_rho_dev: f64 = 0.0;
     for i in 0..c.state.len() {
@@ -183,7 +183,6 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
             let reference = c.rho0 * g * depth;
             let e = (c.state.pressure[i] - reference).abs() / reference;
             max_e = max_e.max(e);
-            max_el = max_el.max((c.state.pressure[i] * m - reference).abs() / reference);
             sum_e += e;
             cnt += 1;
         }
@@ -210,7 +209,6 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
     }
     Outcome {
         max_p_err: max_e,
-        max_p_err_lattice: max_el,
         mean_p_err: sum_e / cnt as f64,
         max_rho_dev,
         min_z: c
@@ -232,26 +230,18 @@ fn settle(c: &mut Column, t_relax: f64, tau: f64, t_end: f64) -> Outcome {
 
 fn report(name: &str, o: &Outcome) {
     eprintln!(
-        "{name}: pressure error max {:.3e} (mean {:.3e}), against rho g z / M {:.3e}; density \
-         deviation {:.3e}; min z {:.4e} m; KE peak {:.3e} J, free phase {:.3e} J; max speed \
-         {:.3e} m/s",
-        o.max_p_err,
-        o.mean_p_err,
-        o.max_p_err_lattice,
-        o.max_rho_dev,
-        o.min_z,
-        o.ke_peak,
-        o.ke_free,
-        o.max_speed
+        "{name}: pressure error max {:.3e} (mean {:.3e}); density deviation {:.3e}; min z \
+         {:.4e} m; KE peak {:.3e} J, free phase {:.3e} J; max speed {:.3e} m/s",
+        o.max_p_err, o.mean_p_err, o.max_rho_dev, o.min_z, o.ke_peak, o.ke_free, o.max_speed
     );
 }
 
 /// The lattice moment `M = -sum_j dp^3 (r_ij)_z (grad_i W_ij)_z` of a simple cubic lattice of
-/// spacing `dp` for `h = ratio dp`, including the tensile term's share
-/// `0.01 sum_j ... (W/W(dp))^4` (its positive-pressure branch). In the continuum `M = 1`; on the
-/// lattice the discrete pressure force is `M` times `grad P / rs`, so equilibrium needs
-/// `grad P = rho g / M`. Computed here from the kernel formula, independently of the solver.
-fn lattice_moment(ratio: f64) -> f64 {
+/// spacing `dp` for `h = ratio dp`, and the tensile term's share `T` of it (the sum weighted by
+/// `0.01 (W/W(dp))^4`, its positive-pressure branch). In the continuum `M = 1`; on the lattice
+/// the discrete pressure force is `M + T` times `grad P / rs` without correction and
+/// `(M + T) / M` with it. Computed here from the kernel formula, independently of the solver.
+fn lattice_moment(ratio: f64) -> (f64, f64) {
     let h = ratio;
     let alpha = 21.0 / (16.0 * std::f64::consts::PI * h.powi(3));
     let w = |r: f64| {
@@ -284,7 +274,7 @@ fn lattice_moment(ratio: f64) -> f64 {
             }
         }
     }
-    m + 0.01 * t
+    (m, 0.01 * t)
 }
 
 /// Porosity 0.43 below `z1`, 1 above `z2`, a half-cosine in between.
@@ -323,19 +313,17 @@ const RELAX: (f64, f64, f64) = (0.01, 2.5e-4, 0.02);
 
 #[test]
 fn hydrostatic_column_paper_resolution() {
-    // h/dp = 1.25 as in the paper: the lattice moment is M = 0.982, so the settled pressure is
-    // 1.8 % above rho g z. Asserted: within 1 % of rho g z / M, and within 2.5 % of rho g z.
+    // h/dp = 1.25 as in the paper, kernel correction on (default): within 1 % of rho g z.
     let mut c = column(10, 0.005, 100.0, 0.6, |_| 1.0);
     let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
     report("hydrostatic h/dp = 1.25", &o);
-    assert!(o.max_p_err_lattice < 0.01, "{}", o.max_p_err_lattice);
-    assert!(o.max_p_err < 0.025, "{}", o.max_p_err);
+    assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
     assert_at_rest(&o);
 }
 
 #[test]
-fn hydrostatic_column_within_one_percent() {
-    // h/dp = 1.5: M = 1.0006, and the 1 % figure holds against rho g z itself.
+fn hydrostatic_column_h_over_dp_1_5() {
+    // The h/dp option: h = 6 mm, M = 1.0006.
     let mut c = column(10, 0.006, 100.0, 0.6, |_| 1.0);
     let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
     report("hydrostatic h/dp = 1.5", &o);
@@ -348,13 +336,12 @@ fn porous_column_paper_resolution() {
     let mut c = column(10, 0.005, 100.0, 0.6, soil_porosity(0.016, 0.028));
     let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
     report("porous h/dp = 1.25", &o);
-    assert!(o.max_p_err_lattice < 0.01, "{}", o.max_p_err_lattice);
-    assert!(o.max_p_err < 0.025, "{}", o.max_p_err);
+    assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
     assert_at_rest(&o);
 }
 
 #[test]
-fn porous_column_within_one_percent() {
+fn porous_column_h_over_dp_1_5() {
     let mut c = column(10, 0.006, 100.0, 0.6, soil_porosity(0.016, 0.028));
     let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
     report("porous h/dp = 1.5", &o);
@@ -366,9 +353,9 @@ fn porous_column_within_one_percent() {
 fn porous_column_at_twice_the_sound_speed() {
     // NOTES: results must not hinge on c_s. At 200 m/s instead of 100 m/s the settled porous
     // column meets the same figure (relaxation time halved with the acoustic period).
-    let mut c = column(10, 0.006, 200.0, 0.6, soil_porosity(0.016, 0.028));
+    let mut c = column(10, 0.005, 200.0, 0.6, soil_porosity(0.016, 0.028));
     let o = settle(&mut c, RELAX.0, 0.5 * RELAX.1, RELAX.2);
-    report("porous h/dp = 1.5 at c_s = 200 m/s", &o);
+    report("porous h/dp = 1.25 at c_s = 200 m/s", &o);
     assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
     assert_at_rest(&o);
 }
@@ -378,11 +365,67 @@ fn column_on_an_accelerating_base() {
     // The base accelerates upward at 10 g from rest: the pressure must follow rho (g + a) z,
     // through the wall acceleration term of Eq. (16). (Without it the dummies would hold only
     // rho g z and the column would sink into the base.)
-    let mut c = column_on_base(NSIDE, 10, 0.006, 100.0, 0.6, |_| 1.0, 10.0 * 9.81);
+    let mut c = column_on_base(NSIDE, 10, 0.005, 100.0, 0.6, |_| 1.0, 10.0 * 9.81);
     let o = settle(&mut c, RELAX.0, RELAX.1, RELAX.2);
-    report("accelerating base h/dp = 1.5", &o);
+    report("accelerating base h/dp = 1.25", &o);
     assert!(o.max_p_err < 0.01, "{}", o.max_p_err);
     assert_at_rest(&o);
+}
+
+#[test]
+fn kernel_correction_divides_out_the_lattice_moment() {
+    // One evaluation of the unsettled hydrostatic lattice column at h/dp = 1.25, with pressure
+    // exactly rho0 g z on the lattice: the pressure force per unit mass is `k rho0 g / rs`,
+    // with `k = M + T` uncorrected and `k = (M + T) / M` corrected (M and T the lattice sums of
+    // [`lattice_moment`]), so the residual vertical acceleration is `(k rho0 / rs - 1) g`.
+    // Checked where the whole support has the bulk factor: rows 4 to 8 from the surface. (Rows
+    // 0 and 1 have truncated supports, the top one is uncorrected and the second corrected by
+    // its own moment, 0.967; rows 2 and 3 reach them, so the unsettled lattice is not in
+    // balance there and the settled pressure adjusts, within 1 % as the settling tests show.
+    // Row 9 meets the wall's dummies, whose extrapolated pressure uses the fluid's density
+    // rather than rho0: 5e-4 g in both modes.) Both modes of the correction (extrapolated and
+    // exact) are the same at the first evaluations.
+    let (m, t) = lattice_moment(1.25);
+    let residual = |correction: KernelCorrection, k: f64| {
+        let mut c = column(10, 0.005, 100.0, 0.6, |_| 1.0);
+        let mut p = *c.solver.params();
+        p.correction = correction;
+        let domain = Domain::new(
+            DVec3::ZERO,
+            DVec3::new(NSIDE as f64 * 0.004, NSIDE as f64 * 0.004, c.surface + 0.02),
+            [true, true, false],
+        )
+        .unwrap();
+        c.solver = Solver::new(&domain, p, &c.state, &mut c.walls).unwrap();
+        c.solver.step(&mut c.state, &mut c.walls, 1e-9).unwrap();
+        let mut rows = vec![0.0f64; 10];
+        for i in 0..c.state.len() {
+            let row = ((c.surface - c.state.position[i].z) / 0.004) as usize;
+            let predicted = k * c.rho0 / c.state.superficial_density[i] - 1.0;
+            let e = (c.state.acceleration[i].z / G30 - predicted).abs();
+            rows[row.min(9)] = rows[row.min(9)].max(e);
+        }
+        (c.state.acceleration.clone(), rows)
+    };
+    let (a_off, off) = residual(KernelCorrection::Off, m + t);
+    let (a_on, on) = residual(KernelCorrection::Renormalised, (m + t) / m);
+    let (a_exact, _) = residual(KernelCorrection::RenormalisedExact, (m + t) / m);
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|e| format!("{e:.1e}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    eprintln!(
+        "lattice sums M = {m:.5}, T = {t:.5}; largest deviation of the residual acceleration / g \
+         from the prediction, by row from the surface: uncorrected [{}], corrected [{}]",
+        fmt(&off),
+        fmt(&on)
+    );
+    assert!(off[4..9].iter().all(|&e| e < 1e-4), "uncorrected {off:?}");
+    assert!(on[4..9].iter().all(|&e| e < 1e-4), "corrected {on:?}");
+    assert_eq!(a_on, a_exact);
+    assert_ne!(a_on, a_off);
 }
 
 /// The paper's full column: 200 mm deep, c_s = 500 m/s (NOTES), porosity 0.43 up to the
@@ -408,14 +451,7 @@ fn full_columns_200_mm() {
         // The acoustic period 4 H / c_s is 1.6 ms: relax over 6 periods, then 3 free.
         let o = settle(&mut c, 0.01, 2.5e-4, 0.015);
         report(name, &o);
-        assert!(
-            o.max_p_err_lattice < 0.01,
-            "{name}: {}",
-            o.max_p_err_lattice
-        );
-        if h > 0.0055 {
-            assert!(o.max_p_err < 0.01, "{name}: {}", o.max_p_err);
-        }
+        assert!(o.max_p_err < 0.01, "{name}: {}", o.max_p_err);
         assert_at_rest(&o);
     }
 }

@@ -36,7 +36,9 @@
 //! at each build from the wall's displacement alone, for the same reason.
 
 use super::eos::Tait;
-use super::forces::{PairConstants, Point, fluid_rates};
+use super::forces::{
+    KernelCorrection, PairConstants, Point, correction_factor, fluid_rates, moment_traces,
+};
 use super::kernel::Wendland;
 use super::state::FluidState;
 use super::wall::{FluidFields, WallSet};
@@ -102,6 +104,8 @@ pub struct Solver {
     x_at_build: Vec<DVec3>,
     built: bool,
     points: Vec<Point>,
+    /// Moment traces of the present configuration when computed before the pair loop.
+    traces: Vec<[f64; 2]>,
     v_half: Vec<DVec3>,
     rs_half: Vec<f64>,
     v_pred: Vec<DVec3>,
@@ -172,6 +176,7 @@ impl Solver {
             x_at_build: Vec::new(),
             built: false,
             points: Vec::new(),
+            traces: Vec::new(),
             v_half: Vec::new(),
             rs_half: Vec::new(),
             v_pred: Vec::new(),
@@ -310,6 +315,8 @@ impl Solver {
             buf.resize(nf, 0.0);
         }
         if !state.rates_valid {
+            // Changed by hand: the moments of earlier evaluations no longer apply.
+            state.kernel_moment_count = 0;
             self.v_pred.copy_from_slice(&state.velocity);
             self.rs_pred.copy_from_slice(&state.superficial_density);
             self.evaluate(state, walls, state.time);
@@ -411,8 +418,11 @@ impl Solver {
                     mw: form.mw(state.mass[i], rs),
                     inv_rs: 1.0 / rs,
                     pv: form.pv(*p, rs),
+                    hc: 0.5,
+                    hcv: 0.5,
                 };
             });
+        let volume = walls.volume();
         let fields = FluidFields {
             velocity: &self.v_pred,
             pressure: &self.p_pred,
@@ -428,7 +438,6 @@ impl Solver {
             &self.kernel,
             &eos,
         );
-        let volume = walls.volume();
         let form = self.params.form;
         let walls_ref = &*walls;
         self.points[nf..]
@@ -444,8 +453,16 @@ impl Solver {
                     mw: form.mw(rs * volume, rs),
                     inv_rs: 1.0 / rs,
                     pv: form.pv(d.pressure, rs),
+                    hc: 0.5,
+                    hcv: 0.5,
                 };
             });
+        self.correction_factors(state, t);
+        if state.kernel_moments.len() != nf {
+            state.kernel_moments.clear();
+            state.kernel_moments.resize(nf, [0.0; 4]);
+            state.kernel_moment_count = 0;
+        }
         fluid_rates(
             &self.list,
             &self.points,
@@ -454,7 +471,59 @@ impl Solver {
             &self.constants,
             &mut state.acceleration,
             &mut state.density_rate,
+            &mut state.kernel_moments,
         );
+        state.kernel_moment_times = [t, state.kernel_moment_times[0]];
+        state.kernel_moment_count = (state.kernel_moment_count + 1).min(2);
+    }
+
+    /// Sets the kernel-correction factors of the fluid points for an evaluation at time `t`
+    /// (`forces` module doc). [`KernelCorrection::Renormalised`] extrapolates the moment traces
+    /// of the last two evaluations linearly to `t`, an error of order `dt^2` like the predicted
+    /// velocities and densities the rates are evaluated at (a second pass over the neighbour
+    /// lists, which computing them at the present configuration needs, costs a third more per
+    /// step); without two earlier evaluations (the first steps, or after the rates were
+    /// invalidated) and for [`KernelCorrection::RenormalisedExact`] they are computed at the
+    /// present configuration.
+    fn correction_factors(&mut self, state: &FluidState, t: f64) {
+        let nf = state.len();
+        let mode = self.params.correction;
+        if mode == KernelCorrection::Off {
+            return;
+        }
+        let [t0, t1] = state.kernel_moment_times;
+        let history = mode == KernelCorrection::Renormalised
+            && state.kernel_moment_count >= 2
+            && state.kernel_moments.len() == nf
+            && t > t0
+            && t0 > t1;
+        if history {
+            let s = (t - t0) / (t0 - t1);
+            self.points[..nf]
+                .par_iter_mut()
+                .zip(&state.kernel_moments)
+                .for_each(|(pt, m)| {
+                    pt.hc = 0.5 * correction_factor(m[0] + s * (m[0] - m[2]));
+                    pt.hcv = 0.5 * correction_factor(m[1] + s * (m[1] - m[3]));
+                });
+        } else {
+            self.traces.resize(nf, [0.0; 2]);
+            moment_traces(
+                &self.list,
+                &self.points,
+                &self.shifts,
+                &self.kernel,
+                &self.constants,
+                &mut self.traces,
+            );
+            self.points[..nf]
+                .par_iter_mut()
+                .zip(&self.traces)
+                .for_each(|(pt, m)| {
+                    pt.hc = 0.5 * correction_factor(m[0]);
+                    pt.hcv = 0.5 * correction_factor(m[1]);
+                });
+        }
     }
 
     /// Wraps every point into the periodic box, bins, and builds the lists: fluid particles

@@ -6,7 +6,7 @@
 //! - [`eos`]: the Tait equation of state, Eqs. (11)-(12), and its inverse, Eq. (17).
 //! - [`state`]: the fluid particles (struct of arrays, serialisable).
 //! - [`wall`]: planar walls of dummy particles with a prescribed motion, Eqs. (14)-(17).
-//! - [`forces`]: continuity, Eq. (6), and momentum, Eqs. (7)-(9).
+//! - [`forces`]: continuity, Eq. (6), and momentum, Eqs. (7)-(9), and the kernel correction.
 //! - [`integrator`]: the time integrator and the time-step limits.
 //!
 //! | Paper | What | Where |
@@ -30,10 +30,21 @@
 //! - the default [`PressureForm::Volume`] discretises Eqs. (6)-(7) with volumes `m/rs`; the
 //!   printed form ([`PressureForm::Paper`]) is kept as an option but leaves accelerations of
 //!   order `g` across a porosity step (0.43 -> 1), so the porous column needs the volume form;
-//! - at the paper's `h/dp = 1.25` the kernel's lattice moments are 0.982 (pressure gradient)
-//!   and 0.970 (Morris viscous operator) instead of 1: hydrostatic pressure settles 1.8-2 %
-//!   above `rho g z` and steady Poiseuille flow 3 % above the series. At `h/dp = 1.5` both
-//!   are within 1 % (0.3 % and 1.5 % measured);
+//! - a kernel correction the paper does not have ([`KernelCorrection`], on by default): at the
+//!   paper's `h/dp = 1.25` the kernel's lattice moments are 0.979 (pressure gradient; 0.982
+//!   with the tensile term) and 0.970 (Morris viscous operator) instead of 1, which uncorrected
+//!   puts hydrostatic pressure 2.1 % above `rho g z` and steady Poiseuille flow 3.3 % above the
+//!   series. Each particle's pressure-gradient (and continuity) and viscous operators are
+//!   scaled by `3 / tr M_i` and `3 / tr Mv_i` of its own neighbourhood (fluid and dummies),
+//!   pair-averaged so that momentum stays conserved to round-off, and blended off where the
+//!   support is truncated (`tr M / 3` from 0.9 down to 0.8: the free-surface row). Measured
+//!   at `h/dp = 1.25`: hydrostatic and porous columns within 0.35 % of `rho g z` (the
+//!   remainder is the tensile term's share, 0.3 %, not divided out), Poiseuille within 0.43 %
+//!   and Couette within 0.53 % of the series. The moments come from the pair loop of the last
+//!   two evaluations, extrapolated linearly in time (an `O(dt^2)` error like the integrator's
+//!   predicted state; [`KernelCorrection::RenormalisedExact`] computes them at the present
+//!   configuration, a third dearer per step, and the two runs agree far inside the time
+//!   error). `h/dp` stays an option (1.5 meets the same figures);
 //! - the CFL limit uses the porous wave speed `c_s / sqrt(n)`;
 //! - Eq. (16) uses `rs (g + f/m - a_w)`, equal to the paper's `rho (g - a_w)` for pure fluid.
 
@@ -45,7 +56,7 @@ pub mod state;
 pub mod wall;
 
 pub use eos::{GAMMA, Tait};
-pub use forces::PressureForm;
+pub use forces::{KernelCorrection, PressureForm};
 pub use integrator::{Solver, StepLimits};
 pub use kernel::Wendland;
 pub use state::FluidState;
@@ -129,6 +140,14 @@ pub struct SphParams {
     pub skin: f64,
     /// Discretisation of Eqs. (6)-(7) ([`PressureForm`]; the volume form by default).
     pub form: PressureForm,
+    /// Kernel correction of the pressure gradient, continuity and viscous operators
+    /// ([`KernelCorrection`]; renormalised by default). Why: at the paper's `h/dp = 1.25` the
+    /// kernel's lattice moments are 0.979 (gradient) and 0.970 (Morris viscous operator), which
+    /// puts hydrostatic pressure 2 % and Poiseuille velocity 3 % off the closed forms; the
+    /// configuration-computed correction brings both well inside the 1 % and 2 % figures
+    /// (`forces` module doc, `tests/sph_*.rs`). `Off` is the uncorrected scheme.
+    #[serde(default)]
+    pub correction: KernelCorrection,
 }
 
 impl SphParams {
@@ -144,6 +163,7 @@ impl SphParams {
             gravity: DVec3::new(0.0, 0.0, -30.0 * 9.81),
             skin: 0.001,
             form: PressureForm::Volume,
+            correction: KernelCorrection::Renormalised,
         }
     }
 

@@ -54,6 +54,18 @@ pub struct FluidState {
     pub list_anchor: Vec<DVec3>,
     #[serde(default)]
     pub list_time: f64,
+    /// Moment traces of the kernel correction (`[tr M, tr Mv]`, `forces` module doc) per
+    /// particle at the last evaluation, then at the one before: the next evaluation's
+    /// correction factors are extrapolated from them. Empty before the first evaluation.
+    #[serde(default)]
+    pub kernel_moments: Vec<[f64; 4]>,
+    /// Times (s) of those two evaluations, newest first.
+    #[serde(default)]
+    pub kernel_moment_times: [f64; 2],
+    /// How many of the two are recorded (0 to 2); the integrator resets it when the rates are
+    /// invalidated.
+    #[serde(default)]
+    pub kernel_moment_count: u8,
 }
 
 impl FluidState {
@@ -101,6 +113,9 @@ impl FluidState {
             rates_valid: false,
             list_anchor: Vec::new(),
             list_time: 0.0,
+            kernel_moments: Vec::new(),
+            kernel_moment_times: [0.0; 2],
+            kernel_moment_count: 0,
             position: positions,
         };
         s.validate()?;
