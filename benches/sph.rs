@@ -2,20 +2,24 @@
 //! dp = 4 mm, h = 5 mm, periodic in x and y, a base wall of 3 dummy layers, 30 g,
 //! c_s = 500 m/s, mu = 0.6 Pa s), on 1 and 2 threads, with the Verlet skin of 1 mm (lists
 //! rebuilt when needed) and with skin 0 (lists rebuilt every step, the worst case).
-//! Throughput is in fluid particle-steps per second.
+//! Throughput is in fluid particle-steps per second. The default kernel correction is on; one
+//! case runs without it (`KernelCorrection::Off`) to measure what it costs under the same load.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
 use quicksand::domain::Domain;
 use quicksand::sph::state::lattice;
-use quicksand::sph::{Fixed, FluidState, PlanarWall, Solver, SphParams, Tait, WallSet};
+use quicksand::sph::{
+    Fixed, FluidState, KernelCorrection, PlanarWall, Solver, SphParams, Tait, WallSet,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Duration;
 
-fn tank(skin: f64) -> (Solver, FluidState, WallSet, f64) {
+fn tank(skin: f64, correction: KernelCorrection) -> (Solver, FluidState, WallSet, f64) {
     let p = SphParams {
         skin,
+        correction,
         ..SphParams::paper()
     };
     let (nx, nz) = (50, 20);
@@ -70,8 +74,12 @@ fn bench(c: &mut Criterion) {
             .num_threads(threads)
             .build()
             .unwrap();
-        for (name, skin) in [("skin_1mm", 0.001), ("rebuild_every_step", 0.0)] {
-            let (mut solver, mut s, mut walls, dt) = tank(skin);
+        for (name, skin, correction) in [
+            ("skin_1mm", 0.001, KernelCorrection::default()),
+            ("rebuild_every_step", 0.0, KernelCorrection::default()),
+            ("skin_1mm_uncorrected", 0.001, KernelCorrection::Off),
+        ] {
+            let (mut solver, mut s, mut walls, dt) = tank(skin, correction);
             pool.install(|| solver.step(&mut s, &mut walls, dt).unwrap());
             group.bench_function(format!("{name}/threads_{threads}"), |b| {
                 b.iter(|| pool.install(|| solver.step(&mut s, &mut walls, dt).unwrap()))
