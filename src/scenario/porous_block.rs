@@ -96,6 +96,7 @@ impl PorousBlock {
             gravity: DVec3::new(0.0, 0.0, self.body_force),
             skin: 0.2 * self.h,
             form: PressureForm::Volume,
+            ..SphParams::paper()
         }
     }
 

@@ -129,6 +129,7 @@ impl Sedimentation {
             gravity: DVec3::new(0.0, 0.0, -self.g),
             skin: 0.2 * self.h,
             form: PressureForm::Volume,
+            ..SphParams::paper()
         }
     }
 
