@@ -1,58 +1,162 @@
-//! DEM stepping cost (issue 3 baseline): `cargo bench --bench dem_step`.
+//! DEM stepping cost (issue 3): `cargo bench --bench dem_step`.
 //!
-//! A bed of 1,024 spheres of 1.5-2.5 mm rained into a 28.8 mm periodic box over a base wall
-//! (`geometry::testing::packing::sphere_bed`), Table 1's contact law at 30 g, stepped at
-//! dt = 2e-7 s after 25,000 steps (5 ms) of settling; 1 and 2 rayon threads. Until the DEM settles
-//! deposits of blocks (issue 3) this is the only dense bed it can step: the figure is the
-//! sphere baseline, not the block target.
+//! * Blocks: the settled 2,000-block deposit `fixtures/deposit_2000_24mm.json` (24 x 24 mm
+//!   periodic, base wall; written by `quicksand validate deposit`), and the same deposit tiled
+//!   3 x 3 in x and y (18,000 blocks, 72 x 72 mm: a periodic deposit tiles into a valid dense
+//!   one). Stepped with the settling law and time step, without local damping (as the dynamic
+//!   runs), after 300 steps that rebuild the contact history.
+//! * Spheres: 1,024 spheres of 1.5-2.5 mm dropped from a loose lattice into a 28.8 x 28.8 mm box
+//!   with five walls (base and four sides), settled for 0.05 s at 30 g with local damping 0.3,
+//!   then stepped with Table 1's law (linear springs, tangential history, rolling resistance)
+//!   and no local damping.
+//!
+//! 1 and 2 rayon threads each. Throughput is particle-steps per second; the contacts per grain
+//! and the machine's load average are printed with each system.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
+use quicksand::dem::deposit::Deposit;
 use quicksand::dem::{ContactLaw, DemConfig, DemSystem, GrainInit, ShapeLibrary, Wall, WallMotion};
-use quicksand::geometry::testing::packing::sphere_bed;
+use quicksand::domain::Domain;
+use quicksand::validate::deposit::{base_wall, settled_config};
+use rand::{RngExt, SeedableRng};
+use std::time::Duration;
 
+const DEPOSIT: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/fixtures/deposit_2000_24mm.json"
+);
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_default()
+}
+
+fn describe(label: &str, sys: &DemSystem) {
+    let n = sys.state().len();
+    let touching = sys.contacts().count();
+    let walls: usize = (0..sys.walls().len()).count();
+    eprintln!(
+        "{label}: {n} grains, coordination {:.2} ({:.2} touching grain-grain contacts per grain), \
+         {walls} walls, base load / weight {:.4}, load average {}",
+        sys.coordination_number(),
+        touching as f64 / n as f64,
+        -sys.wall_forces()[0].z / (sys.state().mass.iter().sum::<f64>() * -sys.config().gravity.z),
+        load_average()
+    );
+}
+
+/// The settled deposit (2,000 blocks) and its 3 x 3 tiling, each warmed up by 300 steps.
+fn block_systems() -> Option<Vec<(String, DemSystem)>> {
+    let d = match Deposit::load(std::path::Path::new(DEPOSIT)) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!(
+                "skipping the block benchmarks: {e} (regenerate with `quicksand validate deposit` and copy out/validate/deposit/deposit.json there)"
+            );
+            return None;
+        }
+    };
+    let cfg = settled_config(&d);
+    let mut one = d.system(cfg, vec![base_wall().ok()?]).ok()?;
+    let (domain, state) = d.tiled(3, 3).ok()?;
+    let mut cfg9 = cfg;
+    cfg9.domain = domain;
+    let mut nine =
+        DemSystem::from_state(cfg9, d.library.clone(), state, vec![base_wall().ok()?]).ok()?;
+    one.steps(300);
+    nine.steps(300);
+    Some(vec![
+        (format!("blocks_{}", one.state().len()), one),
+        (format!("blocks_{}", nine.state().len()), nine),
+    ])
+}
+
+/// 1,024 spheres settled in a 28.8 mm box with five walls.
 fn sphere_system() -> DemSystem {
-    let (domain, pos, radii) = sphere_bed(1024, 0.0288, 1.5e-3, 2.5e-3, 11);
-    let mut cfg = DemConfig::new(domain, 2e-7);
-    cfg.gravity = DVec3::new(0.0, 0.0, -30.0 * 9.81);
-    cfg.law = ContactLaw::table1();
+    let (n, side, d_min, d_max): (usize, f64, f64, f64) = (1024, 0.0288, 1.5e-3, 2.5e-3);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let cell = 1.05 * d_max;
+    let per = (side / cell).floor() as usize;
+    let layers = n.div_ceil(per * per);
+    let height = (layers as f64 + 1.0) * cell;
+    let domain = Domain::new(DVec3::ZERO, DVec3::new(side, side, height), [false; 3]).unwrap();
     let mut lib = ShapeLibrary::new();
-    let grains: Vec<GrainInit> = pos
-        .iter()
-        .zip(&radii)
-        .enumerate()
-        .map(|(k, (p, r))| {
-            let s = lib.add_sphere(*r).expect("positive radius");
-            GrainInit::at_rest(k as u64, s, *p, 2650.0)
+    let grains: Vec<GrainInit> = (0..n)
+        .map(|k| {
+            let r = 0.5 * (d_min + (d_max - d_min) * rng.random::<f64>());
+            let s = lib.add_sphere(r).unwrap();
+            let (ix, iy, iz) = (k % per, (k / per) % per, k / (per * per));
+            let jitter = (cell - 2.0 * r) * (rng.random::<f64>() - 0.5);
+            let c = side / per as f64;
+            let p = DVec3::new(
+                (ix as f64 + 0.5) * c + jitter,
+                (iy as f64 + 0.5) * c - jitter,
+                (iz as f64 + 0.5) * cell,
+            );
+            GrainInit::at_rest(k as u64, s, p, 2650.0)
         })
         .collect();
-    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).expect("valid wall");
-    let mut sys = DemSystem::new(cfg, lib, &grains, vec![base]).expect("valid system");
-    sys.steps(25_000);
+    let walls = |_: ()| -> Vec<Wall> {
+        [
+            (DVec3::Z, DVec3::ZERO),
+            (DVec3::X, DVec3::ZERO),
+            (-DVec3::X, DVec3::new(side, 0.0, 0.0)),
+            (DVec3::Y, DVec3::ZERO),
+            (-DVec3::Y, DVec3::new(0.0, side, 0.0)),
+        ]
+        .into_iter()
+        .map(|(nrm, p)| Wall::new(nrm, p, WallMotion::Fixed).unwrap())
+        .collect()
+    };
+    let mut cfg = DemConfig::new(domain, 6e-7);
+    cfg.gravity = DVec3::new(0.0, 0.0, -30.0 * 9.81);
+    cfg.law = ContactLaw::table1();
+    cfg.local_damping = 0.3;
+    let mut sys = DemSystem::new(cfg, lib.clone(), &grains, walls(())).unwrap();
+    sys.steps((0.05 / cfg.dt) as u64);
+    cfg.local_damping = 0.0;
+    let mut sys = DemSystem::from_state(cfg, lib, sys.state().clone(), walls(())).unwrap();
+    sys.steps(500);
     sys
 }
 
-fn bench_step(c: &mut Criterion) {
-    let mut g = c.benchmark_group("dem_step_spheres_1024");
+fn bench_group(c: &mut Criterion, name: &str, make: &(dyn Fn() -> DemSystem + Sync), steps: u64) {
+    let mut g = c.benchmark_group(name);
     g.sample_size(10);
+    g.sampling_mode(SamplingMode::Flat);
+    g.warm_up_time(Duration::from_secs(1));
+    g.measurement_time(Duration::from_secs(10));
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .expect("thread pool");
-        let mut sys = pool.install(sphere_system);
-        eprintln!(
-            "{threads} thread(s): {} grains, coordination {:.2}",
-            sys.state().len(),
-            sys.coordination_number()
-        );
-        g.throughput(Throughput::Elements(100 * sys.state().len() as u64));
-        g.bench_function(format!("threads_{threads}_100_steps"), |b| {
-            b.iter(|| pool.install(|| sys.steps(100)))
+        let mut sys = pool.install(make);
+        describe(&format!("{name}, {threads} thread(s)"), &sys);
+        g.throughput(Throughput::Elements(steps * sys.state().len() as u64));
+        g.bench_function(format!("threads_{threads}_{steps}_steps"), |b| {
+            b.iter(|| pool.install(|| sys.steps(steps)))
         });
     }
     g.finish();
 }
 
-criterion_group!(benches, bench_step);
+fn bench_blocks(c: &mut Criterion) {
+    let Some(systems) = block_systems() else {
+        return;
+    };
+    for (name, sys) in systems {
+        let steps = if sys.state().len() > 5000 { 2 } else { 10 };
+        bench_group(c, &name, &|| sys.clone(), steps);
+    }
+}
+
+fn bench_spheres(c: &mut Criterion) {
+    let sys = sphere_system();
+    bench_group(c, "spheres_1024_five_walls", &|| sys.clone(), 100);
+}
+
+criterion_group!(benches, bench_spheres, bench_blocks);
 criterion_main!(benches);

@@ -41,3 +41,4 @@ pub mod domain;
 pub mod geometry;
 pub mod neighbor;
 pub mod sph;
+pub mod validate;

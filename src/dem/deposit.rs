@@ -71,6 +71,27 @@ pub struct DepositReport {
     pub base_load_ratio: f64,
 }
 
+/// Steps between two checks of the settling criterion.
+pub const CHECK_EVERY: u64 = 500;
+
+/// Where a settling run stands, at each check of its criterion.
+#[derive(Debug, Clone, Copy)]
+pub struct SettleProgress<'a> {
+    /// The system being settled (to snapshot it: [`DepositSpec::snapshot`]).
+    pub system: &'a DemSystem,
+    /// Steps taken and the limit.
+    pub steps: u64,
+    pub max_steps: u64,
+    /// Model time (s).
+    pub time: f64,
+    /// Kinetic over released potential energy (`f64::MAX` before any is released).
+    pub ke_ratio: f64,
+    /// Vertical force on the base over the total weight.
+    pub base_load_ratio: f64,
+    /// Touching grain-grain contacts.
+    pub contacts: usize,
+}
+
 /// A deposit: everything needed to rebuild the system.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Deposit {
@@ -116,12 +137,7 @@ impl DepositSpec {
     /// orientations.
     pub fn initial_system(&self) -> Result<DemSystem, DemError> {
         self.validate()?;
-        let generator = BlockGenerator::new(self.sphericity)?;
-        let blocks = generator.grains(&self.gradation, self.seed, self.grains)?;
-        let mut library = ShapeLibrary::new();
-        for b in blocks {
-            library.add_block(b)?;
-        }
+        let library = self.library()?;
         let cell = 2.1 * library.max_bounding_radius();
         let nx = (self.side[0] / cell).floor() as usize;
         let ny = (self.side[1] / cell).floor() as usize;
@@ -177,32 +193,60 @@ impl DepositSpec {
         DemSystem::new(cfg, library, &grains, vec![base])
     }
 
-    /// Prepares a settled deposit. Checks the energy ratio every 500 steps.
+    /// Prepares a settled deposit. Checks the energy ratio every [`CHECK_EVERY`] steps.
     pub fn prepare(&self) -> Result<Deposit, DemError> {
+        self.prepare_with(|_| {})
+    }
+
+    /// [`DepositSpec::prepare`], calling `progress` at every check of the energy ratio.
+    pub fn prepare_with(
+        &self,
+        mut progress: impl FnMut(&SettleProgress),
+    ) -> Result<Deposit, DemError> {
         let mut sys = self.initial_system()?;
         let z0: Vec<f64> = sys.state().position.iter().map(|x| x.z).collect();
         let g = 9.81 * self.g_level;
+        let weight = g * sys.state().mass.iter().sum::<f64>();
         // JSON has no infinity: the largest finite number stands for "not yet measured".
         let mut ratio = f64::MAX;
         while sys.step_count() < self.max_steps {
-            sys.steps(500);
+            sys.steps(CHECK_EVERY.min(self.max_steps - sys.step_count()));
             let st = sys.state();
+            // Unwrapped z: z is not periodic, so the stored z is the true height.
             let released: f64 = (0..st.len())
                 .map(|k| st.mass[k] * g * (z0[k] - st.position[k].z))
                 .sum();
-            ratio = sys.kinetic_energy() / released;
-            if released > 0.0 && ratio < self.ke_ratio {
+            ratio = if released > 0.0 {
+                sys.kinetic_energy() / released
+            } else {
+                f64::MAX
+            };
+            progress(&SettleProgress {
+                system: &sys,
+                steps: sys.step_count(),
+                max_steps: self.max_steps,
+                time: sys.time(),
+                ke_ratio: ratio,
+                base_load_ratio: sys.wall_forces().first().map_or(0.0, |f| -f.z) / weight,
+                contacts: sys.contacts().count(),
+            });
+            if ratio < self.ke_ratio {
                 break;
             }
         }
-        let report = measure(&sys, sys.step_count(), ratio);
-        Ok(Deposit {
+        Ok(self.snapshot(&sys, ratio))
+    }
+
+    /// The deposit that `sys` (a system of this spec being settled) holds now, with the
+    /// energy ratio measured last.
+    pub fn snapshot(&self, sys: &DemSystem, ke_ratio: f64) -> Deposit {
+        Deposit {
             spec: self.clone(),
             domain: sys.config().domain,
             library: sys.library().clone(),
             state: sys.state().clone(),
-            report,
-        })
+            report: measure(sys, sys.step_count(), ke_ratio),
+        }
     }
 }
 
@@ -250,17 +294,173 @@ pub fn measure(sys: &DemSystem, steps: u64, ke_ratio: f64) -> DepositReport {
     }
 }
 
+/// The format tag of deposit files.
+pub const FORMAT: &str = "quicksand-deposit-1";
+
+/// Where a deposit file's shapes come from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+enum ShapeSource {
+    /// Regenerated on load from the spec (sphericity, gradation, seed; grain shape `k` is
+    /// block `k` of the seed), and checked against the fingerprint of the saved shapes.
+    Generated { count: usize, fingerprint: u64 },
+    /// Stored in full.
+    Stored(ShapeLibrary),
+}
+
+/// The file form of a [`Deposit`]: shapes by reference when they can be regenerated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct DepositFile {
+    format: String,
+    spec: DepositSpec,
+    domain: Domain,
+    shapes: ShapeSource,
+    state: GrainState,
+    report: DepositReport,
+}
+
+/// FNV-1a over every number that defines the shapes (vertex bits, faces, sphere radii).
+pub fn library_fingerprint(library: &ShapeLibrary) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for s in library.shapes() {
+        match s {
+            super::Shape::Block(p) => {
+                eat(1);
+                for v in p.vertices() {
+                    v.to_array().iter().for_each(|c| eat(c.to_bits()));
+                }
+                for f in p.faces() {
+                    f.iter().for_each(|&i| eat(i as u64));
+                }
+            }
+            super::Shape::Sphere(r) => {
+                eat(2);
+                eat(r.to_bits());
+            }
+        }
+    }
+    h
+}
+
+impl DepositSpec {
+    /// The shape library of this spec: blocks `0..grains` of its seed, in order.
+    pub fn library(&self) -> Result<ShapeLibrary, DemError> {
+        let generator = BlockGenerator::new(self.sphericity)?;
+        let blocks = generator.grains(&self.gradation, self.seed, self.grains)?;
+        let mut library = ShapeLibrary::new();
+        for b in blocks {
+            library.add_block(b)?;
+        }
+        Ok(library)
+    }
+}
+
 impl Deposit {
-    /// The deposit as JSON text.
+    /// The deposit as JSON text. Shapes that the spec regenerates are stored as a
+    /// fingerprint only (a 2,000-block deposit is then about 2 MB instead of 20).
     pub fn to_json(&self) -> Result<String, DemError> {
-        serde_json::to_string(self).map_err(|e| DemError::State(e.to_string()))
+        let fp = library_fingerprint(&self.library);
+        let generated = self.library.len() == self.spec.grains
+            && self
+                .spec
+                .library()
+                .is_ok_and(|l| library_fingerprint(&l) == fp && l == self.library);
+        let file = DepositFile {
+            format: FORMAT.to_string(),
+            spec: self.spec.clone(),
+            domain: self.domain,
+            shapes: if generated {
+                ShapeSource::Generated {
+                    count: self.library.len(),
+                    fingerprint: fp,
+                }
+            } else {
+                ShapeSource::Stored(self.library.clone())
+            },
+            state: self.state.clone(),
+            report: self.report,
+        };
+        serde_json::to_string(&file).map_err(|e| DemError::State(e.to_string()))
     }
 
-    /// A deposit from JSON text, checked for consistency.
+    /// A deposit from JSON text, checked for consistency: array lengths, shape indices,
+    /// regenerated shapes against the fingerprint, and each grain's mass against its shape.
     pub fn from_json(text: &str) -> Result<Deposit, DemError> {
-        let d: Deposit = serde_json::from_str(text).map_err(|e| DemError::State(e.to_string()))?;
-        d.state.check_lengths().map_err(DemError::State)?;
-        Ok(d)
+        let f: DepositFile =
+            serde_json::from_str(text).map_err(|e| DemError::State(e.to_string()))?;
+        if f.format != FORMAT {
+            return Err(DemError::State(format!(
+                "format {:?} is not allowed: expected {FORMAT:?}",
+                f.format
+            )));
+        }
+        f.state.check_lengths().map_err(DemError::State)?;
+        let library = match f.shapes {
+            ShapeSource::Stored(l) => l,
+            ShapeSource::Generated { count, fingerprint } => {
+                if count != f.spec.grains {
+                    return Err(DemError::State(format!(
+                        "{count} generated shapes for a spec of {} grains",
+                        f.spec.grains
+                    )));
+                }
+                let l = f.spec.library()?;
+                let got = library_fingerprint(&l);
+                if got != fingerprint {
+                    return Err(DemError::State(format!(
+                        "regenerated shapes have fingerprint {got:#x}, the file says \
+                         {fingerprint:#x}: the shape generator has changed since the file was \
+                         written"
+                    )));
+                }
+                l
+            }
+        };
+        for (k, &s) in f.state.shape.iter().enumerate() {
+            let shape = library.get(s as usize).ok_or(DemError::UnknownShape {
+                id: f.state.id[k],
+                shape: s as usize,
+                len: library.len(),
+            })?;
+            let m = f.spec.density * shape.volume();
+            if (f.state.mass[k] - m).abs() > 1e-12 * m {
+                return Err(DemError::State(format!(
+                    "grain {} has mass {:e} kg, its shape and density give {m:e} kg",
+                    f.state.id[k], f.state.mass[k]
+                )));
+            }
+        }
+        Ok(Deposit {
+            spec: f.spec,
+            domain: f.domain,
+            library,
+            state: f.state,
+            report: f.report,
+        })
+    }
+
+    /// Writes the deposit to `path` ([`Deposit::to_json`]).
+    pub fn save(&self, path: &std::path::Path) -> Result<(), DemError> {
+        let text = self.to_json()?;
+        std::fs::write(path, text).map_err(|e| DemError::File {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads a deposit from `path` ([`Deposit::from_json`]).
+    pub fn load(path: &std::path::Path) -> Result<Deposit, DemError> {
+        let err = |message: String| DemError::File {
+            path: path.display().to_string(),
+            message,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+        Deposit::from_json(&text).map_err(|e| err(e.to_string()))
     }
 
     /// A system over this deposit's grains with `config` (its domain is replaced by the
@@ -268,5 +468,53 @@ impl Deposit {
     pub fn system(&self, mut config: DemConfig, walls: Vec<Wall>) -> Result<DemSystem, DemError> {
         config.domain = self.domain;
         DemSystem::from_state(config, self.library.clone(), self.state.clone(), walls)
+    }
+}
+
+impl Deposit {
+    /// The deposit repeated `nx x ny` times in x and y: a valid dense deposit of `nx ny` times
+    /// the grains in a periodic box `nx x ny` times as large (the original box is periodic, so
+    /// contacts across its faces become contacts between neighbouring tiles). Grain `k` of tile
+    /// `t = tx + nx ty` gets index and id `t N + k` (`N` grains per tile; ids `t (max id + 1) +
+    /// id`) and the deposit's shape; the library is the deposit's.
+    pub fn tiled(&self, nx: usize, ny: usize) -> Result<(Domain, GrainState), DemError> {
+        if nx == 0 || ny == 0 {
+            return Err(DemError::Parameter {
+                name: "tiles per side",
+                value: nx.min(ny) as f64,
+                allowed: "must be at least 1",
+            });
+        }
+        let (lo, hi) = (self.domain.lo(), self.domain.hi());
+        let len = hi - lo;
+        let domain = Domain::new(
+            lo,
+            DVec3::new(lo.x + nx as f64 * len.x, lo.y + ny as f64 * len.y, hi.z),
+            [true, true, false],
+        )?;
+        let span = self.state.id.iter().max().map_or(0, |m| m + 1);
+        let mut st = GrainState::default();
+        for ty in 0..ny {
+            for tx in 0..nx {
+                let t = (tx + nx * ty) as u64;
+                let shift = DVec3::new(tx as f64 * len.x, ty as f64 * len.y, 0.0);
+                let s = &self.state;
+                st.id.extend(s.id.iter().map(|&i| t * span + i));
+                st.shape.extend_from_slice(&s.shape);
+                st.position.extend(s.position.iter().map(|&x| x + shift));
+                st.periods.extend(s.periods.iter().map(|_| [0; 3]));
+                st.orientation.extend_from_slice(&s.orientation);
+                st.velocity.extend_from_slice(&s.velocity);
+                st.angular_velocity.extend_from_slice(&s.angular_velocity);
+                st.mass.extend_from_slice(&s.mass);
+                st.inertia.extend_from_slice(&s.inertia);
+                st.force.extend_from_slice(&s.force);
+                st.torque.extend_from_slice(&s.torque);
+                st.external_force.extend_from_slice(&s.external_force);
+                st.external_torque.extend_from_slice(&s.external_torque);
+                st.odometer.extend_from_slice(&s.odometer);
+            }
+        }
+        Ok((domain, st))
     }
 }

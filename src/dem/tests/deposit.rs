@@ -82,3 +82,55 @@ fn small_deposit_settles_onto_its_base_and_round_trips() {
     assert!((load - 1.0).abs() < 0.05, "{load}");
     assert!(Deposit::from_json("{}").is_err());
 }
+
+#[test]
+fn deposit_files_regenerate_shapes_and_refuse_a_changed_generator() {
+    let spec = small_spec(12, 0.0095);
+    let mut sys = spec.initial_system().unwrap();
+    sys.steps(3);
+    let d = spec.snapshot(&sys, 0.5);
+    let text = d.to_json().unwrap();
+    // Shapes by reference: no vertex arrays in the file.
+    assert!(text.contains("\"Generated\"") && !text.contains("\"vertices\""));
+    let back = Deposit::from_json(&text).unwrap();
+    assert_eq!(back, d);
+    assert_eq!(back.to_json().unwrap(), text);
+    // Another seed regenerates other shapes: refused by the fingerprint.
+    let seed = format!("\"seed\":{}", spec.seed);
+    let tampered = text.replacen(&seed, "\"seed\":7", 1);
+    let e = Deposit::from_json(&tampered).unwrap_err().to_string();
+    assert!(e.contains("fingerprint"), "{e}");
+    // A library the spec does not generate is stored in full and loads back.
+    let mut other = d.clone();
+    other.library = ShapeLibrary::new();
+    for s in d.library.shapes() {
+        other.library.add_sphere(s.bounding_radius()).unwrap();
+    }
+    other.state.mass = other
+        .state
+        .shape
+        .iter()
+        .map(|&s| spec.density * other.library.shapes()[s as usize].volume())
+        .collect();
+    let t2 = other.to_json().unwrap();
+    assert!(t2.contains("\"Stored\""));
+    assert_eq!(Deposit::from_json(&t2).unwrap(), other);
+    // A mass that does not fit the shape is refused, naming the grain.
+    let mut bad = d.clone();
+    bad.state.mass[3] *= 1.01;
+    let e = Deposit::from_json(&bad.to_json().unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("grain 3 has mass"), "{e}");
+}
+
+#[test]
+#[ignore = "the full-size deposit check: 2,000 blocks settled at 30 g, hours on 2 cores"]
+fn full_size_deposit_carries_its_weight_at_the_papers_porosity() {
+    let spec = crate::validate::deposit::spec();
+    let out = std::env::temp_dir().join("quicksand_validate_deposit");
+    let (s, d) = crate::validate::deposit::run(&spec, &out, |_| {}).unwrap();
+    eprintln!("{}", s.text());
+    assert!(s.passed(), "{}", s.text());
+    assert_eq!(d.state.len(), 2000);
+}

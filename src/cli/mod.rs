@@ -1,0 +1,60 @@
+//! Command line (clap derive). No subcommand runs the default scenario (for now the grain
+//! geometry demonstration); `deposit` settles a deposit and writes it; `validate <case>` runs a
+//! full-size validation case (see `quicksand::validate`).
+
+mod demo;
+mod deposit;
+mod progress;
+mod validate;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "quicksand",
+    version,
+    about = "SPH-DEM simulation of saturated granular soil (Sizkow & El Shamy)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Settle a deposit of blocks under a g-level and write it to a file.
+    Deposit(deposit::DepositArgs),
+    /// Run a full-size validation case and write its CSV and summary.
+    Validate {
+        /// Case name: deposit.
+        case: String,
+        /// Output folder (default out/validate/<case>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Deposit case: check this saved deposit instead of settling a new one.
+        #[arg(long)]
+        from: Option<PathBuf>,
+    },
+}
+
+/// Runs the command line and turns errors into a message and a failure status.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => demo::run(),
+        Some(Command::Deposit(a)) => deposit::run(a),
+        Some(Command::Validate { case, out, from }) => validate::run(&case, out, from),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// What a command returns: its exit status, or an error to print.
+pub type CmdResult = Result<ExitCode, Box<dyn std::error::Error>>;

@@ -1,0 +1,166 @@
+//! Validation case `deposit` (issue 3; paper Section 4.1): 2,000 blocks of d_eq uniform in
+//! 1.5-2.5 mm and sphericity 0.98 settled at 30 g in a 24 x 24 mm periodic box over a base wall
+//! at z = 0. The side is a multiple of the SPH spacing (4 mm) and at least 2 x 2h = 20 mm, so
+//! that the fluid can later fill the same box.
+//!
+//! Checks: the base wall carries the weight of all grains within 0.5 % (at the end of settling,
+//! and again after the saved deposit is loaded and stepped on its own); the porosity of the
+//! slab clear of the base and the surface lies in 0.38-0.46 (paper: about 0.43); the grains are
+//! at rest (kinetic over released potential energy below the criterion). Reported: mean
+//! coordination number, height, bulk porosity, steps, model and wall time.
+
+use super::{Check, Summary, ValidateError, io_err};
+use crate::dem::deposit::{Deposit, DepositSpec, SettleProgress};
+use crate::dem::{ContactLaw, DemConfig, Wall, WallMotion};
+use crate::geometry::Gradation;
+use glam::DVec3;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The full-size deposit of the check.
+pub fn spec() -> DepositSpec {
+    DepositSpec {
+        side: [0.024, 0.024],
+        grains: 2000,
+        gradation: Gradation::uniform(1.5e-3, 2.5e-3).expect("valid gradation"),
+        sphericity: 0.98,
+        density: 2650.0,
+        seed: 2026,
+        g_level: 30.0,
+        // Table 1's law; its friction 0.5 steers the porosity.
+        law: ContactLaw::table1(),
+        local_damping: 0.3,
+        ke_ratio: 1e-8,
+        // The paper's DEM step; below the critical-step bound for 6 contacts per grain.
+        dt: 6e-7,
+        max_steps: 400_000,
+    }
+}
+
+/// Allowed deviation of the base load from the weight.
+pub const BASE_LOAD_TOLERANCE: f64 = 0.005;
+/// Allowed porosity range.
+pub const POROSITY: (f64, f64) = (0.38, 0.46);
+/// Steps run on a reloaded deposit before its base load is measured again.
+pub const RELOAD_STEPS: u64 = 2000;
+
+/// The checks on a settled deposit: its report, then a reload run of [`RELOAD_STEPS`] steps
+/// (fresh contact history, the settling law without local damping) and the base load there.
+pub fn check(d: &Deposit) -> Result<Summary, ValidateError> {
+    let r = d.report;
+    let mut s = Summary {
+        case: "deposit".into(),
+        ..Summary::default()
+    };
+    s.checks.push(Check {
+        name: "base load / weight at the end of settling".into(),
+        value: r.base_load_ratio,
+        lo: 1.0 - BASE_LOAD_TOLERANCE,
+        hi: 1.0 + BASE_LOAD_TOLERANCE,
+    });
+    s.checks.push(Check {
+        name: "porosity (slab one d_max clear of base and surface)".into(),
+        value: r.porosity_slab.unwrap_or(f64::NAN),
+        lo: POROSITY.0,
+        hi: POROSITY.1,
+    });
+    s.checks.push(Check {
+        name: "kinetic / released potential energy".into(),
+        value: r.ke_ratio,
+        lo: 0.0,
+        hi: d.spec.ke_ratio,
+    });
+    let reload = reload_base_load(d, RELOAD_STEPS)?;
+    s.checks.push(Check {
+        name: format!("base load / weight after reload and {RELOAD_STEPS} steps"),
+        value: reload,
+        lo: 1.0 - BASE_LOAD_TOLERANCE,
+        hi: 1.0 + BASE_LOAD_TOLERANCE,
+    });
+    s.figures = vec![
+        ("grains".into(), d.state.len() as f64),
+        ("coordination number".into(), r.coordination),
+        ("height of the highest grain top (m)".into(), r.height),
+        (
+            "bulk porosity (to the highest grain top)".into(),
+            r.porosity_bulk,
+        ),
+        ("steps".into(), r.steps as f64),
+        ("model time (s)".into(), r.time),
+        ("time step (s)".into(), d.spec.dt),
+    ];
+    Ok(s)
+}
+
+/// The base load over the weight after loading `d` into a system with the settling law,
+/// gravity and time step, no local damping, and stepping it `steps` times.
+pub fn reload_base_load(d: &Deposit, steps: u64) -> Result<f64, ValidateError> {
+    let mut sys = d.system(settled_config(d), vec![base_wall()?])?;
+    sys.steps(steps);
+    let w: f64 = sys.state().mass.iter().sum::<f64>() * 9.81 * d.spec.g_level;
+    Ok(-sys.wall_forces()[0].z / w)
+}
+
+/// The settling configuration of `d` without local damping: its domain, time step, contact law
+/// and gravity.
+pub fn settled_config(d: &Deposit) -> DemConfig {
+    let mut cfg = DemConfig::new(d.domain, d.spec.dt);
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
+    cfg.law = d.spec.law;
+    cfg
+}
+
+/// The base wall of a deposit: the plane z = 0, normal +z, fixed.
+pub fn base_wall() -> Result<Wall, ValidateError> {
+    Ok(Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?)
+}
+
+/// Wall time between two checkpoints of a settling run (s).
+pub const CHECKPOINT_EVERY_S: f64 = 300.0;
+
+/// Settles `spec`, writes `progress.csv`, `deposit.json` and the summary into `out`, and
+/// returns the summary and the deposit. `progress` sees every check of the settling criterion.
+/// Every [`CHECKPOINT_EVERY_S`] of wall time the state so far goes to `checkpoint.json` (a
+/// deposit file, not yet settled; `progress.csv` is rewritten with it), so that a run stopped
+/// early leaves something to inspect.
+pub fn run(
+    spec: &DepositSpec,
+    out: &Path,
+    mut progress: impl FnMut(&SettleProgress),
+) -> Result<(Summary, Deposit), ValidateError> {
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let t0 = std::time::Instant::now();
+    let mut csv = String::from("steps,time_s,ke_ratio,base_load_ratio,contacts,wall_s\n");
+    let mut last_checkpoint = 0.0;
+    let d = spec.prepare_with(|p| {
+        let wall = t0.elapsed().as_secs_f64();
+        if wall - last_checkpoint >= CHECKPOINT_EVERY_S {
+            last_checkpoint = wall;
+            // Best effort: a failed checkpoint must not end the run.
+            let _ = spec
+                .snapshot(p.system, p.ke_ratio)
+                .save(&out.join("checkpoint.json"));
+            let _ = std::fs::write(out.join("progress.csv"), &csv);
+        }
+        let _ = writeln!(
+            csv,
+            "{},{:e},{:e},{:e},{},{:.3}",
+            p.steps,
+            p.time,
+            p.ke_ratio,
+            p.base_load_ratio,
+            p.contacts,
+            t0.elapsed().as_secs_f64()
+        );
+        progress(p);
+    })?;
+    let wall = t0.elapsed().as_secs_f64();
+    let path = out.join("progress.csv");
+    std::fs::write(&path, csv).map_err(io_err(&path))?;
+    let path = out.join("deposit.json");
+    d.save(&path)?;
+    let mut s = check(&d)?;
+    s.figures.push(("settling wall time (s)".into(), wall));
+    s.write(out).map_err(io_err(out))?;
+    Ok((s, d))
+}

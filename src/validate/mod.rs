@@ -1,0 +1,120 @@
+//! Validation cases: long runs that check the physics at full size and write what they saw
+//! (a CSV of the run and a summary) into an output folder. The command line runs them by name
+//! (`quicksand validate <case>`); adding a case is one file here and one match arm in
+//! [`CASES`] / the command line's dispatch.
+//!
+//! Each case returns a [`Summary`]: named checks with the measured value, the allowed range and
+//! whether it passed, so that the caller can print it and fail when a check fails.
+
+pub mod deposit;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The cases the command line knows, with a one-line description each.
+pub const CASES: &[(&str, &str)] = &[(
+    "deposit",
+    "settle 2,000 blocks (1.5-2.5 mm, sphericity 0.98) at 30 g in a 24 x 24 mm periodic box; \
+     base load = weight within 0.5 %, porosity in 0.38-0.46, coordination reported",
+)];
+
+/// One check of a case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// What is measured.
+    pub name: String,
+    /// The measured value.
+    pub value: f64,
+    /// Allowed closed range.
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Check {
+    /// Whether the value lies in the range.
+    pub fn passed(&self) -> bool {
+        self.value >= self.lo && self.value <= self.hi
+    }
+}
+
+/// What a case found: checks (pass/fail) and reported figures (no pass/fail).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Summary {
+    pub case: String,
+    pub checks: Vec<Check>,
+    pub figures: Vec<(String, f64)>,
+}
+
+impl Summary {
+    /// Whether every check passed.
+    pub fn passed(&self) -> bool {
+        self.checks.iter().all(Check::passed)
+    }
+
+    /// Human-readable text, one line per check and figure.
+    pub fn text(&self) -> String {
+        let mut s = format!("validation case {}\n", self.case);
+        for c in &self.checks {
+            let _ = writeln!(
+                s,
+                "  [{}] {} = {:.6} (allowed {} .. {})",
+                if c.passed() { "pass" } else { "FAIL" },
+                c.name,
+                c.value,
+                c.lo,
+                c.hi
+            );
+        }
+        for (name, v) in &self.figures {
+            let _ = writeln!(s, "  {name} = {v}");
+        }
+        let _ = writeln!(
+            s,
+            "  overall: {}",
+            if self.passed() { "pass" } else { "FAIL" }
+        );
+        s
+    }
+
+    /// Writes `summary.txt` and `summary.csv` (name, value, lo, hi, passed) into `dir`.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(dir.join("summary.txt"), self.text())?;
+        let mut csv = String::from("name,value,lo,hi,passed\n");
+        for c in &self.checks {
+            let _ = writeln!(
+                csv,
+                "{},{:e},{:e},{:e},{}",
+                c.name,
+                c.value,
+                c.lo,
+                c.hi,
+                c.passed()
+            );
+        }
+        for (name, v) in &self.figures {
+            let _ = writeln!(csv, "{name},{v:e},,,");
+        }
+        std::fs::write(dir.join("summary.csv"), csv)
+    }
+}
+
+/// An error of a validation run: bad input, the engine's refusal, or a file that cannot be
+/// written.
+#[derive(Debug, thiserror::Error)]
+pub enum ValidateError {
+    #[error(transparent)]
+    Dem(#[from] crate::dem::DemError),
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+}
+
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ValidateError + '_ {
+    move |source| ValidateError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
