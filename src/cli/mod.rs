@@ -34,8 +34,11 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Deposit case: check this saved deposit instead of settling a new one.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         from: Option<PathBuf>,
+        /// Deposit case: go on settling from this checkpoint (out/.../checkpoint.json).
+        #[arg(long)]
+        resume: Option<PathBuf>,
     },
 }
 
@@ -45,7 +48,12 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         None => demo::run(),
         Some(Command::Deposit(a)) => deposit::run(a),
-        Some(Command::Validate { case, out, from }) => validate::run(&case, out, from),
+        Some(Command::Validate {
+            case,
+            out,
+            from,
+            resume,
+        }) => validate::run(&case, out, from, resume),
     };
     match result {
         Ok(code) => code,

@@ -7,10 +7,15 @@ use quicksand::validate::{self, CASES, Summary};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-pub fn run(case: &str, out: Option<PathBuf>, from: Option<PathBuf>) -> CmdResult {
+pub fn run(
+    case: &str,
+    out: Option<PathBuf>,
+    from: Option<PathBuf>,
+    resume: Option<PathBuf>,
+) -> CmdResult {
     let out = out.unwrap_or_else(|| Path::new("out/validate").join(case));
     let summary = match case {
-        "deposit" => deposit(&out, from)?,
+        "deposit" => deposit(&out, from, resume)?,
         _ => {
             let known: Vec<String> = CASES.iter().map(|(n, d)| format!("  {n}: {d}")).collect();
             return Err(format!(
@@ -29,7 +34,11 @@ pub fn run(case: &str, out: Option<PathBuf>, from: Option<PathBuf>) -> CmdResult
     })
 }
 
-fn deposit(out: &Path, from: Option<PathBuf>) -> Result<Summary, Box<dyn std::error::Error>> {
+fn deposit(
+    out: &Path,
+    from: Option<PathBuf>,
+    resume: Option<PathBuf>,
+) -> Result<Summary, Box<dyn std::error::Error>> {
     use validate::deposit as case;
     if let Some(path) = from {
         let d = Deposit::load(&path)?;
@@ -55,8 +64,21 @@ fn deposit(out: &Path, from: Option<PathBuf>) -> Result<Summary, Box<dyn std::er
         spec.law.mu,
         spec.ke_ratio
     );
+    let from = match resume {
+        Some(p) => {
+            let d = Deposit::load(&p)?;
+            println!(
+                "resuming from {} at step {} (t = {} s)",
+                p.display(),
+                d.report.steps,
+                d.report.time
+            );
+            Some(d)
+        }
+        None => None,
+    };
     let mut bar = Settling::new(spec.max_steps, spec.ke_ratio);
-    let (s, _) = case::run(&spec, out, |p| bar.update(p))?;
+    let (s, _) = case::run(&spec, out, from.as_ref(), |p| bar.update(p))?;
     bar.finish();
     Ok(s)
 }
@@ -65,7 +87,7 @@ fn deposit(out: &Path, from: Option<PathBuf>) -> Result<Summary, Box<dyn std::er
 mod tests {
     #[test]
     fn an_unknown_case_is_refused_with_the_list_of_cases() {
-        let e = super::run("sedimentaton", None, None)
+        let e = super::run("sedimentaton", None, None, None)
             .unwrap_err()
             .to_string();
         assert!(

@@ -203,8 +203,39 @@ impl DepositSpec {
         &self,
         mut progress: impl FnMut(&SettleProgress),
     ) -> Result<Deposit, DemError> {
-        let mut sys = self.initial_system()?;
-        let z0: Vec<f64> = sys.state().position.iter().map(|x| x.z).collect();
+        self.settle(self.initial_system()?, None, &mut progress)
+    }
+
+    /// Goes on settling from `from`, a deposit of this spec not yet settled (a checkpoint of
+    /// [`DepositSpec::prepare_with`]): the same criterion, the released energy counted from
+    /// the same loose start, the step count and model time carried on. Contact history starts
+    /// afresh, so the run differs from one that was never stopped (a preparation, not a
+    /// reproducible trajectory).
+    pub fn resume_with(
+        &self,
+        from: &Deposit,
+        mut progress: impl FnMut(&SettleProgress),
+    ) -> Result<Deposit, DemError> {
+        if from.spec != *self {
+            return Err(DemError::State(
+                "the deposit to resume was prepared from another spec".into(),
+            ));
+        }
+        let start = self.initial_system()?;
+        let z0 = start.state().position.iter().map(|x| x.z).collect();
+        let mut sys = from.system(*start.config(), start.walls().to_vec())?;
+        sys.steps = from.report.steps;
+        sys.time = from.report.time;
+        self.settle(sys, Some(z0), &mut progress)
+    }
+
+    fn settle(
+        &self,
+        mut sys: DemSystem,
+        z0: Option<Vec<f64>>,
+        progress: &mut impl FnMut(&SettleProgress),
+    ) -> Result<Deposit, DemError> {
+        let z0: Vec<f64> = z0.unwrap_or_else(|| sys.state().position.iter().map(|x| x.z).collect());
         let g = 9.81 * self.g_level;
         let weight = g * sys.state().mass.iter().sum::<f64>();
         // JSON has no infinity: the largest finite number stands for "not yet measured".

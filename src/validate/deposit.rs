@@ -123,16 +123,19 @@ pub const CHECKPOINT_EVERY_S: f64 = 300.0;
 /// Every [`CHECKPOINT_EVERY_S`] of wall time the state so far goes to `checkpoint.json` (a
 /// deposit file, not yet settled; `progress.csv` is rewritten with it), so that a run stopped
 /// early leaves something to inspect.
+///
+/// With `resume`, settling goes on from that checkpoint ([`DepositSpec::resume_with`]).
 pub fn run(
     spec: &DepositSpec,
     out: &Path,
+    resume: Option<&Deposit>,
     mut progress: impl FnMut(&SettleProgress),
 ) -> Result<(Summary, Deposit), ValidateError> {
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let t0 = std::time::Instant::now();
     let mut csv = String::from("steps,time_s,ke_ratio,base_load_ratio,contacts,wall_s\n");
     let mut last_checkpoint = 0.0;
-    let d = spec.prepare_with(|p| {
+    let each = |p: &SettleProgress| {
         let wall = t0.elapsed().as_secs_f64();
         if wall - last_checkpoint >= CHECKPOINT_EVERY_S {
             last_checkpoint = wall;
@@ -153,7 +156,11 @@ pub fn run(
             t0.elapsed().as_secs_f64()
         );
         progress(p);
-    })?;
+    };
+    let d = match resume {
+        Some(from) => spec.resume_with(from, each)?,
+        None => spec.prepare_with(each)?,
+    };
     let wall = t0.elapsed().as_secs_f64();
     let path = out.join("progress.csv");
     std::fs::write(&path, csv).map_err(io_err(&path))?;

@@ -129,8 +129,39 @@ fn deposit_files_regenerate_shapes_and_refuse_a_changed_generator() {
 fn full_size_deposit_carries_its_weight_at_the_papers_porosity() {
     let spec = crate::validate::deposit::spec();
     let out = std::env::temp_dir().join("quicksand_validate_deposit");
-    let (s, d) = crate::validate::deposit::run(&spec, &out, |_| {}).unwrap();
+    let (s, d) = crate::validate::deposit::run(&spec, &out, None, |_| {}).unwrap();
     eprintln!("{}", s.text());
     assert!(s.passed(), "{}", s.text());
     assert_eq!(d.state.len(), 2000);
+}
+
+#[test]
+fn a_settling_run_resumes_from_its_checkpoint() {
+    let spec = DepositSpec {
+        max_steps: 2000,
+        ..small_spec(12, 0.0095)
+    };
+    let mut checkpoint = None;
+    let straight = spec
+        .prepare_with(|p| {
+            if p.steps == 1000 {
+                checkpoint = Some(spec.snapshot(p.system, p.ke_ratio));
+            }
+        })
+        .unwrap();
+    let checkpoint = checkpoint.unwrap();
+    assert_eq!(checkpoint.report.steps, 1000);
+    let resumed = spec.resume_with(&checkpoint, |_| {}).unwrap();
+    assert_eq!(resumed.report.steps, 2000);
+    assert!((resumed.report.time - 2000.0 * spec.dt).abs() < 1e-15);
+    // Grains in free fall (no contacts yet): the resumed run follows the straight one.
+    for k in 0..12 {
+        let (a, b) = (straight.state.position[k], resumed.state.position[k]);
+        assert!((a - b).length() < 1e-12, "grain {k}: {a} vs {b}");
+    }
+    let other = DepositSpec {
+        seed: 1,
+        ..spec.clone()
+    };
+    assert!(other.resume_with(&checkpoint, |_| {}).is_err());
 }
