@@ -3,8 +3,9 @@
 //! * Blocks: the settled 2,000-block deposit `fixtures/deposit_2000_24mm.json` (24 x 24 mm
 //!   periodic, base wall; written by `quicksand validate deposit`), and the same deposit tiled
 //!   3 x 3 in x and y (18,000 blocks, 72 x 72 mm: a periodic deposit tiles into a valid dense
-//!   one). Stepped with the settling law and time step, without local damping (as the dynamic
-//!   runs), after 300 steps that rebuild the contact history.
+//!   one). Without that file: the committed 300-block fixture tiled 2 x 3 (1,800 blocks) and
+//!   8 x 8 (19,200). Stepped with the settling law and time step, without local damping (as
+//!   the dynamic runs), after 300 steps that rebuild the contact history.
 //! * Spheres: 1,024 spheres of 1.5-2.5 mm dropped from a loose lattice into a 28.8 x 28.8 mm box
 //!   with five walls (base and four sides), settled for 0.05 s at 30 g with local damping 0.3,
 //!   then stepped with Table 1's law (linear springs, tangential history, rolling resistance)
@@ -47,30 +48,47 @@ fn describe(label: &str, sys: &DemSystem) {
     );
 }
 
-/// The settled deposit (2,000 blocks) and its 3 x 3 tiling, each warmed up by 300 steps.
+/// The small committed fixture (300 blocks, 12 x 12 mm), used tiled when the full-size
+/// deposit file is not there.
+const FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/fixtures/deposit_300_12mm.json"
+);
+
+fn tiled_system(d: &Deposit, nx: usize, ny: usize) -> Option<DemSystem> {
+    let mut cfg = settled_config(d);
+    let (domain, state) = d.tiled(nx, ny).ok()?;
+    cfg.domain = domain;
+    let mut sys =
+        DemSystem::from_state(cfg, d.library.clone(), state, vec![base_wall().ok()?]).ok()?;
+    sys.steps(300);
+    Some(sys)
+}
+
+/// The settled deposit (2,000 blocks) and its 3 x 3 tiling (18,000), or, without that file,
+/// the 300-block fixture tiled 2 x 3 (1,800) and 8 x 8 (19,200); each warmed up by 300 steps.
 fn block_systems() -> Option<Vec<(String, DemSystem)>> {
-    let d = match Deposit::load(std::path::Path::new(DEPOSIT)) {
-        Ok(d) => d,
+    let (d, small, large) = match Deposit::load(std::path::Path::new(DEPOSIT)) {
+        Ok(d) => (d, (1, 1), (3, 3)),
         Err(e) => {
             eprintln!(
-                "skipping the block benchmarks: {e} (regenerate with `quicksand validate deposit` and copy out/validate/deposit/deposit.json there)"
+                "{e}: using the 300-block fixture tiled instead (write the full-size deposit \
+                 with `quicksand validate deposit` and copy out/validate/deposit/deposit.json \
+                 to fixtures/deposit_2000_24mm.json)"
             );
-            return None;
+            (
+                Deposit::load(std::path::Path::new(FIXTURE)).ok()?,
+                (2, 3),
+                (8, 8),
+            )
         }
     };
-    let cfg = settled_config(&d);
-    let mut one = d.system(cfg, vec![base_wall().ok()?]).ok()?;
-    let (domain, state) = d.tiled(3, 3).ok()?;
-    let mut cfg9 = cfg;
-    cfg9.domain = domain;
-    let mut nine =
-        DemSystem::from_state(cfg9, d.library.clone(), state, vec![base_wall().ok()?]).ok()?;
-    one.steps(300);
-    nine.steps(300);
-    Some(vec![
-        (format!("blocks_{}", one.state().len()), one),
-        (format!("blocks_{}", nine.state().len()), nine),
-    ])
+    let mut out = Vec::new();
+    for (nx, ny) in [small, large] {
+        let sys = tiled_system(&d, nx, ny)?;
+        out.push((format!("blocks_{}_tiled_{nx}x{ny}", sys.state().len()), sys));
+    }
+    Some(out)
 }
 
 /// 1,024 spheres settled in a 28.8 mm box with five walls.

@@ -8,7 +8,7 @@
 use super::CmdResult;
 use super::progress::Settling;
 use clap::Args;
-use quicksand::dem::deposit::DepositSpec;
+use quicksand::dem::deposit::{Deposit, DepositSpec};
 use quicksand::geometry::Gradation;
 use serde::Deserialize;
 use std::path::PathBuf;
@@ -64,6 +64,12 @@ pub struct DepositArgs {
     /// Deposit file to write [default: deposit.json].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Go on settling a saved deposit (a checkpoint, or a deposit saved without contact
+    /// history) with its own settings; the other settings must not be given.
+    #[arg(long, conflicts_with_all = ["config", "grains", "side_x", "side_y", "d_min", "d_max",
+        "sphericity", "seed", "g_level", "friction", "damping", "ke_ratio", "dt", "max_steps"])]
+    #[serde(skip)]
+    pub resume: Option<PathBuf>,
 }
 
 impl DepositArgs {
@@ -85,6 +91,7 @@ impl DepositArgs {
             dt: self.dt.or(file.dt),
             max_steps: self.max_steps.or(file.max_steps),
             out: self.out.or(file.out),
+            resume: self.resume,
         }
     }
 }
@@ -250,7 +257,26 @@ pub fn run(a: DepositArgs) -> CmdResult {
         }
         None => a,
     };
-    let (spec, out) = spec_from(&a)?;
+    let (spec, out, from) = match &a.resume {
+        Some(p) => {
+            let d = Deposit::load(p)?;
+            let out = a
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("deposit.json"));
+            println!(
+                "resuming {} at step {} (t = {} s) with its own settings",
+                p.display(),
+                d.report.steps,
+                d.report.time
+            );
+            (d.spec.clone(), out, Some(d))
+        }
+        None => {
+            let (spec, out) = spec_from(&a)?;
+            (spec, out, None)
+        }
+    };
     // Fail on an unwritable output before the long run, not after it.
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
@@ -276,7 +302,10 @@ pub fn run(a: DepositArgs) -> CmdResult {
     );
     let t0 = std::time::Instant::now();
     let mut bar = Settling::new(spec.max_steps, spec.ke_ratio);
-    let d = spec.prepare_with(|p| bar.update(p))?;
+    let d = match &from {
+        Some(f) => spec.resume_with(f, |p| bar.update(p))?,
+        None => spec.prepare_with(|p| bar.update(p))?,
+    };
     bar.finish();
     let wall = t0.elapsed().as_secs_f64();
     d.save(&out)?;

@@ -10,8 +10,8 @@
 //! diffable. The file format belongs in `io/` once that module exists.
 
 use super::{
-    ContactLaw, DemConfig, DemError, DemSystem, GrainInit, GrainState, ShapeLibrary, Wall,
-    WallMotion,
+    ContactLaw, DemConfig, DemError, DemSystem, GrainInit, GrainState, SavedContacts, ShapeLibrary,
+    Wall, WallMotion,
 };
 use crate::domain::Domain;
 use crate::geometry::shape::grain_rng;
@@ -100,6 +100,9 @@ pub struct Deposit {
     pub library: ShapeLibrary,
     pub state: GrainState,
     pub report: DepositReport,
+    /// Contact history at the save (empty in files written before it was kept), restored by
+    /// [`Deposit::system`] so that the deposit reloads in the equilibrium it was saved in.
+    pub contacts: SavedContacts,
 }
 
 /// A uniform random rotation (Shoemake) from three uniforms.
@@ -277,6 +280,7 @@ impl DepositSpec {
             library: sys.library().clone(),
             state: sys.state().clone(),
             report: measure(sys, sys.step_count(), ke_ratio),
+            contacts: sys.saved_contacts(),
         }
     }
 }
@@ -347,6 +351,8 @@ struct DepositFile {
     shapes: ShapeSource,
     state: GrainState,
     report: DepositReport,
+    #[serde(default)]
+    contacts: SavedContacts,
 }
 
 /// FNV-1a over every number that defines the shapes (vertex bits, faces, sphere radii).
@@ -415,6 +421,7 @@ impl Deposit {
             },
             state: self.state.clone(),
             report: self.report,
+            contacts: self.contacts.clone(),
         };
         serde_json::to_string(&file).map_err(|e| DemError::State(e.to_string()))
     }
@@ -472,6 +479,7 @@ impl Deposit {
             library,
             state: f.state,
             report: f.report,
+            contacts: f.contacts,
         })
     }
 
@@ -495,10 +503,14 @@ impl Deposit {
     }
 
     /// A system over this deposit's grains with `config` (its domain is replaced by the
-    /// deposit's) and the given walls. Contact history starts afresh.
+    /// deposit's) and the given walls, the base wall first (the deposit's wall contacts are
+    /// those of its base, wall 0), with the saved contact history restored.
     pub fn system(&self, mut config: DemConfig, walls: Vec<Wall>) -> Result<DemSystem, DemError> {
         config.domain = self.domain;
-        DemSystem::from_state(config, self.library.clone(), self.state.clone(), walls)
+        let mut sys =
+            DemSystem::from_state(config, self.library.clone(), self.state.clone(), walls)?;
+        sys.restore_contacts(&self.contacts)?;
+        Ok(sys)
     }
 }
 

@@ -23,6 +23,7 @@
 
 mod contacts;
 pub mod deposit;
+mod history;
 pub mod integrate;
 pub mod law;
 mod observe;
@@ -36,6 +37,7 @@ mod wall;
 mod tests;
 
 pub use contacts::ContactKey;
+pub use history::SavedContacts;
 pub use law::{ContactLaw, NormalDamping, RollingModel};
 pub use observe::ContactView;
 pub use shape::{Shape, ShapeLibrary};

@@ -72,7 +72,7 @@ pub fn check(d: &Deposit) -> Result<Summary, ValidateError> {
     });
     let reload = reload_base_load(d, RELOAD_STEPS)?;
     s.checks.push(Check {
-        name: format!("base load / weight after reload and {RELOAD_STEPS} steps"),
+        name: format!("mean base load / weight over {RELOAD_STEPS} steps after reload"),
         value: reload,
         lo: 1.0 - BASE_LOAD_TOLERANCE,
         hi: 1.0 + BASE_LOAD_TOLERANCE,
@@ -92,13 +92,19 @@ pub fn check(d: &Deposit) -> Result<Summary, ValidateError> {
     Ok(s)
 }
 
-/// The base load over the weight after loading `d` into a system with the settling law,
-/// gravity and time step, no local damping, and stepping it `steps` times.
+/// The mean base load over the weight while `d`, loaded into a system with the settling law,
+/// gravity and time step and no local damping, is stepped `steps` times. The file holds no
+/// contact history, so the shear springs take up load again and the deposit rings for a while;
+/// the mean over the run is the weight plus the change of vertical momentum over its duration.
 pub fn reload_base_load(d: &Deposit, steps: u64) -> Result<f64, ValidateError> {
     let mut sys = d.system(settled_config(d), vec![base_wall()?])?;
-    sys.steps(steps);
+    let mut sum = 0.0;
+    for _ in 0..steps {
+        sys.step();
+        sum += -sys.wall_forces()[0].z;
+    }
     let w: f64 = sys.state().mass.iter().sum::<f64>() * 9.81 * d.spec.g_level;
-    Ok(-sys.wall_forces()[0].z / w)
+    Ok(sum / steps.max(1) as f64 / w)
 }
 
 /// The settling configuration of `d` without local damping: its domain, time step, contact law

@@ -42,6 +42,7 @@ fn loose_lattice_has_no_overlaps_and_a_deposit_round_trips_through_json() {
         library: sys.library().clone(),
         state: sys.state().clone(),
         report,
+        contacts: Default::default(),
     };
     let back = Deposit::from_json(&d.to_json().unwrap()).unwrap();
     assert_eq!(back, d);
@@ -125,6 +126,56 @@ fn deposit_files_regenerate_shapes_and_refuse_a_changed_generator() {
 }
 
 #[test]
+fn a_tiled_deposit_repeats_every_contact_of_the_periodic_one() {
+    // The committed settled fixture: contacts cross its periodic faces.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/deposit_300_12mm.json"
+    );
+    let d = Deposit::load(std::path::Path::new(path)).unwrap();
+    let mut cfg = DemConfig::new(d.domain, d.spec.dt);
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
+    let base = || vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
+    let mut one = d.system(cfg, base()).unwrap();
+    let (domain, state) = d.tiled(2, 3).unwrap();
+    assert_eq!(domain.lengths().x, 2.0 * d.domain.lengths().x);
+    assert_eq!(domain.lengths().y, 3.0 * d.domain.lengths().y);
+    let mut cfg6 = cfg;
+    cfg6.domain = domain;
+    let mut six = DemSystem::from_state(cfg6, d.library.clone(), state, base()).unwrap();
+    one.steps(1);
+    six.steps(1);
+    let n1 = one.contacts().count();
+    let crossing = one
+        .contacts()
+        .filter(|c| {
+            let dx = one.state().position[c.b] - one.state().position[c.a];
+            dx.x.abs() > 0.5 * d.domain.lengths().x || dx.y.abs() > 0.5 * d.domain.lengths().y
+        })
+        .count();
+    assert!(crossing > 0, "some contacts cross the periodic faces");
+    assert_eq!(six.contacts().count(), 6 * n1);
+    // Each tile's grains feel the forces of the original's: a pair across a face of the small
+    // box is the same pair between neighbouring tiles, up to the rounding of the shifted
+    // positions (1 ulp of the box side) and the order of the sums.
+    let n = d.state.len();
+    for t in 0..6 {
+        for k in 0..n {
+            let (a, b) = (one.state().force[k], six.state().force[t * n + k]);
+            let scale = one.state().mass[k] * 9.81 * d.spec.g_level;
+            assert!(
+                (a - b).length() <= 1e-7 * scale,
+                "tile {t}, grain {k}: {a} vs {b}"
+            );
+        }
+    }
+    let load1 = one.wall_forces()[0].z;
+    let load6 = six.wall_forces()[0].z;
+    assert!((load6 / load1 - 6.0).abs() < 1e-9, "{load6} vs 6 x {load1}");
+    assert!(d.tiled(0, 1).is_err());
+}
+
+#[test]
 #[ignore = "the full-size deposit check: 2,000 blocks settled at 30 g, hours on 2 cores"]
 fn full_size_deposit_carries_its_weight_at_the_papers_porosity() {
     let spec = crate::validate::deposit::spec();
@@ -164,4 +215,63 @@ fn a_settling_run_resumes_from_its_checkpoint() {
         ..spec.clone()
     };
     assert!(other.resume_with(&checkpoint, |_| {}).is_err());
+}
+
+#[test]
+fn a_deposit_saved_with_its_contact_history_reloads_in_equilibrium() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/deposit_300_12mm.json"
+    );
+    let d = Deposit::load(std::path::Path::new(path)).unwrap();
+    let mut cfg = DemConfig::new(d.domain, d.spec.dt);
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
+    let base = || vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
+    let mut sys = d.system(cfg, base()).unwrap();
+    sys.steps(200);
+    let saved = Deposit {
+        state: sys.state().clone(),
+        contacts: sys.saved_contacts(),
+        ..d.clone()
+    };
+    assert!(!saved.contacts.pairs.is_empty() && !saved.contacts.walls.is_empty());
+    let back = Deposit::from_json(&saved.to_json().unwrap()).unwrap();
+    assert_eq!(back, saved);
+    let mut with = back.system(cfg, base()).unwrap();
+    let without = Deposit {
+        contacts: Default::default(),
+        ..back.clone()
+    };
+    let mut without = without.system(cfg, base()).unwrap();
+    let mut go_on = sys.clone();
+    go_on.step();
+    with.step();
+    without.step();
+    // Restored history: the forces of the run that never stopped, but for the normal
+    // dashpots, which the restarted run's first evaluation sees with the full-step velocities
+    // where the running one used the half-step ones (velocity Verlet); fresh history: the
+    // shear springs are gone.
+    let (mut dev_with, mut dev_without) = (0.0f64, 0.0f64);
+    for k in 0..d.state.len() {
+        let f = go_on.state().force[k];
+        dev_with = dev_with.max((with.state().force[k] - f).length());
+        dev_without = dev_without.max((without.state().force[k] - f).length());
+    }
+    let w_min = d.state.mass.iter().cloned().fold(f64::MAX, f64::min) * 9.81 * d.spec.g_level;
+    eprintln!(
+        "largest force deviation after a reload: {dev_with:e} N with history, {dev_without:e} N \
+         without (smallest weight {w_min:e} N)"
+    );
+    assert!(dev_with < 0.02 * w_min, "restored: {dev_with:e} N");
+    assert!(
+        dev_with < 0.01 * dev_without,
+        "{dev_with:e} vs {dev_without:e} N"
+    );
+    let lw = with.wall_forces()[0].z / go_on.wall_forces()[0].z;
+    let lwo = without.wall_forces()[0].z / go_on.wall_forces()[0].z;
+    eprintln!("base force over the running one's: {lw} with history, {lwo} without");
+    assert!((lw - 1.0).abs() < 1e-3, "{lw}");
+    // Restoring after the first step is refused; so is a wall the system lacks.
+    assert!(with.restore_contacts(&saved.contacts).is_err());
+    assert!(back.system(cfg, vec![]).is_err());
 }
