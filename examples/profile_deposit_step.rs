@@ -2,12 +2,12 @@
 //!
 //! ```sh
 //! cargo build --release --example profile_deposit_step
-//! valgrind --tool=callgrind target/release/examples/profile_deposit_step FILE TILES STEPS
+//! valgrind --tool=callgrind target/release/examples/profile_deposit_step FILE TILES STEPS WARMUP
 //! ```
 //!
 //! Loads the deposit `FILE` (default the committed 300-block fixture), tiles it `TILES x
-//! TILES` (default 1), steps it 300 steps to rebuild contact history, then `STEPS` more
-//! (default 20) on one thread. Run with STEPS = 0 and STEPS = n: the difference over n x
+//! TILES` (default 1; tiles lose the saved contact history), steps it `WARMUP` steps (default
+//! 300), then `STEPS` more (default 20) on one thread. Run with STEPS = 0 and STEPS = n: the difference over n x
 //! grains is the cost of one particle-step.
 
 use quicksand::dem::DemSystem;
@@ -25,14 +25,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
     let tiles: usize = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let steps: u64 = args.get(3).map_or(Ok(20), |s| s.parse())?;
+    let warmup: u64 = args.get(4).map_or(Ok(300), |s| s.parse())?;
     let d = Deposit::load(std::path::Path::new(&file))?;
     let mut cfg = settled_config(&d);
     let (domain, state) = d.tiled(tiles, tiles)?;
     cfg.domain = domain;
+    let history = if tiles == 1 {
+        d.contacts.clone()
+    } else {
+        Default::default()
+    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     pool.install(|| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let mut sys = DemSystem::from_state(cfg, d.library.clone(), state, vec![base_wall()?])?;
-        sys.steps(300);
+        sys.restore_contacts(&history)?;
+        sys.steps(warmup);
         let t = std::time::Instant::now();
         sys.steps(steps);
         let s = sys.narrow_stats();

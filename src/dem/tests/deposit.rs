@@ -136,7 +136,8 @@ fn a_tiled_deposit_repeats_every_contact_of_the_periodic_one() {
     let mut cfg = DemConfig::new(d.domain, d.spec.dt);
     cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
     let base = || vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
-    let mut one = d.system(cfg, base()).unwrap();
+    // Both without contact history (tiles do not carry it).
+    let mut one = DemSystem::from_state(cfg, d.library.clone(), d.state.clone(), base()).unwrap();
     let (domain, state) = d.tiled(2, 3).unwrap();
     assert_eq!(domain.lengths().x, 2.0 * d.domain.lengths().x);
     assert_eq!(domain.lengths().y, 3.0 * d.domain.lengths().y);
