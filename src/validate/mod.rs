@@ -57,16 +57,16 @@ impl Summary {
         for c in &self.checks {
             let _ = writeln!(
                 s,
-                "  [{}] {} = {:.6} (allowed {} .. {})",
+                "  [{}] {} = {} (allowed {} .. {})",
                 if c.passed() { "pass" } else { "FAIL" },
                 c.name,
-                c.value,
-                c.lo,
-                c.hi
+                num(c.value),
+                num(c.lo),
+                num(c.hi)
             );
         }
         for (name, v) in &self.figures {
-            let _ = writeln!(s, "  {name} = {v}");
+            let _ = writeln!(s, "  {name} = {}", num(*v));
         }
         let _ = writeln!(
             s,
@@ -96,6 +96,15 @@ impl Summary {
             let _ = writeln!(csv, "{name},{v:e},,,");
         }
         std::fs::write(dir.join("summary.csv"), csv)
+    }
+}
+
+/// Six significant digits, in exponent form away from 1e-3..1e6.
+fn num(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{}", (v * 1e6).round() / 1e6)
+    } else {
+        format!("{v:.5e}")
     }
 }
 
