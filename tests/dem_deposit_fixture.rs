@@ -77,12 +77,13 @@ fn fixture_is_a_settled_deposit_at_rest_carrying_its_weight() {
         .iter()
         .map(|&s| spec.density * d.library.shapes()[s as usize].volume() * g)
         .sum();
-    // A short run without local damping. The file holds no contact history, so the shear
-    // springs start from zero and the deposit rings a little as they take up load again (the
-    // base load swings by about 2 % about the weight; the fundamental vertical mode of a
-    // 19 mm deposit has a period of the order of 0.2 ms, the run lasts 0.9 ms). Over the run
-    // the mean base force is the weight plus the change of the grains' vertical momentum over
-    // its duration: the base carries the deposit, at rest, when that mean is the weight.
+    // A short run without local damping, the saved contact history restored. Over the run the
+    // mean base force is the weight plus the change of the grains' vertical momentum over its
+    // duration: the base carries the deposit, at rest, when that mean is the weight (and it
+    // still is if the deposit rings: without its contact history this file's deposit sags and
+    // its base load swings by about 2 % within the 0.9 ms run, while the mean stayed within
+    // 1 %; the fundamental vertical mode of a 19 mm deposit has a period of about 0.2 ms). The
+    // last step's load is checked too.
     let steps = 1500;
     let mut sys = d
         .system(settled_config(&d), vec![base_wall().unwrap()])
@@ -98,7 +99,7 @@ fn fixture_is_a_settled_deposit_at_rest_carrying_its_weight() {
     let load = sum / steps as f64 / weight;
     let now = -sys.wall_forces()[0].z / weight;
     assert!(
-        (load - 1.0).abs() < 0.005,
+        (load - 1.0).abs() < 0.005 && (now - 1.0).abs() < 0.005,
         "mean base load / weight {load} over {steps} steps (last {now})"
     );
     let d_min = spec.gradation.d_min();

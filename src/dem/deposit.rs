@@ -211,9 +211,10 @@ impl DepositSpec {
 
     /// Goes on settling from `from`, a deposit of this spec not yet settled (a checkpoint of
     /// [`DepositSpec::prepare_with`]): the same criterion, the released energy counted from
-    /// the same loose start, the step count and model time carried on. Contact history starts
-    /// afresh, so the run differs from one that was never stopped (a preparation, not a
-    /// reproducible trajectory).
+    /// the same loose start, the step count and model time carried on, and the checkpoint's
+    /// contact history restored. The restart differs from a run that was never stopped only in
+    /// the normal dashpots of its first force evaluation (full-step instead of half-step
+    /// velocities), so it is a preparation, not a bit-reproducible trajectory.
     pub fn resume_with(
         &self,
         from: &Deposit,

@@ -93,9 +93,11 @@ pub fn check(d: &Deposit) -> Result<Summary, ValidateError> {
 }
 
 /// The mean base load over the weight while `d`, loaded into a system with the settling law,
-/// gravity and time step and no local damping, is stepped `steps` times. The file holds no
-/// contact history, so the shear springs take up load again and the deposit rings for a while;
-/// the mean over the run is the weight plus the change of vertical momentum over its duration.
+/// gravity and time step and no local damping (the saved contact history restored), is
+/// stepped `steps` times. The mean over the run is the weight plus the change of the grains'
+/// vertical momentum over its duration, so it tests that the base carries a deposit at rest
+/// even if the deposit rings (a file without contact history makes it sag and ring while the
+/// shear springs take up load again).
 pub fn reload_base_load(d: &Deposit, steps: u64) -> Result<f64, ValidateError> {
     let mut sys = d.system(settled_config(d), vec![base_wall()?])?;
     let mut sum = 0.0;
