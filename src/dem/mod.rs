@@ -23,6 +23,7 @@
 
 mod contacts;
 pub mod deposit;
+mod history;
 pub mod integrate;
 pub mod law;
 mod observe;
@@ -36,6 +37,7 @@ mod wall;
 mod tests;
 
 pub use contacts::ContactKey;
+pub use history::SavedContacts;
 pub use law::{ContactLaw, NormalDamping, RollingModel};
 pub use observe::ContactView;
 pub use shape::{Shape, ShapeLibrary};
@@ -105,6 +107,9 @@ pub enum DemError {
     /// A malformed saved state.
     #[error("inconsistent grain state: {0}")]
     State(String),
+    /// A deposit file that cannot be read or written.
+    #[error("deposit file {path}: {message}")]
+    File { path: String, message: String },
 }
 
 /// A finite, strictly positive parameter, or an error naming it.

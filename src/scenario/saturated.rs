@@ -5,7 +5,7 @@
 //!
 //! The dry deposit was settled under its full weight; under water its grains carry their
 //! buoyant weight. So the skeleton is first brought to rest under `g (1 - rho_f / rho_s)`
-//! (DEM only, PFC local damping, contact history rebuilt from the saved state), and only then
+//! (DEM only, PFC local damping, from the saved contact history where the file has it), and only then
 //! coupled: at that moment Eq. 25's buoyancy takes over exactly the weight removed, and the
 //! skeleton starts in equilibrium with its fluid.
 
@@ -81,6 +81,7 @@ impl Saturation {
             deposit.state.clone(),
             vec![base],
         )?;
+        dem.restore_contacts(&deposit.contacts)?;
         dem.steps(self.resettle_steps);
         dem.state_mut()
             .velocity
@@ -129,4 +130,22 @@ impl Saturation {
         let sim = Simulation::new(params, fluid, walls, dem, coupled, mirrors)?;
         Ok((sim, surface))
     }
+}
+
+/// `deposit` repeated `nx` x `ny` times across its periodic sides (a settled periodic deposit
+/// tiles into a settled one; contact history starts afresh, which the buoyant re-settling of
+/// [`Saturation::build`] rebuilds).
+pub fn tiled(deposit: &Deposit, nx: usize, ny: usize) -> Result<Deposit, crate::dem::DemError> {
+    let (domain, state) = deposit.tiled(nx, ny)?;
+    let mut spec = deposit.spec.clone();
+    spec.side = [domain.lengths().x, domain.lengths().y];
+    spec.grains = state.len();
+    Ok(Deposit {
+        spec,
+        domain,
+        library: deposit.library.clone(),
+        state,
+        report: deposit.report,
+        contacts: Default::default(),
+    })
 }

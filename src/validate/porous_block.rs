@@ -207,3 +207,36 @@ pub fn write(rows: &[PorousResult], out: &Path) -> Result<(), IoError> {
     )?;
     std::fs::write(out.join("summary.txt"), table(rows)).map_err(|e| IoError::new(out, e))
 }
+
+/// The case's checks (issue 5): Ergun within 10 %, steady flow, Eq. 10 within 2 %.
+pub fn summary(rows: &[PorousResult]) -> super::Summary {
+    let mut s = super::Summary {
+        case: "porous-block".into(),
+        ..Default::default()
+    };
+    let exact = 1.0 - std::f64::consts::PI / 6.0;
+    for r in rows {
+        s.checks.push(super::Check {
+            name: format!(
+                "f_p / Ergun - 1 at mu = {} Pa s (Gr_p = {:.4e})",
+                r.mu, r.gr
+            ),
+            value: r.deviation(),
+            lo: -0.1,
+            hi: 0.1,
+        });
+        s.checks.push(super::Check {
+            name: format!("steady at mu = {} Pa s (1 = yes)", r.mu),
+            value: if r.steady { 1.0 } else { 0.0 },
+            lo: 1.0,
+            hi: 1.0,
+        });
+        s.checks.push(super::Check {
+            name: format!("Eq. 10 porosity / (1 - pi/6) - 1 at mu = {} Pa s", r.mu),
+            value: r.model_porosity / exact - 1.0,
+            lo: -0.02,
+            hi: 0.02,
+        });
+    }
+    s
+}

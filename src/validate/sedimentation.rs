@@ -402,3 +402,64 @@ pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
     )?;
     std::fs::write(out.join("summary.txt"), table(r)).map_err(|e| IoError::new(out, e))
 }
+
+/// The case's checks (issue 5) and reported figures.
+pub fn summary(case: &Sedimentation, r: &SedimentationResult) -> super::Summary {
+    let mut s = super::Summary {
+        case: "sedimentation".into(),
+        ..Default::default()
+    };
+    let tau_min = case.time_constant(0);
+    let dt = (0.1 * tau_min / case.dt_dem).floor() * case.dt_dem;
+    for (k, g) in r.grains.iter().enumerate() {
+        let r_mm = g.radius * 1e3;
+        let dev = g.one_way / g.stokes - 1.0;
+        s.checks.push(super::Check {
+            name: format!("one-way terminal / Stokes - 1, r = {r_mm} mm"),
+            value: dev,
+            lo: -0.02,
+            hi: 0.02,
+        });
+        let bound = dt / case.time_constant(k) / (2.0 * std::f64::consts::E) + dev.abs();
+        s.checks.push(super::Check {
+            name: format!(
+                "one-way history error / v_t, r = {r_mm} mm (bound: dt/(2e tau) + fluid motion)"
+            ),
+            value: g.history_error,
+            lo: 0.0,
+            hi: bound,
+        });
+        s.figures.push((
+            format!(
+                "two-way terminal / Stokes - 1, r = {r_mm} mm, h/d = {:.2}",
+                g.h_over_d
+            ),
+            g.two_way / g.stokes - 1.0,
+        ));
+    }
+    s.checks.push(super::Check {
+        name: "largest relative momentum imbalance of the exchange".into(),
+        value: r.max_imbalance,
+        lo: 0.0,
+        hi: 1e-12,
+    });
+    s.checks.push(super::Check {
+        name: "Fig. 3 base row, normalised excess pressure (window mean)".into(),
+        value: r.base,
+        lo: 0.9,
+        hi: 1.1,
+    });
+    s.checks.push(super::Check {
+        name: "Fig. 3 top row, normalised excess pressure (window mean)".into(),
+        value: r.top,
+        lo: -0.1,
+        hi: 0.1,
+    });
+    s.figures.push((
+        "Fig. 3 base row noise (standard deviation)".into(),
+        r.base_noise,
+    ));
+    s.figures
+        .push(("buoyant weight over the section (Pa)".into(), r.signal));
+    s
+}

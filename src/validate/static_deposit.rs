@@ -303,3 +303,50 @@ pub fn write(r: &StaticResult, out: &Path) -> Result<(), IoError> {
     )?;
     std::fs::write(out.join("summary.txt"), table(r)).map_err(|e| IoError::new(out, e))
 }
+
+/// The case's checks (issue 5).
+pub fn summary(r: &StaticResult) -> super::Summary {
+    let mut s = super::Summary {
+        case: "static-deposit".into(),
+        ..Default::default()
+    };
+    s.checks.push(super::Check {
+        name: "grains (at least 2,000 for the issue's case)".into(),
+        value: r.grains as f64,
+        lo: 2000.0,
+        hi: f64::MAX,
+    });
+    for row in &r.rows {
+        s.checks.push(super::Check {
+            name: format!(
+                "max |excess pore pressure| (Pa) at z = {:.1} mm (allowed 2 % of sigma'_v = {:.1} Pa plus floor {:.1} Pa)",
+                row.z * 1e3,
+                row.sigma_v,
+                r.floor
+            ),
+            value: row.max_excess,
+            lo: 0.0,
+            hi: row.allowed,
+        });
+    }
+    s.checks.push(super::Check {
+        name: "largest grain drift / mean diameter".into(),
+        value: r.max_drift / r.mean_diameter,
+        lo: 0.0,
+        hi: 0.01,
+    });
+    s.checks.push(super::Check {
+        name: "largest relative momentum imbalance of the exchange".into(),
+        value: r.max_imbalance,
+        lo: 0.0,
+        hi: 1e-12,
+    });
+    s.figures.push(("model time (s)".into(), r.time));
+    s.figures
+        .push(("largest grain speed at the end (m/s)".into(), r.max_speed));
+    s.figures.push(("wall-clock share SPH".into(), r.shares[0]));
+    s.figures
+        .push(("wall-clock share exchange".into(), r.shares[1]));
+    s.figures.push(("wall-clock share DEM".into(), r.shares[2]));
+    s
+}

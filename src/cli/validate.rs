@@ -1,0 +1,171 @@
+//! `quicksand validate <case>`: one match arm per case of `quicksand::validate`.
+
+use super::CmdResult;
+use super::progress::Settling;
+use quicksand::dem::deposit::Deposit;
+use quicksand::validate::{self, CASES, Summary};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+pub fn run(
+    case: &str,
+    out: Option<PathBuf>,
+    from: Option<PathBuf>,
+    resume: Option<PathBuf>,
+) -> CmdResult {
+    let out = out.unwrap_or_else(|| Path::new("out/validate").join(case));
+    let summary = match case {
+        "deposit" => deposit(&out, from, resume)?,
+        "sedimentation" => sedimentation(&out)?,
+        "porous-block" => porous_block(&out)?,
+        "static-deposit" => static_deposit(&out, from)?,
+        _ => {
+            let known: Vec<String> = CASES.iter().map(|(n, d)| format!("  {n}: {d}")).collect();
+            return Err(format!(
+                "validation case {case:?} is not known; the cases are:\n{}",
+                known.join("\n")
+            )
+            .into());
+        }
+    };
+    print!("{}", summary.text());
+    println!("written to {}", out.display());
+    Ok(if summary.passed() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn deposit(
+    out: &Path,
+    from: Option<PathBuf>,
+    resume: Option<PathBuf>,
+) -> Result<Summary, Box<dyn std::error::Error>> {
+    use validate::deposit as case;
+    if let Some(path) = from {
+        let d = Deposit::load(&path)?;
+        println!(
+            "checking the saved deposit {} ({} grains)",
+            path.display(),
+            d.state.len()
+        );
+        let s = case::check(&d)?;
+        s.write(out)?;
+        return Ok(s);
+    }
+    let spec = case::spec();
+    println!(
+        "settling {} blocks in a {} x {} mm periodic box at {} g (dt {:e} s, local damping {}, \
+         friction {}), until kinetic / released potential energy < {:e}",
+        spec.grains,
+        spec.side[0] * 1e3,
+        spec.side[1] * 1e3,
+        spec.g_level,
+        spec.dt,
+        spec.local_damping,
+        spec.law.mu,
+        spec.ke_ratio
+    );
+    let from = match resume {
+        Some(p) => {
+            let d = Deposit::load(&p)?;
+            println!(
+                "resuming from {} at step {} (t = {} s)",
+                p.display(),
+                d.report.steps,
+                d.report.time
+            );
+            Some(d)
+        }
+        None => None,
+    };
+    let mut bar = Settling::new(spec.max_steps, spec.ke_ratio);
+    let (s, _) = case::run(&spec, out, from.as_ref(), |p| bar.update(p))?;
+    bar.finish();
+    Ok(s)
+}
+
+fn sedimentation(out: &Path) -> Result<Summary, Box<dyn std::error::Error>> {
+    use quicksand::scenario::sedimentation::Sedimentation;
+    use validate::sedimentation as case;
+    let c = Sedimentation::paper();
+    println!(
+        "sedimentation: {} grains in a {} x {} x {} mm column, mu {} Pa s, c_s {} m/s, dt_sph \
+         {:e} s ({} DEM sub-steps); several minutes",
+        c.grains.len(),
+        c.side * 1e3,
+        c.side * 1e3,
+        c.depth * 1e3,
+        c.mu,
+        c.c_s,
+        c.dt_dem * c.substeps as f64,
+        c.substeps
+    );
+    let r = case::run(&c, &case::SedimentationRun::full())?;
+    print!("{}", case::table(&r));
+    case::write(&r, out)?;
+    let s = case::summary(&c, &r);
+    s.write(out)?;
+    Ok(s)
+}
+
+fn porous_block(out: &Path) -> Result<Summary, Box<dyn std::error::Error>> {
+    use quicksand::scenario::porous_block::PorousBlock;
+    use validate::porous_block as case;
+    let mut rows = Vec::new();
+    for mu in case::paper_viscosities() {
+        let c = PorousBlock::paper(mu);
+        println!("porous block: mu = {mu} Pa s, dt {:.3e} s ...", c.dt);
+        rows.push(case::run_one(&c, 1.5)?);
+    }
+    print!("{}", case::table(&rows));
+    case::write(&rows, out)?;
+    let s = case::summary(&rows);
+    s.write(out)?;
+    Ok(s)
+}
+
+fn static_deposit(
+    out: &Path,
+    from: Option<PathBuf>,
+) -> Result<Summary, Box<dyn std::error::Error>> {
+    use quicksand::scenario::saturated::{Saturation, tiled};
+    use validate::static_deposit as case;
+    let d = match from {
+        Some(p) => Deposit::load(&p)?,
+        None => tiled(
+            &Deposit::load(Path::new("fixtures/deposit_300_12mm.json"))?,
+            3,
+            3,
+        )?,
+    };
+    println!(
+        "static saturated deposit: {} grains, {:.1} x {:.1} mm, height {:.1} mm; 0.05 s at 30 g \
+         (long: tens of minutes)",
+        d.state.len(),
+        d.domain.lengths().x * 1e3,
+        d.domain.lengths().y * 1e3,
+        d.report.height * 1e3
+    );
+    let r = case::run(&d, &Saturation::paper(), &case::StaticRun::full())?;
+    print!("{}", case::table(&r));
+    case::write(&r, out)?;
+    let s = case::summary(&r);
+    s.write(out)?;
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_unknown_case_is_refused_with_the_list_of_cases() {
+        let e = super::run("sedimentaton", None, None, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("\"sedimentaton\" is not known") && e.contains("deposit:"),
+            "{e}"
+        );
+    }
+}
