@@ -2,24 +2,23 @@
 //! block deposit under its fluid at 30 g (the static saturated deposit of issue 5), on 1 and 2
 //! threads, with the share of wall-clock time in SPH, exchange and DEM.
 //!
-//! The deposit is read from `QUICKSAND_DEPOSIT` (a deposit JSON file written by `quicksand
-//! deposit`), by default `fixtures/deposit_2000_24mm.json`; the bench says so and skips if the
-//! file is missing.
+//! The deposit is read from `QUICKSAND_DEPOSIT` (a deposit file written by `quicksand
+//! deposit`); without it, the committed 300-block fixture tiled 3 x 3 (2,700 blocks, 36 x 36 mm,
+//! 19 mm deep under 10 mm of free water).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quicksand::dem::deposit::Deposit;
-use quicksand::scenario::saturated::Saturation;
+use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::{GrainMotion, Simulation};
+use std::path::Path;
 use std::time::Duration;
 
 fn deposit() -> Option<Deposit> {
-    let path = std::env::var("QUICKSAND_DEPOSIT")
-        .unwrap_or_else(|_| "fixtures/deposit_2000_24mm.json".to_string());
-    match std::fs::read_to_string(&path) {
-        Ok(text) => Some(Deposit::from_json(&text).expect("a valid deposit file")),
-        Err(e) => {
-            eprintln!("coupled_step: no deposit at {path} ({e}); skipped");
-            None
+    match std::env::var("QUICKSAND_DEPOSIT") {
+        Ok(path) => Some(Deposit::load(Path::new(&path)).expect("a valid deposit file")),
+        Err(_) => {
+            let d = Deposit::load(Path::new("fixtures/deposit_300_12mm.json")).expect("fixture");
+            Some(tiled(&d, 3, 3).expect("tiling"))
         }
     }
 }
