@@ -6,7 +6,7 @@ use crate::coupling::exchange::{Exchange, ExchangeParams, FluidMaterial, GrainsV
 use crate::dem::DemSystem;
 use crate::domain::Domain;
 use crate::sph::state::lattice;
-use crate::sph::{FluidState, SphError, SphParams, Tait};
+use crate::sph::{Fixed, FluidState, PlanarWall, SphError, SphParams, Tait, WallSet};
 use crate::step::CouplingError;
 use glam::DVec3;
 
@@ -88,4 +88,17 @@ pub fn porosity_of(
         &mut n,
     )?;
     Ok(n)
+}
+
+/// The fluid's fixed base wall at z = 0 (normal +z), with its dummy layers.
+pub fn fixed_base(domain: &Domain, params: &SphParams) -> Result<WallSet, SphError> {
+    WallSet::new(
+        vec![PlanarWall {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+            motion: Box::new(Fixed),
+        }],
+        domain,
+        params,
+    )
 }

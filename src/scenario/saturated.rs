@@ -13,8 +13,10 @@ use crate::coupling::exchange::{ExchangeParams, MirrorPlane};
 use crate::dem::deposit::Deposit;
 use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
 use crate::domain::Domain;
-use crate::scenario::fill::{fluid_at_pressure, hydrostatic, lattice_points, porosity_of};
-use crate::sph::{Fixed, PlanarWall, PressureForm, SphParams, Tait, WallSet};
+use crate::scenario::fill::{
+    fixed_base, fluid_at_pressure, hydrostatic, lattice_points, porosity_of,
+};
+use crate::sph::{PressureForm, SphParams, Tait};
 use crate::step::{CoupledConfig, CouplingError, GrainMotion, Simulation};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -112,15 +114,7 @@ impl Saturation {
             &eos,
             hydrostatic(params.rho0, g, surface),
         )?;
-        let walls = WallSet::new(
-            vec![PlanarWall {
-                point: DVec3::ZERO,
-                normal: DVec3::Z,
-                motion: Box::new(Fixed),
-            }],
-            &domain,
-            &params,
-        )?;
+        let walls = fixed_base(&domain, &params)?;
         let coupled = CoupledConfig {
             substeps: self.substeps,
             grains: motion,

@@ -9,8 +9,10 @@
 use crate::coupling::exchange::{ExchangeParams, MirrorPlane};
 use crate::dem::{DemConfig, DemSystem, GrainInit, ShapeLibrary, Wall, WallMotion};
 use crate::domain::Domain;
-use crate::scenario::fill::{fluid_at_pressure, hydrostatic, lattice_points, porosity_of};
-use crate::sph::{Fixed, FluidState, PlanarWall, PressureForm, SphParams, Tait, WallSet};
+use crate::scenario::fill::{
+    fixed_base, fluid_at_pressure, hydrostatic, lattice_points, porosity_of,
+};
+use crate::sph::{FluidState, PressureForm, SphParams, Tait};
 use crate::step::{CoupledConfig, CouplingError, GrainMotion, Simulation};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -195,15 +197,7 @@ impl Sedimentation {
                 )?
             }
         };
-        let walls = WallSet::new(
-            vec![PlanarWall {
-                point: DVec3::ZERO,
-                normal: DVec3::Z,
-                motion: Box::new(Fixed),
-            }],
-            &domain,
-            &params,
-        )?;
+        let walls = fixed_base(&domain, &params)?;
         let config = CoupledConfig {
             substeps: self.substeps,
             grains: motion,
