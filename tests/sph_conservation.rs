@@ -344,10 +344,10 @@ fn bad_setups_are_refused_with_reasons() {
         e.to_string().contains("c_s") && e.to_string().contains("hydrostatic"),
         "{e}"
     );
-    // A periodic side too short for the neighbour cutoff.
+    // A periodic side shorter than twice the neighbour cutoff 2h + skin = 11 mm.
     let small = Domain::new(
         DVec3::ZERO,
-        DVec3::new(0.024, 0.048, 0.05),
+        DVec3::new(0.02, 0.048, 0.05),
         [true, true, false],
     )
     .unwrap();
