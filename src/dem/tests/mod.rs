@@ -4,6 +4,7 @@
 mod collisions;
 mod deposit;
 mod determinism;
+mod external;
 mod history;
 mod incline;
 mod restitution;
