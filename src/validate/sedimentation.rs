@@ -163,7 +163,7 @@ pub fn run(
     }
     // Run 2: one-way terminal velocity at the case's step.
     let mut sim = one_way.build_with_fluid(GrainMotion::Free, Some(fluid_one))?;
-    let one_way_v = terminal(&mut sim, plan.terminal, 0.5, |_| Ok(()))?;
+    let one_way_v = terminal(&mut sim, plan.terminal, 0.5)?;
     // Runs 3 and 4: two-way, free and held, from the same relaxed fluid.
     let mut start = case.build(GrainMotion::Held)?;
     let fluid_two = damped_start(&mut start, plan.start)?;
@@ -235,19 +235,13 @@ pub fn run(
 }
 
 /// Runs `sim` for `t` seconds and returns each grain's mean settling speed over the last
-/// `last` fraction of it; `each` is called after every step.
-fn terminal(
-    sim: &mut Simulation,
-    t: f64,
-    last: f64,
-    mut each: impl FnMut(&Simulation) -> Result<(), CouplingError>,
-) -> Result<Vec<f64>, CouplingError> {
+/// `last` fraction of it.
+fn terminal(sim: &mut Simulation, t: f64, last: f64) -> Result<Vec<f64>, CouplingError> {
     let t0 = sim.time();
     let n = sim.dem().state().len();
     let (mut sum, mut count) = (vec![0.0; n], 0usize);
     while sim.time() - t0 < t - 0.5 * sim.dt() {
         sim.step()?;
-        each(sim)?;
         if sim.time() - t0 >= (1.0 - last) * t {
             for (s, v) in sum.iter_mut().zip(speeds(sim)) {
                 *s += v;
