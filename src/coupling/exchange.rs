@@ -4,7 +4,10 @@
 //!
 //! Three gather passes, each parallel over its own index and summing its neighbours in the
 //! cell grid's fixed order, so the bits do not depend on the thread count (no atomics):
-//! 1. fluid over grains (and ghost grains): `n_i = 1 - sum_a W(r_ai, h) V_a`, Eq. 10;
+//! 1. fluid over grains (and ghost grains): `n_i = 1 - sum_a W(r_ai, h) V_a`, Eq. 10, and its
+//!    spatial gradient `grad n_i = -sum_a V_a grad W(r_ai, h)` at fixed grains, which the
+//!    fluid's continuity needs to follow a particle through the porosity field (the
+//!    `sph::integrator` module doc says why);
 //! 2. grain over fluid: `S_a = sum_j V_j W(r_aj, h)`, `u_a = sum_j V_j W u_j / S_a` (Eq. 20),
 //!    `n_a = sum_j V_j W n_j / S_a` (Eq. 21), then the drag and `F_a = F_D / n_a - V_a rho_f g`
 //!    (Eq. 25);
@@ -319,34 +322,55 @@ impl Exchange {
         Ok(self.porosity_pass(points, out))
     }
 
+    /// Eq. 10 at `x` (wrapped here) and its spatial gradient `-sum_a V_a grad W(x - x_a)`
+    /// (1/m) at fixed grains, both floored: a floored porosity has no gradient. The flag says
+    /// whether the floor applied.
+    fn porosity_and_gradient(&self, x: DVec3) -> (f64, DVec3, bool) {
+        let x = self.domain.wrap(x).0;
+        let mut solid = 0.0;
+        let mut grad = DVec3::ZERO;
+        let (gx, gvol, shifts) = (&self.gx, &self.gvol, &self.shifts);
+        self.grain_grid.for_each_candidate(x, |a, image| {
+            let a = a as usize;
+            let r = x - (gx[a] + shifts[image.0 as usize]);
+            let (w, f) = self.kernel.w_and_f(r.length_squared());
+            solid += w * gvol[a];
+            grad -= (f * gvol[a]) * r;
+        });
+        let n = 1.0 - solid;
+        if n < self.params.porosity_floor {
+            (self.params.porosity_floor, DVec3::ZERO, true)
+        } else {
+            (n, grad, false)
+        }
+    }
+
     fn porosity_pass(&self, points: &[DVec3], out: &mut [f64]) -> usize {
-        let floor = self.params.porosity_floor;
-        let (grid, gx, gvol, shifts, kernel) = (
-            &self.grain_grid,
-            &self.gx,
-            &self.gvol,
-            &self.shifts,
-            &self.kernel,
-        );
-        let domain = self.domain;
         out.par_iter_mut()
             .zip(points)
             .map(|(n, x)| {
-                let x = domain.wrap(*x).0;
-                let mut solid = 0.0;
-                grid.for_each_candidate(x, |a, image| {
-                    let a = a as usize;
-                    let r2 = (x - (gx[a] + shifts[image.0 as usize])).length_squared();
-                    solid += kernel.w_and_f(r2).0 * gvol[a];
-                });
-                let v = 1.0 - solid;
-                if v < floor {
-                    *n = floor;
-                    1
-                } else {
-                    *n = v;
-                    0
-                }
+                let (v, _, floored) = self.porosity_and_gradient(*x);
+                *n = v;
+                usize::from(floored)
+            })
+            .sum()
+    }
+
+    /// As [`Exchange::porosity_pass`], with the gradient into `grad`.
+    fn porosity_gradient_pass(
+        &self,
+        points: &[DVec3],
+        out: &mut [f64],
+        grad: &mut [DVec3],
+    ) -> usize {
+        out.par_iter_mut()
+            .zip(grad.par_iter_mut())
+            .zip(points)
+            .map(|((n, g), x)| {
+                let (v, gv, floored) = self.porosity_and_gradient(*x);
+                *n = v;
+                *g = gv;
+                usize::from(floored)
             })
             .sum()
     }
@@ -361,15 +385,21 @@ impl Exchange {
     ) -> Result<ExchangeStats, ExchangeError> {
         self.bin_grains(grains)?;
         // Pass 1: porosity.
+        // Two-way: a porosity field with its gradient (the fluid's continuity follows the
+        // particles through it, `sph::integrator` module doc). One-way: pure fluid, carried.
         let mut porosity = std::mem::take(&mut fluid.porosity);
+        let mut gradient = std::mem::take(&mut fluid.porosity_gradient);
         porosity.resize(fluid.position.len(), 1.0);
         let floored = if self.params.two_way {
-            self.porosity_pass(&fluid.position, &mut porosity)
+            gradient.resize(fluid.position.len(), DVec3::ZERO);
+            self.porosity_gradient_pass(&fluid.position, &mut porosity, &mut gradient)
         } else {
             porosity.iter_mut().for_each(|n| *n = 1.0);
+            gradient.clear();
             0
         };
         fluid.porosity = porosity;
+        fluid.porosity_gradient = gradient;
         // Pass 2: at the grains.
         let domain = self.domain;
         self.fx.clear();

@@ -355,3 +355,45 @@ fn bad_options_are_named() {
         .unwrap_err();
     assert!(e.to_string().contains("velocity"), "{e}");
 }
+
+#[test]
+fn porosity_gradient_is_the_derivative_of_the_brute_force_porosity() {
+    // The continuity of the fluid follows a particle through the porosity field with this
+    // gradient; the reference is a central difference of the brute-force Eq. 10.
+    let d = deposit_box();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let g = random_grains(&d, 600, &mut rng);
+    let mut fluid = random_fluid(&d, 200, &mut rng);
+    let mut ex = Exchange::new(&d, material(), ExchangeParams::default(), base()).unwrap();
+    let stats = ex.exchange(&mut fluid, &g.view()).unwrap();
+    assert_eq!(stats.floored, 0);
+    assert_eq!(fluid.porosity_gradient.len(), fluid.len());
+    let e = 1e-7;
+    let (mut worst, mut largest) = (0.0f64, 0.0f64);
+    for (i, &x) in fluid.position.iter().enumerate() {
+        let mut fd = DVec3::ZERO;
+        for k in 0..3 {
+            let mut s = DVec3::ZERO;
+            s[k] = e;
+            fd[k] = (brute_porosity(&d, x + s, &g, true) - brute_porosity(&d, x - s, &g, true))
+                / (2.0 * e);
+        }
+        worst = worst.max((fluid.porosity_gradient[i] - fd).length());
+        largest = largest.max(fd.length());
+    }
+    println!("porosity gradient: largest {largest:.2} 1/m, worst deviation {worst:.2e} 1/m");
+    assert!(
+        largest > 10.0,
+        "the configuration must have gradients: {largest}"
+    );
+    assert!(worst < 1e-6 * largest, "{worst} against {largest}");
+    // One-way coupling: pure fluid, carried porosity (no gradient).
+    let params = ExchangeParams {
+        two_way: false,
+        ..ExchangeParams::default()
+    };
+    let mut one = Exchange::new(&d, material(), params, base()).unwrap();
+    one.exchange(&mut fluid, &g.view()).unwrap();
+    assert!(fluid.porosity_gradient.is_empty());
+    assert!(fluid.porosity.iter().all(|&n| n == 1.0));
+}

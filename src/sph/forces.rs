@@ -25,8 +25,10 @@
 //! positive and `0.2 (|A_i| + |A_j|)` otherwise, with `A = P/rs^2` (paper) or
 //! `A_i = P_i/(rs_i rs_j)` (volume). The viscous term, Eq. (8) after Morris et al. (1997), is
 //! `sum_j m_j (mu_i + mu_j) (r_ij . grad W) u_ij / (rs_i rs_j (|r_ij|^2 + 0.01 h^2))` in both,
-//! with the no-slip velocity of Eq. (14) for a dummy `j`; continuity uses the wall's own
-//! velocity for a dummy.
+//! with the no-slip velocity of Eq. (14) for a dummy `j`; continuity uses what [`Point::v_cont`]
+//! holds: the velocity (carried porosity: a dummy's is the wall's own) or the superficial flux
+//! `n u` (a porosity field: a dummy's is `n_w` times its Eq. 14 velocity; `integrator` module
+//! doc).
 //!
 //! # Kernel correction ([`KernelCorrection`], on by default)
 //!
@@ -141,7 +143,8 @@ pub(crate) struct Point {
     pub x: DVec3,
     /// Velocity for the viscous term (m/s): the fluid's own, or `u_w` of Eq. (14).
     pub v_visc: DVec3,
-    /// Velocity for continuity (m/s): the fluid's own, or the wall's `u_0`.
+    /// Velocity for continuity (m/s): with carried porosity the fluid's own, or the wall's
+    /// `u_0`; with a porosity field the superficial flux `n u` (a dummy's `n_w u_w`).
     pub v_cont: DVec3,
     /// Mass `m` (kg) for the paper form, volume `V = m / rs` (m^3) for the volume form, in
     /// which `m_j / (rs_i rs_j) = V_j / rs_i` lets the `1 / rs_i` leave the pair loop.

@@ -18,6 +18,35 @@
 //! velocity-dependent viscous and continuity terms at `v^{n+1/2}`, which is only first order
 //! for them. Pair forces stay antisymmetric, so momentum is conserved as in any SPH scheme.
 //!
+//! # Porosity fields: continuity along a particle's path
+//!
+//! With a porosity field ([`FluidState::porosity_gradient`] set: Eq. 10 around the grains),
+//! a particle that moves through a fixed porous medium must keep its intrinsic density
+//! `rho = rs / n`: only the convergence of the superficial flux `n u` compresses the fluid,
+//! `D rho / Dt = -(rho / n) (div(n u) + dn/dt|_x)`. The volume form of Eq. 6,
+//! `D rs_i/Dt = rs_i sum_j V_j u_ij . grad W`, does not see the particle's own passage through
+//! the field (`sum_j V_j grad W = 0` for equal volumes), so `rs_i` stays while `n(x_i)`
+//! changes and the pressure follows `-c_s^2 rho dn/n`: a force along the porosity gradient
+//! that grows with the displacement (measured: a deposit's fluid blew up within 2.5 ms at
+//! c_s = 500 m/s with the grains held; `examples/porosity_field_instability.rs`). The mass
+//! form of Eq. 6 cancels the particle's own term only as far as the SPH gradient of `n`
+//! matches the field's, and still grows, at about a tenth of the rate.
+//!
+//! So in field mode continuity is `D rs_i/Dt = rho_i (sum_j V_j c_ij (n_i u_i - n_j u_j) .
+//! grad W + u_i . grad n_i)`: the SPH divergence of the superficial flux plus the particle's
+//! own passage along the field's exact gradient. Between two evaluations of the field the
+//! porosity moves with the particle along that gradient, `n_i += grad n_i . dx_i`, so that
+//! `rs / n` is unchanged by the passage. For `q = n xi` (`xi` the displacement) this
+//! continuity is the adjoint of the volume-form pressure gradient: with `s_i = -(1/n_i) D_i(q)`
+//! the density perturbation, the acoustic energy `sum_i V_i |dq_i/dt|^2 / 2 + c_s^2 sum_i V_i
+//! n_i s_i^2 / 2` is conserved by the linearised equations away from walls. At a wall the
+//! dummies' pressure (Eq. 16) mirrors the fluid's, so their flux must mirror it as well: a
+//! dummy enters continuity with `n_w u_w`, its Eq. (14) velocity, not the wall's own (with the
+//! wall's velocity that energy grew by a factor of 10 per 1.2 ms in a porous column against a
+//! base wall; with Eq. 14 it decays under viscosity). Where `n` is uniform this is the volume
+//! form. With carried porosity (no gradient) continuity is the volume form, with the wall's
+//! velocity for a dummy, as validated by the pure-fluid tests.
+//!
 //! # Time-step limits
 //! - CFL: `0.25 h sqrt(n_min) / c_s`: the paper's `0.25 h / c_s` with the porous wave speed,
 //!   since `dP/d(rs) = c_s^2 / n` at fixed porosity (equal to it in pure fluid);
@@ -47,6 +76,10 @@ use crate::domain::{Domain, Image};
 use crate::neighbor::{CellGrid, NeighborList};
 use glam::DVec3;
 use rayon::prelude::*;
+
+/// Lowest porosity the integrator moves a field porosity to along its gradient (the field
+/// itself is floored by whoever evaluates it; this only keeps `rs / n` finite).
+const POROSITY_MIN: f64 = 1e-3;
 
 /// The stability limits of the time step (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -285,13 +318,33 @@ impl Solver {
                 });
             }
         }
+        let field = !state.porosity_gradient.is_empty();
+        if field && state.porosity_gradient.len() != nf {
+            return Err(SphError::LengthMismatch {
+                field: "porosity_gradient (empty for carried porosity)",
+                expected: nf,
+                got: state.porosity_gradient.len(),
+            });
+        }
         // The inputs the coupling rewrites between steps.
         let bad = (0..nf).into_par_iter().position_first(|i| {
             let n = state.porosity[i];
-            !(n.is_finite() && n > 0.0 && n <= 1.0 && state.external_force[i].is_finite())
+            !(n.is_finite()
+                && n > 0.0
+                && n <= 1.0
+                && state.external_force[i].is_finite()
+                && (!field || state.porosity_gradient[i].is_finite()))
         });
         if let Some(i) = bad {
             let n = state.porosity[i];
+            if field && !state.porosity_gradient[i].is_finite() {
+                return Err(SphError::BadValue {
+                    field: "porosity_gradient",
+                    id: state.id[i],
+                    value: state.porosity_gradient[i].max_element(),
+                    allowed: "must be finite",
+                });
+            }
             return Err(if n.is_finite() && n > 0.0 && n <= 1.0 {
                 SphError::BadValue {
                     field: "external_force",
@@ -345,6 +398,17 @@ impl Solver {
                 *rh = *rs + half * d;
                 *rp = *rs + dt * d;
             });
+        if field {
+            // The porosity moves with the particle along the field's gradient (module doc).
+            state
+                .porosity
+                .par_iter_mut()
+                .zip(&state.porosity_gradient)
+                .zip(&self.v_half)
+                .for_each(|((n, g), vh)| {
+                    *n = (*n + dt * g.dot(*vh)).clamp(POROSITY_MIN, 1.0);
+                });
+        }
         let t_new = state.time + dt;
         // Step 4.
         self.evaluate(state, walls, t_new);
@@ -404,17 +468,21 @@ impl Solver {
         let eos = self.eos;
         let g = self.params.gravity;
         let form = self.params.form;
+        let field = !state.porosity_gradient.is_empty();
         (&mut self.points[..nf], &mut self.p_pred, &mut self.body_acc)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (pt, p, b))| {
                 let rs = self.rs_pred[i];
-                *p = eos.pressure(rs / state.porosity[i]);
+                let n = state.porosity[i];
+                *p = eos.pressure(rs / n);
                 *b = g + state.external_force[i] / state.mass[i];
+                let v = self.v_pred[i];
                 *pt = Point {
                     x: self.points_x[i],
-                    v_visc: self.v_pred[i],
-                    v_cont: self.v_pred[i],
+                    v_visc: v,
+                    // The superficial flux n u in field mode (module doc).
+                    v_cont: if field { n * v } else { v },
                     mw: form.mw(state.mass[i], rs),
                     inv_rs: 1.0 / rs,
                     pv: form.pv(*p, rs),
@@ -449,7 +517,13 @@ impl Solver {
                 *pt = Point {
                     x: self.points_x[nf + k],
                     v_visc: d.velocity,
-                    v_cont: walls_ref.wall_velocity(k),
+                    // Field mode: the dummy's superficial flux with its Eq. (14) velocity,
+                    // the mirror of the fluid's as its pressure is (module doc).
+                    v_cont: if field {
+                        d.porosity * d.velocity
+                    } else {
+                        walls_ref.wall_velocity(k)
+                    },
                     mw: form.mw(rs * volume, rs),
                     inv_rs: 1.0 / rs,
                     pv: form.pv(d.pressure, rs),
@@ -473,6 +547,20 @@ impl Solver {
             &mut state.density_rate,
             &mut state.kernel_moments,
         );
+        if field {
+            // The loop returned rs_i sum_j V_j c_ij (n_i u_i - n_j u_j) . grad W; add the
+            // particle's passage along the field (module doc).
+            let (rs_pred, v_pred) = (&self.rs_pred, &self.v_pred);
+            state
+                .density_rate
+                .par_iter_mut()
+                .zip(&state.porosity)
+                .zip(&state.porosity_gradient)
+                .enumerate()
+                .for_each(|(i, ((d, &n), g))| {
+                    *d = (*d + rs_pred[i] * v_pred[i].dot(*g)) / n;
+                });
+        }
         state.kernel_moment_times = [t, state.kernel_moment_times[0]];
         state.kernel_moment_count = (state.kernel_moment_count + 1).min(2);
     }

@@ -5,6 +5,16 @@
 //! fills it with Eq. 10), intrinsic density `rho = rs / n` (kg/m^3, Eq. 11's), pressure (Pa),
 //! and an external force (N) that the coupling fills (the `f_int` of Eq. 7, with its sign).
 //!
+//! Porosity comes in one of two kinds, told apart by [`FluidState::porosity_gradient`]:
+//! - *carried* (the gradient is empty): each particle keeps its porosity as it moves, as a
+//!   fluid with its own fixed porosity would (the SPH tests' porous columns);
+//! - *field* (a gradient per particle): the porosity is a field of space, such as Eq. 10's
+//!   around held or slowly moving grains, given at each particle with its spatial gradient.
+//!   Between two evaluations of the field the integrator moves the porosity along that
+//!   gradient with the particle, and continuity takes the gradient into account, so that a
+//!   particle moving through a fixed porous medium keeps its intrinsic density (the
+//!   `integrator` module doc says why that matters).
+//!
 //! The integrator also keeps the rates of its last force evaluation (acceleration without the
 //! external force, density rate) and the positions at its last neighbour-list build, so that a
 //! restored checkpoint continues bit for bit.
@@ -34,6 +44,10 @@ pub struct FluidState {
     pub superficial_density: Vec<f64>,
     /// Porosity `n` in (0, 1] (1 = pure fluid), supplied from outside.
     pub porosity: Vec<f64>,
+    /// Spatial gradient of the porosity field at each particle (1/m), at fixed grains: empty
+    /// for carried porosity, one per particle for a porosity field (module doc).
+    #[serde(default)]
+    pub porosity_gradient: Vec<DVec3>,
     /// Intrinsic density `rho = rs / n` (kg/m^3), kept consistent by the integrator.
     pub density: Vec<f64>,
     /// Pressure (Pa), Eq. (11), kept consistent by the integrator.
@@ -106,6 +120,7 @@ impl FluidState {
             density: intrinsic_density,
             superficial_density: rs,
             porosity,
+            porosity_gradient: Vec::new(),
             velocity: vec![DVec3::ZERO; n],
             external_force: vec![DVec3::ZERO; n],
             acceleration: vec![DVec3::ZERO; n],
@@ -155,6 +170,13 @@ impl FluidState {
                 });
             }
         }
+        if !(self.porosity_gradient.is_empty() || self.porosity_gradient.len() == n) {
+            return Err(SphError::LengthMismatch {
+                field: "porosity_gradient (empty for carried porosity)",
+                expected: n,
+                got: self.porosity_gradient.len(),
+            });
+        }
         for i in 0..n {
             let id = self.id[i];
             let bad = |field, value: f64, allowed| {
@@ -176,6 +198,11 @@ impl FluidState {
                 if !f[k].is_finite() {
                     return bad("external_force", f[k], "must be finite");
                 }
+            }
+            if let Some(g) = self.porosity_gradient.get(i)
+                && !g.is_finite()
+            {
+                return bad("porosity_gradient", g.max_element(), "must be finite");
             }
             let por = self.porosity[i];
             if !(por.is_finite() && por > 0.0 && por <= 1.0) {

@@ -1,0 +1,82 @@
+//! Probe: the fixture tiled `nx` x `nx`, saturated, grains held then free; prints the fluid's
+//! largest speed and the excess pressure of the rows every 400 steps.
+use quicksand::dem::deposit::Deposit;
+use quicksand::scenario::saturated::{Saturation, tiled};
+use quicksand::step::GrainMotion;
+use std::path::Path;
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let nx: usize = a.get(1).map(|s| s.parse().unwrap()).unwrap_or(2);
+    let held_steps: u64 = a.get(2).map(|s| s.parse().unwrap()).unwrap_or(4000);
+    let free_steps: u64 = a.get(3).map(|s| s.parse().unwrap()).unwrap_or(0);
+    let resettle: u64 = a.get(4).map(|s| s.parse().unwrap()).unwrap_or(20000);
+    let d = tiled(
+        &Deposit::load(Path::new("fixtures/deposit_300_12mm.json")).unwrap(),
+        nx,
+        nx,
+    )
+    .unwrap();
+    let mut sat = Saturation::paper();
+    sat.resettle_steps = resettle;
+    let t = std::time::Instant::now();
+    let (mut sim, surface) = sat.build(&d, GrainMotion::Held).unwrap();
+    println!(
+        "built in {:.1} s: {} grains, {} fluid, surface {surface}",
+        t.elapsed().as_secs_f64(),
+        d.state.len(),
+        sim.fluid().len()
+    );
+    let dp = 0.004;
+    let nrow = (surface / dp).round() as usize;
+    let rowp = |sim: &quicksand::step::Simulation| {
+        let mut s = vec![0.0; nrow];
+        let mut c = vec![0usize; nrow];
+        for i in 0..sim.fluid().len() {
+            let k = ((sim.fluid().position[i].z / dp).floor() as usize).min(nrow - 1);
+            s[k] += sim.fluid().pressure[i];
+            c[k] += 1;
+        }
+        s.iter()
+            .zip(&c)
+            .map(|(a, &b)| a / b.max(1) as f64)
+            .collect::<Vec<f64>>()
+    };
+    let damp = (-sim.dt() / 2e-4).exp();
+    let mut p0 = rowp(&sim);
+    for k in 0..held_steps + free_steps {
+        if k == held_steps {
+            sim.set_grain_motion(GrainMotion::Free);
+            p0 = rowp(&sim);
+        }
+        if let Err(e) = sim.step() {
+            println!("step {k}: {e}");
+            return;
+        }
+        if k < held_steps.min(1666) {
+            sim.fluid_mut().velocity.iter_mut().for_each(|v| *v *= damp);
+        }
+        if k % 400 == 0 || k + 1 == held_steps + free_steps {
+            let p = rowp(&sim);
+            let ex: Vec<String> = p
+                .iter()
+                .zip(&p0)
+                .map(|(a, b)| format!("{:.1}", a - b))
+                .collect();
+            let vg = sim
+                .dem()
+                .state()
+                .velocity
+                .iter()
+                .map(|v| v.length())
+                .fold(0.0, f64::max);
+            println!(
+                "step {k} t {:.4} vmax {:.2e} grain vmax {:.2e} excess {}",
+                sim.time(),
+                sim.fluid().max_speed(),
+                vg,
+                ex.join(" ")
+            );
+        }
+    }
+    println!("wall {:.1} s", t.elapsed().as_secs_f64());
+}
