@@ -139,6 +139,29 @@ impl Domain {
     }
 }
 
+/// The shift of every image of a domain, looked up by [`Image`] in the hot pair loops. The
+/// table has a slot for every value of the image's byte (only the 27 valid ones are filled),
+/// so that the lookup needs no bounds check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageShifts(Box<[DVec3; 256]>);
+
+impl ImageShifts {
+    /// The table of `domain`.
+    pub fn new(domain: &Domain) -> ImageShifts {
+        let mut t = Box::new([DVec3::ZERO; 256]);
+        for (c, s) in t.iter_mut().take(27).enumerate() {
+            *s = domain.image_shift(Image(c as u8));
+        }
+        ImageShifts(t)
+    }
+
+    /// The shift (m) of `image`.
+    #[inline(always)]
+    pub fn get(&self, image: Image) -> DVec3 {
+        self.0[image.0 as usize]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -148,7 +148,23 @@ fn static_deposit(
         d.domain.lengths().y * 1e3,
         d.report.height * 1e3
     );
-    let r = case::run(&d, &Saturation::paper(), &case::StaticRun::full())?;
+    let start = std::time::Instant::now();
+    let r = case::run(
+        &d,
+        &Saturation::paper(),
+        &case::StaticRun::full(),
+        &mut |p| {
+            println!(
+                "[{:7.0} s] t = {:.4} / {} s: largest excess / allowance {:.3}, grain speed \
+                 {:.2e} m/s",
+                start.elapsed().as_secs_f64(),
+                p.time,
+                p.duration,
+                p.worst_ratio,
+                p.grain_speed
+            )
+        },
+    )?;
     print!("{}", case::table(&r));
     case::write(&r, out)?;
     let s = case::summary(&r);

@@ -92,6 +92,35 @@ impl Sedimentation {
         }
     }
 
+    /// The larger-signal companion of the paper's case for Fig. 3 (NOTES: three grains weigh
+    /// about 0.03 Pa over the section, below the noise): the same column, fluid and grain
+    /// density, with `layers` layers of 4 x 4 grains of radius 0.75 mm on a 12 mm lattice
+    /// (layers 4 mm apart from 42 mm down, every other layer offset by half a spacing), so
+    /// that each layer adds 16 grains' buoyant weight (0.12 Pa) and the top row, 54 mm up,
+    /// stays more than the kernel support 2h above the highest grain. The grains settle 25 um
+    /// in 0.1 s, far from the base and from each other.
+    pub fn cloud(layers: usize) -> Sedimentation {
+        let mm = 1e-3;
+        let paper = Sedimentation::paper();
+        let mut grains = Vec::new();
+        for l in 0..layers {
+            let off = if l % 2 == 1 { 6.0 } else { 0.0 };
+            for i in 0..4 {
+                for j in 0..4 {
+                    grains.push(SettlingGrain {
+                        radius: 0.75 * mm,
+                        position: DVec3::new(
+                            6.0 + off + 12.0 * i as f64,
+                            6.0 + off + 12.0 * j as f64,
+                            42.0 - 4.0 * l as f64,
+                        ) * mm,
+                    });
+                }
+            }
+        }
+        Sedimentation { grains, ..paper }
+    }
+
     /// Stokes' terminal velocity of grain `k` (m/s, positive downward).
     pub fn stokes_velocity(&self, k: usize) -> f64 {
         let r = self.grains[k].radius;

@@ -72,7 +72,7 @@ use super::kernel::Wendland;
 use super::state::FluidState;
 use super::wall::{FluidFields, WallSet};
 use super::{SphError, SphParams};
-use crate::domain::{Domain, Image};
+use crate::domain::{Domain, ImageShifts};
 use crate::neighbor::{CellGrid, NeighborList};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -130,7 +130,7 @@ pub struct Solver {
     domain: Domain,
     grid: CellGrid,
     list: NeighborList,
-    shifts: [DVec3; 27],
+    shifts: ImageShifts,
     constants: PairConstants,
     /// Positions of fluid then dummies, as binned.
     points_x: Vec<DVec3>,
@@ -185,10 +185,7 @@ impl Solver {
         }
         walls.move_to(state.time);
         check_walls(state, walls)?;
-        let mut shifts = [DVec3::ZERO; 27];
-        for (c, s) in shifts.iter_mut().enumerate() {
-            *s = domain.image_shift(Image(c as u8));
-        }
+        let shifts = ImageShifts::new(domain);
         let constants = PairConstants {
             mu_sum: 2.0 * params.mu,
             eta2: 0.01 * params.h * params.h,
@@ -244,23 +241,29 @@ impl Solver {
     pub fn limits(&self, state: &FluidState) -> StepLimits {
         let p = &self.params;
         // In porous fluid the pressure waves are faster: dP/d(rs) = c_s^2 / n.
-        let n_min = state.porosity.iter().fold(1.0f64, |a, &b| a.min(b));
+        // Parallel min / max reductions: exact whatever the order, so thread-count independent.
+        let n_min = state
+            .porosity
+            .par_iter()
+            .copied()
+            .reduce(|| 1.0f64, f64::min);
         let cfl = 0.25 * p.h * n_min.sqrt() / p.c_s;
         let viscous = if p.mu > 0.0 {
             let rs_min = state
                 .superficial_density
-                .iter()
-                .fold(f64::INFINITY, |a, &b| a.min(b));
+                .par_iter()
+                .copied()
+                .reduce(|| f64::INFINITY, f64::min);
             0.125 * p.h * p.h * rs_min / p.mu
         } else {
             f64::INFINITY
         };
         let f_max = state
             .external_force
-            .iter()
+            .par_iter()
             .zip(&state.mass)
             .map(|(f, m)| (p.gravity + *f / *m).length())
-            .fold(0.0, f64::max);
+            .reduce(|| 0.0, f64::max);
         let body_force = if f_max > 0.0 {
             0.25 * (p.h / f_max).sqrt()
         } else {

@@ -27,7 +27,7 @@
 use super::eos::Tait;
 use super::kernel::Wendland;
 use super::{SphError, SphParams};
-use crate::domain::Domain;
+use crate::domain::{Domain, ImageShifts};
 use crate::neighbor::NeighborList;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -298,7 +298,7 @@ impl WallSet {
         &mut self,
         list: &NeighborList,
         points: &[DVec3],
-        shifts: &[DVec3; 27],
+        shifts: &ImageShifts,
         fluid: &FluidFields<'_>,
         kernel: &Wendland,
         eos: &Tait,
@@ -316,7 +316,7 @@ impl WallSet {
             let mut sh = 0.0;
             for nb in list.of(nf + k) {
                 let j = nb.j as usize;
-                let r = xw - (points[j] + shifts[nb.image.0 as usize]);
+                let r = xw - (points[j] + shifts.get(nb.image));
                 let (w, _) = kernel.w_and_f(r.length_squared());
                 if w == 0.0 {
                     continue;

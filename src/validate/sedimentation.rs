@@ -164,7 +164,57 @@ pub fn run(
     // Run 2: one-way terminal velocity at the case's step.
     let mut sim = one_way.build_with_fluid(GrainMotion::Free, Some(fluid_one))?;
     let one_way_v = terminal(&mut sim, plan.terminal, 0.5)?;
-    // Runs 3 and 4: two-way, free and held, from the same relaxed fluid.
+    // Runs 3 and 4: two-way, free and held.
+    let f = fig3(case, plan)?;
+    let grains = (0..ng)
+        .map(|k| GrainResult {
+            radius: case.grains[k].radius,
+            h_over_d: case.h / (2.0 * case.grains[k].radius),
+            stokes: case.stokes_velocity(k),
+            one_way: one_way_v[k],
+            two_way: f.speeds[k],
+            history_error: history_error[k],
+        })
+        .collect();
+    Ok(SedimentationResult {
+        grains,
+        base: f.base,
+        top: f.top,
+        base_noise: f.base_noise,
+        signal: f.signal,
+        max_imbalance: f.max_imbalance,
+        history,
+        two_way_series: f.series,
+    })
+}
+
+/// The Fig. 3 measurement of a two-way case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fig3 {
+    /// Window means of the normalised excess pressure at the base row and the top row.
+    pub base: f64,
+    pub top: f64,
+    /// Standard deviations of the normalised base and top values over the window.
+    pub base_noise: f64,
+    pub top_noise: f64,
+    /// The buoyant weight over the section (Pa).
+    pub signal: f64,
+    /// Largest relative momentum imbalance of the exchange.
+    pub max_imbalance: f64,
+    /// Each grain's mean settling speed over the window (m/s).
+    pub speeds: Vec<f64>,
+    /// (t, v per grain, normalised base, normalised top).
+    pub series: Vec<Vec<f64>>,
+}
+
+/// Fig. 3 as NOTES defines it: a two-way run of `case` with free grains and a reference run
+/// with the grains held, both from the same fluid relaxed with the grains held; at each step
+/// the row means of the excess pressure (pressure minus the hydrostatic pressure at each
+/// particle's present height) of the free run minus those of the held run, normalised by the
+/// grains' buoyant weight over the section, at the base row and at the row one and a half
+/// spacings below the surface; window means over the last `1 - window_from` of the run.
+pub fn fig3(case: &Sedimentation, plan: &SedimentationRun) -> Result<Fig3, CouplingError> {
+    let ng = case.grains.len();
     let mut start = case.build(GrainMotion::Held)?;
     let fluid_two = damped_start(&mut start, plan.start)?;
     let mut free = case.build_with_fluid(GrainMotion::Free, Some(fluid_two.clone()))?;
@@ -175,26 +225,17 @@ pub fn run(
     let t0 = free.time();
     let mut series = Vec::new();
     let mut max_imbalance: f64 = 0.0;
-    let mut v_sum = vec![0.0; ng];
-    let mut v_count = 0usize;
     while free.time() - t0 < plan.two_way - 0.5 * free.dt() {
         free.step()?;
         held.step()?;
         max_imbalance = max_imbalance.max(imbalance(&free));
         let t = free.time() - t0;
-        let v = speeds(&free);
         let excess =
             |sim: &Simulation, rows: &[usize]| mean_excess(sim.fluid(), rows, rho_g, case.depth);
         let base = (excess(&free, &base_row) - excess(&held, &base_row)) / signal;
         let top = (excess(&free, &top_row) - excess(&held, &top_row)) / signal;
-        if t >= plan.window_from * plan.two_way {
-            for k in 0..ng {
-                v_sum[k] += v[k];
-            }
-            v_count += 1;
-        }
         let mut row = vec![t];
-        row.extend(&v);
+        row.extend(speeds(&free));
         row.push(base);
         row.push(top);
         series.push(row);
@@ -203,34 +244,22 @@ pub fn run(
         .iter()
         .filter(|r| r[0] >= plan.window_from * plan.two_way)
         .collect();
-    let mean = |col: usize| window.iter().map(|r| r[col]).sum::<f64>() / window.len() as f64;
+    let count = window.len().max(1) as f64;
+    let mean = |col: usize| window.iter().map(|r| r[col]).sum::<f64>() / count;
+    let noise = |col: usize, m: f64| {
+        (window.iter().map(|r| (r[col] - m).powi(2)).sum::<f64>() / count).sqrt()
+    };
     let base = mean(ng + 1);
     let top = mean(ng + 2);
-    let base_noise = (window
-        .iter()
-        .map(|r| (r[ng + 1] - base).powi(2))
-        .sum::<f64>()
-        / window.len() as f64)
-        .sqrt();
-    let grains = (0..ng)
-        .map(|k| GrainResult {
-            radius: case.grains[k].radius,
-            h_over_d: case.h / (2.0 * case.grains[k].radius),
-            stokes: case.stokes_velocity(k),
-            one_way: one_way_v[k],
-            two_way: v_sum[k] / v_count.max(1) as f64,
-            history_error: history_error[k],
-        })
-        .collect();
-    Ok(SedimentationResult {
-        grains,
+    Ok(Fig3 {
         base,
         top,
-        base_noise,
+        base_noise: noise(ng + 1, base),
+        top_noise: noise(ng + 2, top),
         signal,
         max_imbalance,
-        history,
-        two_way_series: series,
+        speeds: (0..ng).map(|k| mean(1 + k)).collect(),
+        series,
     })
 }
 

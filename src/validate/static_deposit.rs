@@ -94,11 +94,22 @@ fn row_pressure(sim: &Simulation, rows: &[Vec<usize>]) -> Vec<f64> {
         .collect()
 }
 
-/// Runs the case on `deposit`.
+/// What [`run`] reports while it goes: model time of the free run (s), and the largest ratio
+/// of excess pore pressure to its allowance over the rows so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticProgress {
+    pub time: f64,
+    pub duration: f64,
+    pub worst_ratio: f64,
+    pub grain_speed: f64,
+}
+
+/// Runs the case on `deposit`, calling `progress` every [`StaticRun::every`] recorded steps.
 pub fn run(
     deposit: &Deposit,
     saturation: &Saturation,
     plan: &StaticRun,
+    progress: &mut dyn FnMut(&StaticProgress),
 ) -> Result<StaticResult, CouplingError> {
     let (mut sim, _surface) = saturation.build(deposit, GrainMotion::Held)?;
     let damp = (-sim.dt() / 2e-4).exp();
@@ -177,6 +188,26 @@ pub fn run(
             let mut r = vec![sim.time() - t0];
             r.extend(p.iter().zip(&p0).map(|(a, b)| a - b));
             series.push(r);
+            if (sim.steps() - steps0).is_multiple_of(20 * plan.every) {
+                let floor = plan.floor_fraction * rho_f * g * dp;
+                let worst_ratio = (0..rows.len())
+                    .filter(|&k| !rows[k].is_empty())
+                    .map(|k| max_excess[k] / (0.02 * sigma[k] + floor))
+                    .fold(0.0, f64::max);
+                let grain_speed = sim
+                    .dem()
+                    .state()
+                    .velocity
+                    .iter()
+                    .map(|v| v.length())
+                    .fold(0.0, f64::max);
+                progress(&StaticProgress {
+                    time: sim.time() - t0,
+                    duration: plan.duration,
+                    worst_ratio,
+                    grain_speed,
+                });
+            }
         }
     }
     let floor = plan.floor_fraction * rho_f * g * dp;
