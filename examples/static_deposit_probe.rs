@@ -1,5 +1,12 @@
-//! Probe: the fixture tiled `nx` x `nx`, saturated, grains held then free; prints the fluid's
-//! largest speed and the excess pressure of the rows every 400 steps.
+//! Probe of the static saturated deposit (issue 5): the committed fixture tiled `NX x NX`,
+//! saturated ([`Saturation::build`] with `RESETTLE` buoyant re-settling steps), `HELD` SPH steps
+//! with the grains held (fluid velocities damped over the first 1,666), then `FREE` steps with
+//! the grains free. Prints, every 400 steps, the fluid's and the grains' largest speeds and each
+//! fluid row's mean pressure change (Pa) since the start of its phase:
+//!
+//! ```sh
+//! cargo run --release --example static_deposit_probe -- NX HELD FREE RESETTLE   # e.g. 2 833 5000 20000
+//! ```
 use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;

@@ -60,8 +60,12 @@ fn full_sedimentation_reproduces_fig2_and_fig3() {
         assert!((g.one_way / g.stokes - 1.0).abs() < 0.02);
     }
     assert!(r.max_imbalance < 1e-12);
-    // Fig. 3 is measured and written but not asserted: the base row's window mean is
-    // 0.85 (0.95 over the first 30 ms) with a noise of 0.45, and the top row drifts upward
-    // linearly (2.0 at the end of the window), a systematic effect not yet explained. The
-    // issue keeps this point open.
+    // Fig. 3 of the paper's three grains is reported, not asserted: their signal (0.028 Pa)
+    // is a third of the top row's wander (about 0.07 Pa over 0.1 s). The larger-signal case
+    // (64 grains, 0.48 Pa) is asserted: 1 at the base and 0 at the top within 10 % (window
+    // means; the base row swings through 1.9 at 0.06 s, module doc of the validation).
+    let c = r.cloud.as_ref().expect("the full run includes the cloud");
+    assert!((c.base - 1.0).abs() < 0.1, "cloud base {}", c.base);
+    assert!(c.top.abs() < 0.1, "cloud top {}", c.top);
+    assert!(c.max_imbalance < 1e-12);
 }

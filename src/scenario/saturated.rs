@@ -128,7 +128,10 @@ impl Saturation {
 
 /// `deposit` repeated `nx` x `ny` times across its periodic sides (a settled periodic deposit
 /// tiles into a settled one; contact history starts afresh, which the buoyant re-settling of
-/// [`Saturation::build`] rebuilds).
+/// [`Saturation::build`] rebuilds). [`Deposit::tiled_contacts`] would carry the history over;
+/// it is not used here because with it the tiled fixture moved more when released under its
+/// fluid after the same re-settling (grain speeds 3.7e-3 against 2e-4 m/s 0.4 ms after release,
+/// 2 x 2 tiles, 20,000 re-settling steps; issue 5 notes).
 pub fn tiled(deposit: &Deposit, nx: usize, ny: usize) -> Result<Deposit, crate::dem::DemError> {
     let (domain, state) = deposit.tiled(nx, ny)?;
     let mut spec = deposit.spec.clone();

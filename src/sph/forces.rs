@@ -258,18 +258,6 @@ pub(crate) fn fluid_rates(
     }
 }
 
-/// Whether this CPU runs the AVX2 build of the pair loop ([`particle_rates_avx2`]).
-fn use_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 #[allow(clippy::too_many_arguments)]
 fn rates<const VOLUME: bool>(
     list: &NeighborList,
@@ -282,62 +270,16 @@ fn rates<const VOLUME: bool>(
     moments: &mut [[f64; 4]],
 ) {
     let nf = acc.len() as u32;
-    let avx2 = use_avx2();
     acc.par_iter_mut()
         .zip(drs.par_iter_mut())
         .zip(moments.par_iter_mut())
         .enumerate()
         .for_each(|(i, ((a_out, d_out), m_out))| {
-            let (a, d, tr, trv) = if avx2 {
-                // SAFETY: AVX2 was detected on this CPU.
-                unsafe { particle_rates_avx2::<VOLUME>(i, nf, list, points, shifts, kernel, c) }
-            } else {
-                particle_rates::<VOLUME>(i, nf, list, points, shifts, kernel, c)
-            };
+            let (a, d, tr, trv) = particle_rates::<VOLUME>(i, nf, list, points, shifts, kernel, c);
             *a_out = a;
             *d_out = d;
             *m_out = [tr, trv, m_out[0], m_out[1]];
         });
-}
-
-/// [`particle_rates`] compiled for AVX2: the same operations in the same order (no fused
-/// multiply-add: Rust never contracts `a * b + c`), so the same bits, with the three-operand
-/// VEX encoding that saves the register copies of the SSE2 baseline (measured: instructions
-/// per step of the SPH bench, `BENCHMARKS.md`).
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn particle_rates_avx2<const VOLUME: bool>(
-    i: usize,
-    nf: u32,
-    list: &NeighborList,
-    points: &[Point],
-    shifts: &ImageShifts,
-    kernel: &Wendland,
-    c: &PairConstants,
-) -> (DVec3, f64, f64, f64) {
-    particle_rates::<VOLUME>(i, nf, list, points, shifts, kernel, c)
-}
-
-/// Never called off x86-64 ([`use_avx2`] is false there).
-///
-/// # Safety
-/// None needed; kept `unsafe` to match the x86-64 signature.
-#[cfg(not(target_arch = "x86_64"))]
-#[allow(clippy::too_many_arguments)]
-unsafe fn particle_rates_avx2<const VOLUME: bool>(
-    i: usize,
-    nf: u32,
-    list: &NeighborList,
-    points: &[Point],
-    shifts: &ImageShifts,
-    kernel: &Wendland,
-    c: &PairConstants,
-) -> (DVec3, f64, f64, f64) {
-    particle_rates::<VOLUME>(i, nf, list, points, shifts, kernel, c)
 }
 
 /// The rates of fluid point `i` (of `nf`) from its neighbours: acceleration without the
@@ -424,90 +366,6 @@ fn particle_rates<const VOLUME: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::Domain;
-    use crate::neighbor::CellGrid;
-    use rand::{RngExt, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
-
-    #[test]
-    fn the_avx2_build_of_the_pair_loop_gives_the_same_bits() {
-        if !use_avx2() {
-            println!("no AVX2 on this CPU: nothing to compare");
-            return;
-        }
-        let domain = Domain::new(
-            DVec3::ZERO,
-            DVec3::new(0.024, 0.024, 0.03),
-            [true, true, false],
-        )
-        .unwrap();
-        let kernel = Wendland::new(0.005);
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut u = || rng.random::<f64>();
-        let n = 400;
-        let nf = 300;
-        let points: Vec<Point> = (0..n)
-            .map(|k| {
-                let x = DVec3::new(0.024 * u(), 0.024 * u(), 0.03 * u());
-                Point {
-                    x,
-                    v_visc: DVec3::new(u(), u(), u()) - 0.5,
-                    v_cont: DVec3::new(u(), u(), u()) - 0.5,
-                    mw: 6.4e-8 * (0.8 + 0.4 * u()),
-                    inv_rs: 1.0 / (500.0 + 500.0 * u()),
-                    // Both signs, so that both branches of Eq. (9) are taken.
-                    pv: 2e4 * (u() - 0.2),
-                    hc: 0.5 + 0.05 * (u() - 0.5) * f64::from(u8::from(k < nf)),
-                    hcv: 0.5 + 0.05 * (u() - 0.5),
-                }
-            })
-            .collect();
-        let xs: Vec<DVec3> = points.iter().map(|p| p.x).collect();
-        let mut grid = CellGrid::new(&domain, kernel.support() + 0.001).unwrap();
-        grid.bin(&xs);
-        let mut list = NeighborList::new();
-        let nf32 = nf as u32;
-        list.build(&grid, &xs, false, |i, j, _| i < nf32 || j < nf32);
-        let shifts = ImageShifts::new(&domain);
-        let c = PairConstants {
-            mu_sum: 1.2,
-            eta2: 0.01 * 0.005 * 0.005,
-            inv_w_dp: 1.0 / kernel.w(0.004),
-            gravity: DVec3::new(0.0, 0.0, -294.3),
-            form: PressureForm::Volume,
-        };
-        let mut pairs = 0;
-        for i in 0..nf {
-            pairs += list.of(i).len();
-            let a = particle_rates::<true>(i, nf32, &list, &points, &shifts, &kernel, &c);
-            // SAFETY: AVX2 detected above.
-            let b = unsafe {
-                particle_rates_avx2::<true>(i, nf32, &list, &points, &shifts, &kernel, &c)
-            };
-            assert_eq!(
-                a.0.to_array().map(f64::to_bits),
-                b.0.to_array().map(f64::to_bits)
-            );
-            assert_eq!(
-                [a.1, a.2, a.3].map(f64::to_bits),
-                [b.1, b.2, b.3].map(f64::to_bits)
-            );
-            let a = particle_rates::<false>(i, nf32, &list, &points, &shifts, &kernel, &c);
-            // SAFETY: as above.
-            let b = unsafe {
-                particle_rates_avx2::<false>(i, nf32, &list, &points, &shifts, &kernel, &c)
-            };
-            assert_eq!(
-                a.0.to_array().map(f64::to_bits),
-                b.0.to_array().map(f64::to_bits)
-            );
-            assert_eq!(
-                [a.1, a.2, a.3].map(f64::to_bits),
-                [b.1, b.2, b.3].map(f64::to_bits)
-            );
-        }
-        assert!(pairs > 10 * nf, "too few pairs: {pairs}");
-    }
 
     #[test]
     fn correction_factor_is_bounded_continuous_and_off_where_truncated() {

@@ -174,6 +174,43 @@ fn a_tiled_deposit_repeats_every_contact_of_the_periodic_one() {
     let load6 = six.wall_forces()[0].z;
     assert!((load6 / load1 - 6.0).abs() < 1e-9, "{load6} vs 6 x {load1}");
     assert!(d.tiled(0, 1).is_err());
+    assert!(d.tiled_contacts(1, 0).is_err());
+
+    // With the saved contact history: the shear springs are loaded in every tile as in the
+    // original, so the forces agree again (the history makes them differ from the runs above).
+    assert!(
+        !d.contacts.pairs.is_empty(),
+        "the fixture keeps its history"
+    );
+    let saved = d.tiled_contacts(2, 3).unwrap();
+    assert_eq!(saved.pairs.len(), 6 * d.contacts.pairs.len());
+    assert_eq!(saved.walls.len(), 6 * d.contacts.walls.len());
+    let mut one_h = d.system(cfg, base()).unwrap();
+    let (_, state) = d.tiled(2, 3).unwrap();
+    let mut six_h = DemSystem::from_state(cfg6, d.library.clone(), state, base()).unwrap();
+    six_h.restore_contacts(&saved).unwrap();
+    one_h.steps(1);
+    six_h.steps(1);
+    let mut differs = 0.0f64;
+    for t in 0..6 {
+        for k in 0..n {
+            let (a, b) = (one_h.state().force[k], six_h.state().force[t * n + k]);
+            let scale = one_h.state().mass[k] * 9.81 * d.spec.g_level;
+            assert!(
+                (a - b).length() <= 1e-7 * scale,
+                "with history, tile {t}, grain {k}: {a} vs {b}"
+            );
+            if t == 0 {
+                differs = differs.max((a - one.state().force[k]).length() / scale);
+            }
+        }
+    }
+    assert!(differs > 1e-3, "the history must matter: {differs}");
+    // The saved history itself round-trips: stepping the tiled system keeps every contact's
+    // spring (the original's keys map one to one).
+    let one_saved = one_h.saved_contacts();
+    let six_saved = six_h.saved_contacts();
+    assert_eq!(six_saved.pairs.len(), 6 * one_saved.pairs.len());
 }
 
 #[test]
