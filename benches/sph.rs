@@ -6,62 +6,11 @@
 //! case runs without it (`KernelCorrection::Off`) to measure what it costs under the same load.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use glam::DVec3;
-use quicksand::domain::Domain;
-use quicksand::sph::state::lattice;
-use quicksand::sph::{
-    Fixed, FluidState, KernelCorrection, PlanarWall, Solver, SphParams, Tait, WallSet,
-};
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use quicksand::sph::{FluidState, KernelCorrection, Solver, WallSet};
 use std::time::Duration;
 
 fn tank(skin: f64, correction: KernelCorrection) -> (Solver, FluidState, WallSet, f64) {
-    let p = SphParams {
-        skin,
-        correction,
-        ..SphParams::paper()
-    };
-    let (nx, nz) = (50, 20);
-    let side = nx as f64 * p.dp;
-    let height = nz as f64 * p.dp;
-    let domain = Domain::new(
-        DVec3::ZERO,
-        DVec3::new(side, side, height + 0.02),
-        [true, true, false],
-    )
-    .unwrap();
-    let eos = Tait::new(p.rho0, p.c_s);
-    let g = p.gravity.length();
-    let pos = lattice(DVec3::ZERO, [nx, nx, nz], p.dp);
-    let n = pos.len();
-    let rho = pos
-        .iter()
-        .map(|x| eos.density(p.rho0 * g * (height - x.z)))
-        .collect();
-    let mut s = FluidState::on_lattice(pos, p.dp, vec![1.0; n], rho, &eos).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    for v in s.velocity.iter_mut() {
-        *v = 0.05
-            * DVec3::new(
-                rng.random::<f64>() - 0.5,
-                rng.random::<f64>() - 0.5,
-                rng.random::<f64>() - 0.5,
-            );
-    }
-    let mut walls = WallSet::new(
-        vec![PlanarWall {
-            point: DVec3::ZERO,
-            normal: DVec3::Z,
-            motion: Box::new(Fixed),
-        }],
-        &domain,
-        &p,
-    )
-    .unwrap();
-    let solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
-    let dt = solver.limits(&s).max_dt();
-    (solver, s, walls, dt)
+    quicksand::sph::testing::tank(skin, correction).expect("the benchmark tank")
 }
 
 fn bench(c: &mut Criterion) {

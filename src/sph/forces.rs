@@ -269,98 +269,76 @@ fn rates<const VOLUME: bool>(
     drs: &mut [f64],
     moments: &mut [[f64; 4]],
 ) {
+    let support2 = kernel.support2();
     let nf = acc.len() as u32;
     acc.par_iter_mut()
         .zip(drs.par_iter_mut())
         .zip(moments.par_iter_mut())
         .enumerate()
         .for_each(|(i, ((a_out, d_out), m_out))| {
-            let (a, d, tr, trv) = particle_rates::<VOLUME>(i, nf, list, points, shifts, kernel, c);
-            *a_out = a;
-            *d_out = d;
+            let pi = points[i];
+            let mut a = DVec3::ZERO;
+            let mut d = 0.0;
+            let mut tr = 0.0;
+            let mut trv = 0.0;
+            for nb in list.of(i) {
+                let pj = &points[nb.j as usize];
+                let r = pi.x - (pj.x + shifts.get(nb.image));
+                let r2 = r.length_squared();
+                if r2 >= support2 {
+                    // Inside the Verlet skin but outside the kernel.
+                    continue;
+                }
+                // grad W = f r: kept as the scalar f, so that each term below multiplies r
+                // (or a velocity difference) once by a scalar coefficient.
+                let (w, f) = kernel.w_and_f_inside(r2);
+                // Pair factors of the kernel correction: (c_i + c_j) / 2, with c_j = c_i for
+                // a dummy (1 for both without correction).
+                let (hc, hcv) = if nb.j < nf {
+                    (pj.hc, pj.hcv)
+                } else {
+                    (pi.hc, pi.hcv)
+                };
+                let cp = pi.hc + hc;
+                let cv = pi.hcv + hcv;
+                // Eq. (7) pressure term with the tensile correction of Eq. (9). In the volume
+                // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
+                // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
+                // applied after the loop.
+                let sum = pi.pv + pj.pv;
+                let rij = if pi.pv > 0.0 && pj.pv > 0.0 {
+                    0.01 * sum
+                } else {
+                    0.2 * (pi.pv.abs() + pj.pv.abs())
+                };
+                let ratio = w * c.inv_w_dp;
+                let ratio2 = ratio * ratio;
+                let fc = f * cp;
+                let pressure = -pj.mw * (sum + rij * ratio2 * ratio2) * fc;
+                // Eq. (8): r . grad W = f r^2, so the term is
+                // `(mu_i + mu_j) V_j f r^2 / (r^2 + eta^2) / rs_i` times the velocity
+                // difference (`1 / rs_i` after the loop in the volume form). The moment terms
+                // (module doc) are `-V_j f r^2` and `-V_j f r^2 r^2 / (r^2 + eta^2)`, summed
+                // as in `moment_traces`.
+                let vj = if VOLUME { pj.mw } else { pj.mw * pj.inv_rs };
+                let vf = vj * f;
+                let vfg = vf * (r2 / (r2 + c.eta2));
+                tr -= vf * r2;
+                trv -= vfg * r2;
+                let visc = if VOLUME {
+                    c.mu_sum * cv * vfg
+                } else {
+                    c.mu_sum * cv * vfg * pi.inv_rs
+                };
+                a += pressure * r + visc * (pi.v_visc - pj.v_visc);
+                // Eq. (6), with m_j (paper) or V_j (volume form, times rs_i after the loop), and
+                // the pressure term's correction (the conjugate pair).
+                d += pj.mw * fc * (pi.v_cont - pj.v_cont).dot(r);
+            }
+            *a_out = if VOLUME { a * pi.inv_rs } else { a } + c.gravity;
+            *d_out = if VOLUME { d / pi.inv_rs } else { d };
             *m_out = [tr, trv, m_out[0], m_out[1]];
         });
-}
-
-/// The rates of fluid point `i` (of `nf`) from its neighbours: acceleration without the
-/// external force, `d rs/dt`, and the two moment traces.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn particle_rates<const VOLUME: bool>(
-    i: usize,
-    nf: u32,
-    list: &NeighborList,
-    points: &[Point],
-    shifts: &ImageShifts,
-    kernel: &Wendland,
-    c: &PairConstants,
-) -> (DVec3, f64, f64, f64) {
-    let support2 = kernel.support2();
-    let pi = points[i];
-    let mut a = DVec3::ZERO;
-    let mut d = 0.0;
-    let mut tr = 0.0;
-    let mut trv = 0.0;
-    for nb in list.of(i) {
-        let pj = &points[nb.j as usize];
-        let r = pi.x - (pj.x + shifts.get(nb.image));
-        let r2 = r.length_squared();
-        if r2 >= support2 {
-            // Inside the Verlet skin but outside the kernel.
-            continue;
-        }
-        // grad W = f r: kept as the scalar f, so that each term below multiplies r
-        // (or a velocity difference) once by a scalar coefficient.
-        let (w, f) = kernel.w_and_f_inside(r2);
-        // Pair factors of the kernel correction: (c_i + c_j) / 2, with c_j = c_i for
-        // a dummy (1 for both without correction).
-        let (hc, hcv) = if nb.j < nf {
-            (pj.hc, pj.hcv)
-        } else {
-            (pi.hc, pi.hcv)
-        };
-        let cp = pi.hc + hc;
-        let cv = pi.hcv + hcv;
-        // Eq. (7) pressure term with the tensile correction of Eq. (9). In the volume
-        // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
-        // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
-        // applied after the loop.
-        let sum = pi.pv + pj.pv;
-        let rij = if pi.pv > 0.0 && pj.pv > 0.0 {
-            0.01 * sum
-        } else {
-            0.2 * (pi.pv.abs() + pj.pv.abs())
-        };
-        let ratio = w * c.inv_w_dp;
-        let ratio2 = ratio * ratio;
-        let fc = f * cp;
-        let pressure = -pj.mw * (sum + rij * ratio2 * ratio2) * fc;
-        // Eq. (8): r . grad W = f r^2, so the term is
-        // `(mu_i + mu_j) V_j f r^2 / (r^2 + eta^2) / rs_i` times the velocity
-        // difference (`1 / rs_i` after the loop in the volume form). The moment terms
-        // (module doc) are `-V_j f r^2` and `-V_j f r^2 r^2 / (r^2 + eta^2)`, summed
-        // as in `moment_traces`.
-        let vj = if VOLUME { pj.mw } else { pj.mw * pj.inv_rs };
-        let vf = vj * f;
-        let vfg = vf * (r2 / (r2 + c.eta2));
-        tr -= vf * r2;
-        trv -= vfg * r2;
-        let visc = if VOLUME {
-            c.mu_sum * cv * vfg
-        } else {
-            c.mu_sum * cv * vfg * pi.inv_rs
-        };
-        a += pressure * r + visc * (pi.v_visc - pj.v_visc);
-        // Eq. (6), with m_j (paper) or V_j (volume form, times rs_i after the loop), and
-        // the pressure term's correction (the conjugate pair).
-        d += pj.mw * fc * (pi.v_cont - pj.v_cont).dot(r);
-    }
-    (
-        if VOLUME { a * pi.inv_rs } else { a } + c.gravity,
-        if VOLUME { d / pi.inv_rs } else { d },
-        tr,
-        trv,
-    )
 }
 
 #[cfg(test)]

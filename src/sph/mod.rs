@@ -53,6 +53,7 @@ pub mod forces;
 pub mod integrator;
 pub mod kernel;
 pub mod state;
+pub mod testing;
 pub mod wall;
 
 pub use eos::{GAMMA, Tait};
