@@ -110,3 +110,40 @@ fn a_column_in_a_fixed_porosity_field_stays_at_rest_and_hydrostatic() {
     assert!(v_free < 1e-4, "the column moves: {v_free} m/s");
     assert!(p_err < 0.01, "row pressure off hydrostatic by {p_err}");
 }
+
+#[test]
+fn a_bad_porosity_gradient_is_refused_by_name() {
+    let p = SphParams::paper();
+    let domain = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(SIDE, SIDE, 0.05),
+        [true, true, false],
+    )
+    .unwrap();
+    let pts = lattice_points(&domain, p.dp, 0.0, SURFACE);
+    let n: Vec<f64> = pts.iter().map(|x| field(*x)).collect();
+    let eos = Tait::new(p.rho0, p.c_s);
+    let mut s =
+        fluid_at_pressure(pts, n, p.dp, &eos, hydrostatic(p.rho0, p.gravity, SURFACE)).unwrap();
+    let mut walls = fixed_base(&domain, &p).unwrap();
+    let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    // One gradient short.
+    s.porosity_gradient = vec![DVec3::ZERO; s.len() - 1];
+    let e = solver
+        .step(&mut s, &mut walls, 1e-6)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("porosity_gradient") && e.contains(&format!("{}", s.len())),
+        "{e}"
+    );
+    assert!(s.validate().is_err());
+    // Not finite.
+    s.porosity_gradient = vec![DVec3::ZERO; s.len()];
+    s.porosity_gradient[7].z = f64::NAN;
+    let e = solver
+        .step(&mut s, &mut walls, 1e-6)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("porosity_gradient") && e.contains("id 7"), "{e}");
+}
