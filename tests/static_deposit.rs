@@ -8,7 +8,9 @@
 //! `rho_f |g| dp`; no grain drifts by 1 % of the mean diameter; the exchange balances momentum.
 //!
 //! Before the fluid's continuity followed particles through the porosity field
-//! (`sph::integrator` module doc) this fluid blew up about 2 ms after the start.
+//! (`sph::integrator` module doc) this fluid blew up about 2 ms after the start. The test is
+//! ignored for its cost: the tiled fixture needs 60,000 steps of buoyant re-settling before it
+//! is at rest under its fluid (a committed re-settled fixture would make it fast).
 
 use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
@@ -16,7 +18,7 @@ use quicksand::validate::static_deposit::{StaticRun, run, table};
 use std::path::Path;
 
 #[test]
-#[ignore = "issue 5 open: the free run of the saturated deposit is not yet at rest"]
+#[ignore = "about 6 minutes (60,000 re-settling steps of 1,200 blocks): cargo test --release --test static_deposit -- --ignored"]
 fn a_reduced_saturated_deposit_stays_at_rest() {
     let fixture = Deposit::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -25,8 +27,10 @@ fn a_reduced_saturated_deposit_stays_at_rest() {
     .unwrap();
     let d = tiled(&fixture, 2, 2).unwrap();
     let mut sat = Saturation::paper();
-    // The buoyant re-settling of the tiled fixture; the full case uses 20,000 steps.
-    sat.resettle_steps = 8_000;
+    // The buoyant re-settling of the tiled fixture: after 20,000 steps the released grains
+    // still sped up (2e-4 to 5e-4 m/s over the first millisecond, and the full case's excess
+    // pressure grew past its allowance within 10 ms); after 60,000 they stayed at 5e-5 m/s.
+    sat.resettle_steps = 60_000;
     let plan = StaticRun {
         relax: 0.001,
         duration: 0.004,

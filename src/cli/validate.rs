@@ -149,22 +149,23 @@ fn static_deposit(
         d.report.height * 1e3
     );
     let start = std::time::Instant::now();
-    let r = case::run(
-        &d,
-        &Saturation::paper(),
-        &case::StaticRun::full(),
-        &mut |p| {
-            println!(
-                "[{:7.0} s] t = {:.4} / {} s: largest excess / allowance {:.3}, grain speed \
+    // The tiled fixture needs 60,000 steps of buoyant re-settling to be at rest under its
+    // fluid (20,000 left the released grains speeding up; issue 5 notes).
+    let saturation = Saturation {
+        resettle_steps: 60_000,
+        ..Saturation::paper()
+    };
+    let r = case::run(&d, &saturation, &case::StaticRun::full(), &mut |p| {
+        println!(
+            "[{:7.0} s] t = {:.4} / {} s: largest excess / allowance {:.3}, grain speed \
                  {:.2e} m/s",
-                start.elapsed().as_secs_f64(),
-                p.time,
-                p.duration,
-                p.worst_ratio,
-                p.grain_speed
-            )
-        },
-    )?;
+            start.elapsed().as_secs_f64(),
+            p.time,
+            p.duration,
+            p.worst_ratio,
+            p.grain_speed
+        )
+    })?;
     print!("{}", case::table(&r));
     case::write(&r, out)?;
     let s = case::summary(&r);
