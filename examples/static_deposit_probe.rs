@@ -5,8 +5,11 @@
 //! fluid row's mean pressure change (Pa) since the start of its phase:
 //!
 //! ```sh
-//! cargo run --release --example static_deposit_probe -- NX HELD FREE RESETTLE   # e.g. 2 833 5000 20000
+//! cargo run --release --example static_deposit_probe -- NX HELD FREE RESETTLE [DEPOSIT]   # e.g. 2 833 5000 20000
 //! ```
+//!
+//! With `DEPOSIT` (a deposit file, e.g. `fixtures/deposit_1200_resettled.json`) that deposit
+//! is used as it is instead of the tiled fixture (`NX` is then ignored).
 use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;
@@ -17,12 +20,15 @@ fn main() {
     let held_steps: u64 = a.get(2).map(|s| s.parse().unwrap()).unwrap_or(4000);
     let free_steps: u64 = a.get(3).map(|s| s.parse().unwrap()).unwrap_or(0);
     let resettle: u64 = a.get(4).map(|s| s.parse().unwrap()).unwrap_or(20000);
-    let d = tiled(
-        &Deposit::load(Path::new("fixtures/deposit_300_12mm.json")).unwrap(),
-        nx,
-        nx,
-    )
-    .unwrap();
+    let d = match a.get(5) {
+        Some(path) => Deposit::load(Path::new(path)).unwrap(),
+        None => tiled(
+            &Deposit::load(Path::new("fixtures/deposit_300_12mm.json")).unwrap(),
+            nx,
+            nx,
+        )
+        .unwrap(),
+    };
     let mut sat = Saturation::paper();
     sat.resettle_steps = resettle;
     let t = std::time::Instant::now();

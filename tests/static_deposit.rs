@@ -1,36 +1,53 @@
 //! Reduced static saturated deposit (issue 5; the full case is `quicksand validate
 //! static-deposit`, 2,700 blocks for 0.05 s): the committed 300-block fixture tiled 2 x 2
-//! (1,200 blocks, 24 x 24 mm, the smallest periodic side the fluid's neighbour cutoff allows),
-//! saturated at 30 g, fluid relaxed with the grains held for 1 ms, then grains released for
-//! 4 ms. The references are the case's own: at every fluid row inside the soil the excess pore
-//! pressure (against its value at release) stays within 2 % of the initial vertical effective
-//! stress (buoyant weight of the grains above per unit area) plus a floor of 1 % of
-//! `rho_f |g| dp`; no grain drifts by 1 % of the mean diameter; the exchange balances momentum.
+//! (1,200 blocks, 24 x 24 mm, the smallest periodic side the fluid's neighbour cutoff allows)
+//! and re-settled under its fluid's buoyancy, saturated at 30 g, fluid relaxed with the grains
+//! held for 1 ms, then grains released for 4 ms. The references are the case's own: at every
+//! fluid row inside the soil the excess pore pressure (against its value at release) stays
+//! within 2 % of the initial vertical effective stress (buoyant weight of the grains above per
+//! unit area) plus a floor of 1 % of `rho_f |g| dp`; no grain drifts by 1 % of the mean
+//! diameter; the exchange balances momentum.
 //!
-//! Before the fluid's continuity followed particles through the porosity field
-//! (`sph::integrator` module doc) this fluid blew up about 2 ms after the start. The test is
-//! ignored for its cost: the tiled fixture needs 60,000 steps of buoyant re-settling before it
-//! is at rest under its fluid (a committed re-settled fixture would make it fast).
+//! The re-settling (60,000 DEM steps under `g (1 - rho_f / rho_s)`, about 6 minutes) is
+//! committed as `fixtures/deposit_1200_resettled.json`, written by
+//! `quicksand resettle fixtures/deposit_300_12mm.json fixtures/deposit_1200_resettled.json
+//! --tile 2x2 --steps 60000`; the test checks that the file records exactly that re-settling,
+//! so `Saturation::build` does not repeat it. After 20,000 steps the released grains still
+//! sped up (2e-4 to 5e-4 m/s over the first millisecond, and the full case's excess pressure
+//! grew past its allowance within 10 ms); after 60,000 they stay at about 5e-5 m/s. Before the
+//! fluid's continuity followed particles through the porosity field (`sph::integrator` module
+//! doc) this fluid blew up about 2 ms after the start.
 
-use quicksand::dem::deposit::Deposit;
+use quicksand::dem::deposit::{Deposit, Resettled};
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::validate::static_deposit::{StaticRun, run, table};
 use std::path::Path;
 
 #[test]
-#[ignore = "about 6 minutes (60,000 re-settling steps of 1,200 blocks): cargo test --release --test static_deposit -- --ignored"]
 fn a_reduced_saturated_deposit_stays_at_rest() {
-    let fixture = Deposit::load(Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/fixtures/deposit_300_12mm.json"
-    )))
-    .unwrap();
-    let d = tiled(&fixture, 2, 2).unwrap();
+    let path = |name: &str| format!("{}/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+    let d = Deposit::load(Path::new(&path("deposit_1200_resettled.json"))).unwrap();
     let mut sat = Saturation::paper();
-    // The buoyant re-settling of the tiled fixture: after 20,000 steps the released grains
-    // still sped up (2e-4 to 5e-4 m/s over the first millisecond, and the full case's excess
-    // pressure grew past its allowance within 10 ms); after 60,000 they stayed at 5e-5 m/s.
     sat.resettle_steps = 60_000;
+    // The fixture is the 300-block one tiled 2 x 2 and re-settled as `sat` would do it.
+    let source = tiled(
+        &Deposit::load(Path::new(&path("deposit_300_12mm.json"))).unwrap(),
+        2,
+        2,
+    )
+    .unwrap();
+    assert_eq!(d.spec, source.spec);
+    assert_eq!(d.domain, source.domain);
+    assert_eq!(d.state.id, source.state.id);
+    assert_eq!(
+        d.resettled,
+        Some(Resettled {
+            steps: 60_000,
+            gravity: sat.buoyant_gravity(&d).to_array(),
+            damping: sat.resettle_damping,
+        })
+    );
+    assert_eq!(sat.resettle(&d).unwrap(), d, "nothing left to re-settle");
     let plan = StaticRun {
         relax: 0.001,
         duration: 0.004,

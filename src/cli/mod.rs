@@ -1,10 +1,12 @@
 //! Command line (clap derive). No subcommand runs the default scenario (for now the grain
-//! geometry demonstration); `deposit` settles a deposit and writes it; `validate <case>` runs a
+//! geometry demonstration); `deposit` settles a deposit and writes it; `resettle` re-settles
+//! one under its fluid's buoyancy; `validate <case>` runs a
 //! full-size validation case (see `quicksand::validate`).
 
 mod demo;
 mod deposit;
 mod progress;
+mod resettle;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +28,8 @@ struct Cli {
 enum Command {
     /// Settle a deposit of blocks under a g-level and write it to a file.
     Deposit(deposit::DepositArgs),
+    /// Re-settle a saved deposit under its pore fluid's buoyancy (optionally tiled) and write it.
+    Resettle(resettle::ResettleArgs),
     /// Run a full-size validation case and write its CSV and summary.
     Validate {
         /// Case name: deposit, sedimentation, porous-block or static-deposit.
@@ -49,6 +53,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         None => demo::run(),
         Some(Command::Deposit(a)) => deposit::run(a),
+        Some(Command::Resettle(a)) => resettle::run(a),
         Some(Command::Validate {
             case,
             out,

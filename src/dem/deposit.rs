@@ -104,6 +104,21 @@ pub struct Deposit {
     /// Contact history at the save (empty in files written before it was kept), restored by
     /// [`Deposit::system`] so that the deposit reloads in the equilibrium it was saved in.
     pub contacts: SavedContacts,
+    /// The buoyant re-settling under a pore fluid already applied to this state, if any
+    /// (`scenario::saturated::Saturation::resettle`); `None` for a deposit as settled dry.
+    pub resettled: Option<Resettled>,
+}
+
+/// A re-settling of a deposit under a reduced (buoyant) gravity, as recorded in its file, so
+/// that saturating it again does not repeat it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Resettled {
+    /// DEM steps taken.
+    pub steps: u64,
+    /// The gravity they were taken under (m/s^2).
+    pub gravity: [f64; 3],
+    /// The PFC local damping they were taken with.
+    pub damping: f64,
 }
 
 /// A uniform random rotation (Shoemake) from three uniforms.
@@ -283,6 +298,7 @@ impl DepositSpec {
             state: sys.state().clone(),
             report: measure(sys, sys.step_count(), ke_ratio),
             contacts: sys.saved_contacts(),
+            resettled: None,
         }
     }
 }
@@ -355,6 +371,8 @@ struct DepositFile {
     report: DepositReport,
     #[serde(default)]
     contacts: SavedContacts,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    resettled: Option<Resettled>,
 }
 
 /// FNV-1a over every number that defines the shapes (vertex bits, faces, sphere radii).
@@ -389,8 +407,14 @@ pub fn library_fingerprint(library: &ShapeLibrary) -> u64 {
 impl DepositSpec {
     /// The shape library of this spec: blocks `0..grains` of its seed, in order.
     pub fn library(&self) -> Result<ShapeLibrary, DemError> {
+        self.library_of(self.grains)
+    }
+
+    /// The library of this spec's seed and gradation with `count` blocks (the library of the
+    /// same spec with `grains = count`).
+    pub fn library_of(&self, count: usize) -> Result<ShapeLibrary, DemError> {
         let generator = BlockGenerator::new(self.sphericity)?;
-        let blocks = generator.grains(&self.gradation, self.seed, self.grains)?;
+        let blocks = generator.grains(&self.gradation, self.seed, count)?;
         let mut library = ShapeLibrary::new();
         for b in blocks {
             library.add_block(b)?;
@@ -404,10 +428,11 @@ impl Deposit {
     /// fingerprint only (a 2,000-block deposit is then about 2 MB instead of 20).
     pub fn to_json(&self) -> Result<String, DemError> {
         let fp = library_fingerprint(&self.library);
-        let generated = self.library.len() == self.spec.grains
+        // A tiled deposit repeats the shapes of its source: the first `len` blocks of the seed.
+        let generated = self.library.len() <= self.spec.grains
             && self
                 .spec
-                .library()
+                .library_of(self.library.len())
                 .is_ok_and(|l| library_fingerprint(&l) == fp && l == self.library);
         let file = DepositFile {
             format: FORMAT.to_string(),
@@ -424,6 +449,7 @@ impl Deposit {
             state: self.state.clone(),
             report: self.report,
             contacts: self.contacts.clone(),
+            resettled: self.resettled,
         };
         serde_json::to_string(&file).map_err(|e| DemError::State(e.to_string()))
     }
@@ -443,13 +469,14 @@ impl Deposit {
         let library = match f.shapes {
             ShapeSource::Stored(l) => l,
             ShapeSource::Generated { count, fingerprint } => {
-                if count != f.spec.grains {
+                if count == 0 || count > f.spec.grains {
                     return Err(DemError::State(format!(
-                        "{count} generated shapes for a spec of {} grains",
-                        f.spec.grains
+                        "{count} generated shapes for a spec of {} grains: allowed are 1 to \
+                         {} (a tiled deposit repeats fewer shapes than it has grains)",
+                        f.spec.grains, f.spec.grains
                     )));
                 }
-                let l = f.spec.library()?;
+                let l = f.spec.library_of(count)?;
                 let got = library_fingerprint(&l);
                 if got != fingerprint {
                     return Err(DemError::State(format!(
@@ -482,6 +509,7 @@ impl Deposit {
             state: f.state,
             report: f.report,
             contacts: f.contacts,
+            resettled: f.resettled,
         })
     }
 

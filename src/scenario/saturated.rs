@@ -10,7 +10,7 @@
 //! skeleton starts in equilibrium with its fluid.
 
 use crate::coupling::exchange::{ExchangeParams, MirrorPlane};
-use crate::dem::deposit::Deposit;
+use crate::dem::deposit::{Deposit, Resettled};
 use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
 use crate::domain::Domain;
 use crate::scenario::fill::{
@@ -53,12 +53,81 @@ impl Saturation {
         }
     }
 
+    /// The gravity of the buoyant re-settling: `g (1 - rho_f / rho_s)` (m/s^2).
+    pub fn buoyant_gravity(&self, deposit: &Deposit) -> DVec3 {
+        self.sph.gravity * (1.0 - self.sph.rho0 / deposit.spec.density)
+    }
+
+    /// The steps of this re-settling (same buoyant gravity and damping) that `deposit` records
+    /// as done already (0 for a dry deposit or another re-settling).
+    pub fn steps_done(&self, deposit: &Deposit) -> u64 {
+        match deposit.resettled {
+            Some(r)
+                if r.gravity == self.buoyant_gravity(deposit).to_array()
+                    && r.damping == self.resettle_damping =>
+            {
+                r.steps
+            }
+            _ => 0,
+        }
+    }
+
+    /// `deposit` re-settled under the buoyant gravity of its pore fluid for `resettle_steps`
+    /// DEM steps with `resettle_damping`, then brought to rest (velocities zeroed), its
+    /// contact history kept. A deposit already re-settled this way (its
+    /// [`Deposit::resettled`] records the same gravity and damping) is taken `steps` further
+    /// only if it had fewer, so that a re-settled file saves the work. A dry deposit settled
+    /// under `g` is not at rest under `g` less buoyancy: its contacts carry the dry weight, and
+    /// released under its fluid the grains creep (issue 5 notes: 20,000 steps were too few for
+    /// the committed fixture, 60,000 enough).
+    pub fn resettle(&self, deposit: &Deposit) -> Result<Deposit, CouplingError> {
+        let gravity = self.buoyant_gravity(deposit);
+        let done = self.steps_done(deposit);
+        if done >= self.resettle_steps {
+            return Ok(deposit.clone());
+        }
+        let mut config = DemConfig::new(deposit.domain, self.dt_dem);
+        config.law = self.law;
+        config.gravity = gravity;
+        config.local_damping = self.resettle_damping;
+        let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?;
+        let mut dem = DemSystem::from_state(
+            config,
+            deposit.library.clone(),
+            deposit.state.clone(),
+            vec![base],
+        )?;
+        dem.restore_contacts(&deposit.contacts)?;
+        dem.steps(self.resettle_steps - done);
+        let mut state = dem.state().clone();
+        state.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
+        state
+            .angular_velocity
+            .iter_mut()
+            .for_each(|v| *v = DVec3::ZERO);
+        Ok(Deposit {
+            state,
+            contacts: dem.saved_contacts(),
+            resettled: Some(Resettled {
+                steps: self.resettle_steps,
+                gravity: gravity.to_array(),
+                damping: self.resettle_damping,
+            }),
+            ..deposit.clone()
+        })
+    }
+
     /// The coupled system over `deposit` (grains `motion`), and the height of the free surface.
+    /// The deposit is first re-settled under its fluid's buoyancy ([`Saturation::resettle`]);
+    /// the fluid fills the box from the base to `free_water` above the deposit's reported
+    /// height (rounded up to a whole particle spacing), at hydrostatic pressure, with the
+    /// porosity of Eq. 10.
     pub fn build(
         &self,
         deposit: &Deposit,
         motion: GrainMotion,
     ) -> Result<(Simulation, f64), CouplingError> {
+        let deposit = self.resettle(deposit)?;
         let g = self.sph.gravity;
         let dp = self.sph.dp;
         let height = deposit.report.height;
@@ -71,11 +140,9 @@ impl Saturation {
             deposit.domain.periodic(),
         )
         .map_err(|e| CouplingError::Dem(e.into()))?;
-        let rho_s = deposit.spec.density;
         let mut config = DemConfig::new(domain, self.dt_dem);
         config.law = self.law;
-        config.gravity = g * (1.0 - self.sph.rho0 / rho_s);
-        config.local_damping = self.resettle_damping;
+        config.gravity = g;
         let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?;
         let mut dem = DemSystem::from_state(
             config,
@@ -84,17 +151,6 @@ impl Saturation {
             vec![base],
         )?;
         dem.restore_contacts(&deposit.contacts)?;
-        dem.steps(self.resettle_steps);
-        dem.state_mut()
-            .velocity
-            .iter_mut()
-            .for_each(|v| *v = DVec3::ZERO);
-        dem.state_mut()
-            .angular_velocity
-            .iter_mut()
-            .for_each(|v| *v = DVec3::ZERO);
-        dem.set_local_damping(0.0)?;
-        dem.set_gravity(g)?;
         let params = SphParams {
             form: PressureForm::Volume,
             ..self.sph
@@ -144,5 +200,84 @@ pub fn tiled(deposit: &Deposit, nx: usize, ny: usize) -> Result<Deposit, crate::
         state,
         report: deposit.report,
         contacts: Default::default(),
+        resettled: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn fixture() -> Deposit {
+        Deposit::load(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/fixtures/deposit_300_12mm.json"
+        )))
+        .unwrap()
+    }
+
+    fn with_steps(steps: u64) -> Saturation {
+        Saturation {
+            resettle_steps: steps,
+            ..Saturation::paper()
+        }
+    }
+
+    #[test]
+    fn a_tiled_deposit_stores_its_shapes_by_reference() {
+        let d = tiled(&fixture(), 2, 1).unwrap();
+        assert_eq!((d.state.len(), d.library.len()), (600, 300));
+        let text = d.to_json().unwrap();
+        assert!(text.contains("\"Generated\""), "shapes stored in full");
+        assert_eq!(Deposit::from_json(&text).unwrap(), d);
+        // More generated shapes than grains is refused by name.
+        let bad = text.replacen("\"count\":300", "\"count\":601", 1);
+        let e = Deposit::from_json(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("601 generated shapes") && e.contains("1 to 600"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn resettling_is_recorded_kept_in_the_file_and_not_repeated() {
+        let d = fixture();
+        assert_eq!(d.resettled, None);
+        let sat = with_steps(40);
+        let r = sat.resettle(&d).unwrap();
+        let g = sat.buoyant_gravity(&d);
+        // Buoyant weight at 30 g with rho_s 2650: 1 - 1000 / 2650 of the full gravity.
+        let full = 30.0 * 9.81;
+        assert!((g.z + full * (1.0 - 1000.0 / d.spec.density)).abs() < 1e-9 * full);
+        assert_eq!(
+            r.resettled,
+            Some(Resettled {
+                steps: 40,
+                gravity: g.to_array(),
+                damping: 0.3
+            })
+        );
+        assert_ne!(r.state.position, d.state.position, "the grains moved");
+        assert!(r.state.velocity.iter().all(|v| *v == DVec3::ZERO));
+        assert!(r.state.angular_velocity.iter().all(|v| *v == DVec3::ZERO));
+        assert!(!r.contacts.is_empty());
+        let back = Deposit::from_json(&r.to_json().unwrap()).unwrap();
+        assert_eq!(back, r);
+        // As many steps or fewer: nothing to do. More: only the difference is taken.
+        assert_eq!(with_steps(40).resettle(&back).unwrap(), r);
+        assert_eq!(with_steps(10).resettle(&back).unwrap(), r);
+        let more = with_steps(60).resettle(&back).unwrap();
+        assert_eq!(more.resettled.unwrap().steps, 60);
+        assert_ne!(more.state.position, r.state.position);
+        // Another damping (or gravity) is another re-settling: done again from the file's
+        // state for the whole count.
+        let other = Saturation {
+            resettle_damping: 0.5,
+            ..with_steps(40)
+        };
+        let again = other.resettle(&r).unwrap();
+        assert_eq!(again.resettled.unwrap().damping, 0.5);
+        assert_ne!(again.state.position, r.state.position);
+    }
 }

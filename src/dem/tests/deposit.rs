@@ -43,6 +43,7 @@ fn loose_lattice_has_no_overlaps_and_a_deposit_round_trips_through_json() {
         state: sys.state().clone(),
         report,
         contacts: Default::default(),
+        resettled: None,
     };
     let back = Deposit::from_json(&d.to_json().unwrap()).unwrap();
     assert_eq!(back, d);
