@@ -121,6 +121,12 @@ impl Sedimentation {
         Sedimentation { grains, ..paper }
     }
 
+    /// The period of the column's slowest acoustic mode (s): a quarter wave between the closed
+    /// base and the free surface, `4 depth / c_s` (4.8 ms for the paper's column).
+    pub fn acoustic_period(&self) -> f64 {
+        4.0 * self.depth / self.c_s
+    }
+
     /// Stokes' terminal velocity of grain `k` (m/s, positive downward).
     pub fn stokes_velocity(&self, k: usize) -> f64 {
         let r = self.grains[k].radius;

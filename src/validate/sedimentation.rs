@@ -16,11 +16,11 @@
 //!    top row's excess wanders by about 0.05-0.09 Pa over 0.1 s (pressure changes of 2e-8 of
 //!    `rho c_s^2` as the fluid the grains drag along rearranges the particles): three times
 //!    the paper's whole signal, a sixth of the cloud's. The checks of Fig. 3 are therefore the
-//!    cloud's; the paper case's values are reported. Measured (0.1 s, window 0.03-0.1 s):
-//!    paper case base 0.91 (spread 0.69), top 2.37; cloud base 1.016 (spread 0.64), top 0.007
-//!    (spread 0.10). In both the base row rises to 1 by 0.03 s, overshoots to 1.9 at 0.06 s
-//!    and swings back (a period of about 0.12 s, not yet explained), so the base's window mean
-//!    is that of a swing, not yet of a settled value.
+//!    cloud's; the paper case's values are reported. The per-step values ring: the release
+//!    is a step load on the column, which oscillates in its slowest acoustic mode (period
+//!    `4 depth / c_s` = 4.8 ms) between about 0.1 and 1.9 of the signal at the base, so the
+//!    means are taken over whole periods and the series also carry one-period means ([`fig3`];
+//!    `examples/fig3_probe.rs` prints the ringing with the fluid's momentum).
 
 use crate::io::IoError;
 use crate::io::csv::write_csv;
@@ -216,16 +216,26 @@ pub struct Fig3 {
     /// Window means of the normalised excess pressure at the base row and the top row.
     pub base: f64,
     pub top: f64,
-    /// Standard deviations of the normalised base and top values over the window.
+    /// Standard deviations of the normalised base and top values over the window (mostly the
+    /// column's acoustic ringing, see [`fig3`]).
     pub base_noise: f64,
     pub top_noise: f64,
+    /// Standard deviations over the window of their means over one acoustic period: what is
+    /// left when the ringing is averaged out.
+    pub base_period_spread: f64,
+    pub top_period_spread: f64,
+    /// The averaging window (s after the release): a whole number of acoustic periods.
+    pub window: (f64, f64),
+    /// The column's slowest acoustic period `4 depth / c_s` (s).
+    pub period: f64,
     /// The buoyant weight over the section (Pa).
     pub signal: f64,
     /// Largest relative momentum imbalance of the exchange.
     pub max_imbalance: f64,
     /// Each grain's mean settling speed over the window (m/s).
     pub speeds: Vec<f64>,
-    /// (t, v per grain, normalised base, normalised top).
+    /// (t, v per grain, normalised base, normalised top, and both averaged over the last
+    /// acoustic period).
     pub series: Vec<Vec<f64>>,
 }
 
@@ -234,7 +244,15 @@ pub struct Fig3 {
 /// the row means of the excess pressure (pressure minus the hydrostatic pressure at each
 /// particle's present height) of the free run minus those of the held run, normalised by the
 /// grains' buoyant weight over the section, at the base row and at the row one and a half
-/// spacings below the surface; window means over the last `1 - window_from` of the run.
+/// spacings below the surface.
+///
+/// Releasing the grains loads the column with their drag at once, a step load, so the column
+/// rings in its slowest acoustic mode ([`Sedimentation::acoustic_period`], 4.8 ms) about the
+/// new equilibrium: measured, the base value swings between about 0.1 and 1.9 for 0.1 s
+/// (viscosity damps it over about 0.3 s). Sampled at a few milliseconds this rings aliases
+/// into a slow swing (every 5 ms: a rise to 1.9 at 0.06 s, a beat of 0.13 s). So the window
+/// is a whole number of periods ending at the end of the run, as long as fits in the last
+/// `1 - window_from` of it, and the series carry the means over the last period too.
 pub fn fig3(case: &Sedimentation, plan: &SedimentationRun) -> Result<Fig3, CouplingError> {
     let ng = case.grains.len();
     let mut start = case.build(GrainMotion::Held)?;
@@ -245,8 +263,10 @@ pub fn fig3(case: &Sedimentation, plan: &SedimentationRun) -> Result<Fig3, Coupl
     let signal = case.buoyant_weight_pressure();
     let rho_g = case.rho_f * case.g;
     let t0 = free.time();
-    let mut series = Vec::new();
+    let period_steps = ((case.acoustic_period() / free.dt()).round() as usize).max(1);
+    let mut series: Vec<Vec<f64>> = Vec::new();
     let mut max_imbalance: f64 = 0.0;
+    let (mut base_sum, mut top_sum) = (0.0, 0.0);
     while free.time() - t0 < plan.two_way - 0.5 * free.dt() {
         free.step()?;
         held.step()?;
@@ -256,19 +276,30 @@ pub fn fig3(case: &Sedimentation, plan: &SedimentationRun) -> Result<Fig3, Coupl
             |sim: &Simulation, rows: &[usize]| mean_excess(sim.fluid(), rows, rho_g, case.depth);
         let base = (excess(&free, &base_row) - excess(&held, &base_row)) / signal;
         let top = (excess(&free, &top_row) - excess(&held, &top_row)) / signal;
+        // Running sums over the last period (the first period: over the steps so far).
+        base_sum += base;
+        top_sum += top;
+        if let Some(old) = series.len().checked_sub(period_steps).map(|k| &series[k]) {
+            base_sum -= old[ng + 1];
+            top_sum -= old[ng + 2];
+        }
+        let count = (series.len() + 1).min(period_steps) as f64;
         let mut row = vec![t];
         row.extend(speeds(&free));
-        row.push(base);
-        row.push(top);
+        row.extend([base, top, base_sum / count, top_sum / count]);
         series.push(row);
     }
-    let window: Vec<&Vec<f64>> = series
-        .iter()
-        .filter(|r| r[0] >= plan.window_from * plan.two_way)
-        .collect();
+    let available = ((1.0 - plan.window_from) * series.len() as f64).floor() as usize;
+    let periods = available / period_steps;
+    let len = if periods > 0 {
+        periods * period_steps
+    } else {
+        available.max(1)
+    };
+    let window = &series[series.len().saturating_sub(len)..];
     let count = window.len().max(1) as f64;
     let mean = |col: usize| window.iter().map(|r| r[col]).sum::<f64>() / count;
-    let noise = |col: usize, m: f64| {
+    let spread = |col: usize, m: f64| {
         (window.iter().map(|r| (r[col] - m).powi(2)).sum::<f64>() / count).sqrt()
     };
     let base = mean(ng + 1);
@@ -276,8 +307,12 @@ pub fn fig3(case: &Sedimentation, plan: &SedimentationRun) -> Result<Fig3, Coupl
     Ok(Fig3 {
         base,
         top,
-        base_noise: noise(ng + 1, base),
-        top_noise: noise(ng + 2, top),
+        base_noise: spread(ng + 1, base),
+        top_noise: spread(ng + 2, top),
+        base_period_spread: spread(ng + 3, base),
+        top_period_spread: spread(ng + 4, top),
+        window: (window[0][0], window[window.len() - 1][0]),
+        period: case.acoustic_period(),
         signal,
         max_imbalance,
         speeds: (0..ng).map(|k| mean(1 + k)).collect(),
@@ -362,14 +397,21 @@ pub fn table(r: &SedimentationResult) -> String {
     if let Some(c) = &r.cloud {
         let _ = writeln!(
             s,
-            "Fig. 3, larger-signal case ({} grains, {:.4} Pa): base row {:.3} (spread {:.3}), \
-             top row {:.3} (spread {:.3}); expected 1 and 0",
+            "Fig. 3, larger-signal case ({} grains, {:.4} Pa), means over {:.3}-{:.3} s (whole \
+             acoustic periods of {:.2} ms): base row {:.3}, top row {:.3}; expected 1 and 0\n  \
+             spread of the per-step values (the column's acoustic ringing) {:.3} and {:.3}; \
+             of their period means {:.3} and {:.3}",
             c.speeds.len(),
             c.signal,
+            c.window.0,
+            c.window.1,
+            c.period * 1e3,
             c.base,
-            c.base_noise,
             c.top,
-            c.top_noise
+            c.base_noise,
+            c.top_noise,
+            c.base_period_spread,
+            c.top_period_spread
         );
     }
     s
@@ -390,8 +432,15 @@ pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
     write_csv(&out.join("fig2_history.csv"), &h, &r.history)?;
     let mut header = vec!["t_s".to_string()];
     header.extend((0..ng).map(|k| format!("v_{k}_m_s")));
-    header.push("base_normalised".into());
-    header.push("top_normalised".into());
+    header.extend(
+        [
+            "base_normalised",
+            "top_normalised",
+            "base_period_mean",
+            "top_period_mean",
+        ]
+        .map(String::from),
+    );
     let h: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
     write_csv(&out.join("fig3_two_way.csv"), &h, &r.two_way_series)?;
     let mut series = Vec::new();
@@ -436,67 +485,63 @@ pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
     };
     write_png(
         &out.join("fig3_pressure.png"),
-        &Plot {
-            title: "Normalised excess pressure (Fig. 3 analogue)".into(),
-            x_label: "t (s)".into(),
-            y_label: "dP / (buoyant weight / area)".into(),
-            series: vec![
-                Series {
-                    name: "base row".into(),
-                    points: col(ng + 1),
-                    mark: Mark::Line,
-                    colour: 0,
-                },
-                Series {
-                    name: "top row".into(),
-                    points: col(ng + 2),
-                    mark: Mark::Line,
-                    colour: 1,
-                },
-            ],
-            log_x: false,
-            log_y: false,
-        },
+        &fig3_plot(
+            "Normalised excess pressure (Fig. 3 analogue)".into(),
+            [col(ng + 1), col(ng + 2), col(ng + 3), col(ng + 4)],
+        ),
     )?;
     if let Some(c) = &r.cloud {
         let n = c.speeds.len();
         let rows: Vec<Vec<f64>> = c
             .series
             .iter()
-            .map(|row| vec![row[0], row[n + 1], row[n + 2]])
+            .map(|row| vec![row[0], row[n + 1], row[n + 2], row[n + 3], row[n + 4]])
             .collect();
         write_csv(
             &out.join("fig3_cloud.csv"),
-            &["t_s", "base_normalised", "top_normalised"],
+            &[
+                "t_s",
+                "base_normalised",
+                "top_normalised",
+                "base_period_mean",
+                "top_period_mean",
+            ],
             &rows,
         )?;
         let col = |k: usize| -> Vec<(f64, f64)> { rows.iter().map(|r| (r[0], r[k])).collect() };
         write_png(
             &out.join("fig3_cloud_pressure.png"),
-            &Plot {
-                title: format!("Fig. 3 analogue, {n} grains"),
-                x_label: "t (s)".into(),
-                y_label: "dP / (buoyant weight / area)".into(),
-                series: vec![
-                    Series {
-                        name: "base row".into(),
-                        points: col(1),
-                        mark: Mark::Line,
-                        colour: 0,
-                    },
-                    Series {
-                        name: "top row".into(),
-                        points: col(2),
-                        mark: Mark::Line,
-                        colour: 1,
-                    },
-                ],
-                log_x: false,
-                log_y: false,
-            },
+            &fig3_plot(
+                format!("Fig. 3 analogue, {n} grains"),
+                [col(1), col(2), col(3), col(4)],
+            ),
         )?;
     }
     std::fs::write(out.join("summary.txt"), table(r)).map_err(|e| IoError::new(out, e))
+}
+
+/// The Fig. 3 plot: the base and top rows at every step (they swing with the column's
+/// acoustic ringing) and their means over the last acoustic period (the settled values).
+fn fig3_plot(title: String, [base, top, base_mean, top_mean]: [Vec<(f64, f64)>; 4]) -> Plot {
+    let line = |name: &str, points, colour| Series {
+        name: name.into(),
+        points,
+        mark: Mark::Line,
+        colour,
+    };
+    Plot {
+        title,
+        x_label: "t (s)".into(),
+        y_label: "dP / (buoyant weight / area)".into(),
+        series: vec![
+            line("base row", base, 0),
+            line("top row", top, 1),
+            line("base row, period mean", base_mean, 2),
+            line("top row, period mean", top_mean, 3),
+        ],
+        log_x: false,
+        log_y: false,
+    }
 }
 
 /// The case's checks (issue 5) and reported figures.
