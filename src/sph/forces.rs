@@ -81,9 +81,16 @@
 //! module returns the rest. The loop is a gather over a fixed-order neighbour list: each
 //! particle writes only its own rates, so it runs in parallel without locks and gives the same
 //! bits for any thread count. Pair terms are antisymmetric, so the internal forces conserve
-//! linear momentum to round-off.
+//! linear momentum to round-off. The loop takes two neighbours per pass in two `f64` lanes
+//! (`lanes` module: SSE2 on x86-64, the same IEEE operations elsewhere), each lane summing its
+//! share of the neighbours and the two shares added at the end; a neighbour outside the kernel
+//! (inside the Verlet skin) or the missing second of an odd list gets `f = 0`, which zeroes
+//! all its terms. That cut the instructions of a step of the 50,000-particle bench tank by
+//! 19 % against one neighbour per pass (`BENCHMARKS.md`); the unit test below checks the
+//! lanes against that scalar loop.
 
 use super::kernel::Wendland;
+use super::lanes::{F2, M2};
 use crate::domain::ImageShifts;
 use crate::neighbor::NeighborList;
 use glam::DVec3;
@@ -197,8 +204,8 @@ impl PressureForm {
 
 /// The moment traces `[tr M_i, tr Mv_i]` of the first `out.len()` points (the fluid) at the
 /// present configuration, a gather over their neighbours in `list` (fluid and dummies). The
-/// same sums, term for term and in the same order, as those [`fluid_rates`] returns, so that
-/// both give the same bits for one configuration.
+/// same sums, term for term, lane for lane and in the same order, as those [`fluid_rates`]
+/// returns, so that both give the same bits for one configuration.
 pub(crate) fn moment_traces(
     list: &NeighborList,
     points: &[Point],
@@ -207,32 +214,74 @@ pub(crate) fn moment_traces(
     c: &PairConstants,
     out: &mut [[f64; 2]],
 ) {
-    let support2 = kernel.support2();
+    let support2 = F2::splat(kernel.support2());
+    let eta2 = F2::splat(c.eta2);
     let volume_form = c.form == PressureForm::Volume;
     out.par_iter_mut().enumerate().for_each(|(i, m_out)| {
-        let xi = points[i].x;
-        let mut tr = 0.0;
-        let mut trv = 0.0;
-        for nb in list.of(i) {
-            let pj = &points[nb.j as usize];
-            let r = xi - (pj.x + shifts.get(nb.image));
-            let r2 = r.length_squared();
-            if r2 >= support2 {
-                continue;
-            }
-            let (_, f) = kernel.w_and_f_inside(r2);
+        let xl = splat3(points[i].x);
+        let nbs = list.of(i);
+        let mut tr = F2::splat(0.0);
+        let mut trv = F2::splat(0.0);
+        let mut k = 0;
+        while k < nbs.len() {
+            let (_, p, r, live) = lane_pair(nbs, k, points, shifts, xl);
+            k += 2;
+            let r2 = length2(r);
+            let inside = r2.lt(support2).and(live);
+            let (_, f) = kernel.w_and_f_lanes(r2);
+            let f = inside.select(f, F2::splat(0.0));
+            let mw = F2::new(p[0].mw, p[1].mw);
             let vj = if volume_form {
-                pj.mw
+                mw
             } else {
-                pj.mw * pj.inv_rs
+                mw * F2::new(p[0].inv_rs, p[1].inv_rs)
             };
             let vf = vj * f;
-            let vfg = vf * (r2 / (r2 + c.eta2));
-            tr -= vf * r2;
-            trv -= vfg * r2;
+            let vfg = vf * (r2 / (r2 + eta2));
+            tr = tr - vf * r2;
+            trv = trv - vfg * r2;
         }
-        *m_out = [tr, trv];
+        *m_out = [tr.sum(), trv.sum()];
     });
+}
+
+/// `|r|^2` lane by lane, as `DVec3::length_squared` orders it.
+#[inline(always)]
+fn length2(r: (F2, F2, F2)) -> F2 {
+    r.0 * r.0 + r.1 * r.1 + r.2 * r.2
+}
+
+/// Neighbours `k` and `k + 1` of `nbs` (the list of the point at `xi`, given as lanes `xl`):
+/// their indices and points, the lanes of `r_ij = x_i - x_j` (with the image shift) along x,
+/// y and z, and which lanes are live (the second is not when an odd list ends at `k`: it
+/// repeats the first, to be masked out).
+#[inline(always)]
+fn lane_pair<'a>(
+    nbs: &[crate::neighbor::Neighbor],
+    k: usize,
+    points: &'a [Point],
+    shifts: &ImageShifts,
+    xl: (F2, F2, F2),
+) -> ([u32; 2], [&'a Point; 2], (F2, F2, F2), M2) {
+    let n0 = &nbs[k];
+    let (n1, live) = match nbs.get(k + 1) {
+        Some(n1) => (n1, M2::new(true, true)),
+        None => (n0, M2::new(true, false)),
+    };
+    let (p0, p1) = (&points[n0.j as usize], &points[n1.j as usize]);
+    let (s0, s1) = (shifts.get(n0.image), shifts.get(n1.image));
+    let r = (
+        xl.0 - (F2::new(p0.x.x, p1.x.x) + F2::new(s0.x, s1.x)),
+        xl.1 - (F2::new(p0.x.y, p1.x.y) + F2::new(s0.y, s1.y)),
+        xl.2 - (F2::new(p0.x.z, p1.x.z) + F2::new(s0.z, s1.z)),
+    );
+    ([n0.j, n1.j], [p0, p1], r, live)
+}
+
+/// `x` as three lanes pairs, each holding its component twice.
+#[inline(always)]
+fn splat3(x: DVec3) -> (F2, F2, F2) {
+    (F2::splat(x.x), F2::splat(x.y), F2::splat(x.z))
 }
 
 /// Rates of the first `acc.len()` points (the fluid): acceleration without the external force
@@ -258,6 +307,8 @@ pub(crate) fn fluid_rates(
     }
 }
 
+/// The pair loop, two neighbours per pass ([`lane_pair`]; `lanes` module doc): each lane sums
+/// its own share of the neighbours, and the two shares are added at the end.
 #[allow(clippy::too_many_arguments)]
 fn rates<const VOLUME: bool>(
     list: &NeighborList,
@@ -269,72 +320,97 @@ fn rates<const VOLUME: bool>(
     drs: &mut [f64],
     moments: &mut [[f64; 4]],
 ) {
-    let support2 = kernel.support2();
+    let support2 = F2::splat(kernel.support2());
     let nf = acc.len() as u32;
+    let zero = F2::splat(0.0);
+    let (eta2, inv_w_dp, mu_sum) = (
+        F2::splat(c.eta2),
+        F2::splat(c.inv_w_dp),
+        F2::splat(c.mu_sum),
+    );
     acc.par_iter_mut()
         .zip(drs.par_iter_mut())
         .zip(moments.par_iter_mut())
         .enumerate()
         .for_each(|(i, ((a_out, d_out), m_out))| {
             let pi = points[i];
-            let mut a = DVec3::ZERO;
-            let mut d = 0.0;
-            let mut tr = 0.0;
-            let mut trv = 0.0;
-            for nb in list.of(i) {
-                let pj = &points[nb.j as usize];
-                let r = pi.x - (pj.x + shifts.get(nb.image));
-                let r2 = r.length_squared();
-                if r2 >= support2 {
-                    // Inside the Verlet skin but outside the kernel.
-                    continue;
-                }
+            let (hci, hcvi) = (F2::splat(pi.hc), F2::splat(pi.hcv));
+            let pvi = F2::splat(pi.pv);
+            let pvi_abs = pvi.abs();
+            let pi_positive = pi.pv > 0.0;
+            let inv_rsi = F2::splat(pi.inv_rs);
+            let (vv, vc, xl) = (splat3(pi.v_visc), splat3(pi.v_cont), splat3(pi.x));
+            let nbs = list.of(i);
+            let (mut ax, mut ay, mut az) = (zero, zero, zero);
+            let (mut d, mut tr, mut trv) = (zero, zero, zero);
+            let mut k = 0;
+            while k < nbs.len() {
+                let (j, [p0, p1], r, live) = lane_pair(nbs, k, points, shifts, xl);
+                k += 2;
+                let r2 = length2(r);
+                // Lanes inside the Verlet skin but outside the kernel, and a repeated last
+                // neighbour, get f = 0, which zeroes every term below.
+                let inside = r2.lt(support2).and(live);
                 // grad W = f r: kept as the scalar f, so that each term below multiplies r
                 // (or a velocity difference) once by a scalar coefficient.
-                let (w, f) = kernel.w_and_f_inside(r2);
+                let (w, f) = kernel.w_and_f_lanes(r2);
+                let f = inside.select(f, zero);
                 // Pair factors of the kernel correction: (c_i + c_j) / 2, with c_j = c_i for
                 // a dummy (1 for both without correction).
-                let (hc, hcv) = if nb.j < nf {
-                    (pj.hc, pj.hcv)
-                } else {
-                    (pi.hc, pi.hcv)
-                };
-                let cp = pi.hc + hc;
-                let cv = pi.hcv + hcv;
+                let fluid = M2::new(j[0] < nf, j[1] < nf);
+                let cp = hci + fluid.select(F2::new(p0.hc, p1.hc), hci);
+                let cv = hcvi + fluid.select(F2::new(p0.hcv, p1.hcv), hcvi);
                 // Eq. (7) pressure term with the tensile correction of Eq. (9). In the volume
                 // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
                 // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
                 // applied after the loop.
-                let sum = pi.pv + pj.pv;
-                let rij = if pi.pv > 0.0 && pj.pv > 0.0 {
-                    0.01 * sum
+                let pvj = F2::new(p0.pv, p1.pv);
+                let sum = pvi + pvj;
+                let both_positive = if pi_positive {
+                    pvj.gt(zero)
                 } else {
-                    0.2 * (pi.pv.abs() + pj.pv.abs())
+                    M2::new(false, false)
                 };
-                let ratio = w * c.inv_w_dp;
+                let rij = both_positive.select(
+                    F2::splat(0.01) * sum,
+                    F2::splat(0.2) * (pvi_abs + pvj.abs()),
+                );
+                let ratio = w * inv_w_dp;
                 let ratio2 = ratio * ratio;
                 let fc = f * cp;
-                let pressure = -pj.mw * (sum + rij * ratio2 * ratio2) * fc;
+                let mw = F2::new(p0.mw, p1.mw);
+                let pressure = (zero - mw) * (sum + rij * ratio2 * ratio2) * fc;
                 // Eq. (8): r . grad W = f r^2, so the term is
                 // `(mu_i + mu_j) V_j f r^2 / (r^2 + eta^2) / rs_i` times the velocity
                 // difference (`1 / rs_i` after the loop in the volume form). The moment terms
                 // (module doc) are `-V_j f r^2` and `-V_j f r^2 r^2 / (r^2 + eta^2)`, summed
                 // as in `moment_traces`.
-                let vj = if VOLUME { pj.mw } else { pj.mw * pj.inv_rs };
-                let vf = vj * f;
-                let vfg = vf * (r2 / (r2 + c.eta2));
-                tr -= vf * r2;
-                trv -= vfg * r2;
-                let visc = if VOLUME {
-                    c.mu_sum * cv * vfg
+                let vj = if VOLUME {
+                    mw
                 } else {
-                    c.mu_sum * cv * vfg * pi.inv_rs
+                    mw * F2::new(p0.inv_rs, p1.inv_rs)
                 };
-                a += pressure * r + visc * (pi.v_visc - pj.v_visc);
+                let vf = vj * f;
+                let vfg = vf * (r2 / (r2 + eta2));
+                tr = tr - vf * r2;
+                trv = trv - vfg * r2;
+                let visc = if VOLUME {
+                    mu_sum * cv * vfg
+                } else {
+                    mu_sum * cv * vfg * inv_rsi
+                };
+                ax = ax + (pressure * r.0 + visc * (vv.0 - F2::new(p0.v_visc.x, p1.v_visc.x)));
+                ay = ay + (pressure * r.1 + visc * (vv.1 - F2::new(p0.v_visc.y, p1.v_visc.y)));
+                az = az + (pressure * r.2 + visc * (vv.2 - F2::new(p0.v_visc.z, p1.v_visc.z)));
                 // Eq. (6), with m_j (paper) or V_j (volume form, times rs_i after the loop), and
                 // the pressure term's correction (the conjugate pair).
-                d += pj.mw * fc * (pi.v_cont - pj.v_cont).dot(r);
+                let dot = (vc.0 - F2::new(p0.v_cont.x, p1.v_cont.x)) * r.0
+                    + (vc.1 - F2::new(p0.v_cont.y, p1.v_cont.y)) * r.1
+                    + (vc.2 - F2::new(p0.v_cont.z, p1.v_cont.z)) * r.2;
+                d = d + mw * fc * dot;
             }
+            let a = DVec3::new(ax.sum(), ay.sum(), az.sum());
+            let (d, tr, trv) = (d.sum(), tr.sum(), trv.sum());
             *a_out = if VOLUME { a * pi.inv_rs } else { a } + c.gravity;
             *d_out = if VOLUME { d / pi.inv_rs } else { d };
             *m_out = [tr, trv, m_out[0], m_out[1]];
@@ -344,6 +420,189 @@ fn rates<const VOLUME: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::Domain;
+    use crate::neighbor::CellGrid;
+    use rand::{RngExt, SeedableRng};
+
+    /// The pair loop one neighbour at a time, in plain scalar code: the reference of the
+    /// two-lane loop (the same terms; only the order of the sums differs).
+    fn scalar_rates(
+        list: &NeighborList,
+        points: &[Point],
+        shifts: &ImageShifts,
+        kernel: &Wendland,
+        c: &PairConstants,
+        nf: usize,
+    ) -> Vec<(DVec3, f64, [f64; 2])> {
+        let volume = c.form == PressureForm::Volume;
+        (0..nf)
+            .map(|i| {
+                let pi = points[i];
+                let (mut a, mut d, mut tr, mut trv) = (DVec3::ZERO, 0.0, 0.0, 0.0);
+                for nb in list.of(i) {
+                    let pj = &points[nb.j as usize];
+                    let r = pi.x - (pj.x + shifts.get(nb.image));
+                    let r2 = r.length_squared();
+                    if r2 >= kernel.support2() {
+                        continue;
+                    }
+                    let (w, f) = kernel.w_and_f_inside(r2);
+                    let (hc, hcv) = if (nb.j as usize) < nf {
+                        (pj.hc, pj.hcv)
+                    } else {
+                        (pi.hc, pi.hcv)
+                    };
+                    let (cp, cv) = (pi.hc + hc, pi.hcv + hcv);
+                    let sum = pi.pv + pj.pv;
+                    let rij = if pi.pv > 0.0 && pj.pv > 0.0 {
+                        0.01 * sum
+                    } else {
+                        0.2 * (pi.pv.abs() + pj.pv.abs())
+                    };
+                    let ratio = w * c.inv_w_dp;
+                    let fc = f * cp;
+                    let pressure = -pj.mw * (sum + rij * ratio.powi(4)) * fc;
+                    let vj = if volume { pj.mw } else { pj.mw * pj.inv_rs };
+                    let vfg = vj * f * r2 / (r2 + c.eta2);
+                    tr -= vj * f * r2;
+                    trv -= vfg * r2;
+                    let visc = c.mu_sum * cv * vfg * if volume { 1.0 } else { pi.inv_rs };
+                    a += pressure * r + visc * (pi.v_visc - pj.v_visc);
+                    d += pj.mw * fc * (pi.v_cont - pj.v_cont).dot(r);
+                }
+                let a = if volume { a * pi.inv_rs } else { a } + c.gravity;
+                let d = if volume { d / pi.inv_rs } else { d };
+                (a, d, [tr, trv])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn two_lane_pair_loop_matches_the_scalar_reference() {
+        // A jittered lattice in a box periodic in x and y, the lowest layers "dummies" (index
+        // nf and above), pressures of both signs so that both branches of Eq. (9) occur,
+        // and odd and even neighbour counts.
+        let dp = 0.004;
+        let h = 0.005;
+        let (nx, ny, nz) = (7, 6, 7);
+        let domain = Domain::new(
+            DVec3::ZERO,
+            DVec3::new(nx as f64 * dp, ny as f64 * dp, nz as f64 * dp),
+            [true, true, false],
+        )
+        .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut jitter = |s: f64| {
+            DVec3::new(
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+            )
+        };
+        let mut fluid = Vec::new();
+        let mut dummies = Vec::new();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let x = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dp
+                        + jitter(0.2 * dp);
+                    if k < 2 {
+                        dummies.push(x)
+                    } else {
+                        fluid.push(x)
+                    }
+                }
+            }
+        }
+        let nf = fluid.len();
+        let positions: Vec<DVec3> = fluid.iter().chain(&dummies).copied().collect();
+        let kernel = Wendland::new(h);
+        let mut grid = CellGrid::new(&domain, 2.0 * h + 0.0005).unwrap();
+        grid.bin(&positions);
+        let mut list = NeighborList::new();
+        let nf32 = nf as u32;
+        list.build(&grid, &positions, false, |i, j, _| i < nf32 || j < nf32);
+        assert!((0..nf).any(|i| !list.of(i).len().is_multiple_of(2)));
+        assert!((0..nf).any(|i| list.of(i).len().is_multiple_of(2)));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let points: Vec<Point> = positions
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| {
+                let rs = 1000.0 * rng.random_range(0.4..1.0);
+                let m = rs * dp * dp * dp;
+                let v = DVec3::new(
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-0.1..0.1),
+                );
+                let p = rng.random_range(-2e3..2e4);
+                Point {
+                    x,
+                    v_visc: v,
+                    v_cont: if k < nf { v * 0.9 } else { DVec3::ZERO },
+                    mw: m,
+                    inv_rs: 1.0 / rs,
+                    pv: p,
+                    hc: 0.5 * rng.random_range(0.95..1.1),
+                    hcv: 0.5 * rng.random_range(0.95..1.1),
+                }
+            })
+            .collect();
+        let shifts = ImageShifts::new(&domain);
+        for form in [PressureForm::Volume, PressureForm::Paper] {
+            let points: Vec<Point> = points
+                .iter()
+                .map(|p| {
+                    let rs = 1.0 / p.inv_rs;
+                    let m = p.mw;
+                    Point {
+                        mw: form.mw(m, rs),
+                        pv: form.pv(p.pv, rs),
+                        ..*p
+                    }
+                })
+                .collect();
+            let c = PairConstants {
+                mu_sum: 1.2,
+                eta2: 0.01 * h * h,
+                inv_w_dp: 1.0 / kernel.w_and_f(dp * dp).0,
+                gravity: DVec3::new(0.0, 0.0, -294.3),
+                form,
+            };
+            let mut acc = vec![DVec3::ZERO; nf];
+            let mut drs = vec![0.0; nf];
+            let mut moments = vec![[0.0; 4]; nf];
+            fluid_rates(
+                &list,
+                &points,
+                &shifts,
+                &kernel,
+                &c,
+                &mut acc,
+                &mut drs,
+                &mut moments,
+            );
+            let mut traces = vec![[0.0; 2]; nf];
+            moment_traces(&list, &points, &shifts, &kernel, &c, &mut traces);
+            let reference = scalar_rates(&list, &points, &shifts, &kernel, &c, nf);
+            let scale_a = reference.iter().map(|r| r.0.length()).fold(0.0, f64::max);
+            let scale_d = reference.iter().map(|r| r.1.abs()).fold(0.0, f64::max);
+            for i in 0..nf {
+                let (a, d, m) = reference[i];
+                assert!((acc[i] - a).length() < 1e-12 * scale_a, "{form:?} a {i}");
+                assert!((drs[i] - d).abs() < 1e-12 * scale_d, "{form:?} d {i}");
+                for k in 0..2 {
+                    assert!(
+                        (moments[i][k] - m[k]).abs() < 1e-12 * m[k].abs(),
+                        "{form:?} m {i}"
+                    );
+                    // The separate pass is the same sums in the same order: the same bits.
+                    assert_eq!(traces[i][k], moments[i][k]);
+                }
+            }
+        }
+    }
 
     #[test]
     fn correction_factor_is_bounded_continuous_and_off_where_truncated() {

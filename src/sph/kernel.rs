@@ -7,6 +7,7 @@
 //! `dW/dr = -5 alpha_D q (1 - q/2)^3 / h`, so `grad_i W = -5 alpha_D / h^2 (1 - q/2)^3 r_ij`
 //! (units 1/m^4): no division by `r`, hence no special case at `r = 0`.
 
+use super::lanes::F2;
 use glam::DVec3;
 
 /// The Wendland kernel for one smoothing length, with its constants precomputed.
@@ -94,6 +95,19 @@ impl Wendland {
         let t = 1.0 - 0.5 * q;
         let t3 = t * t * t;
         (self.alpha * t3 * t * (1.0 + 2.0 * q), self.grad_factor * t3)
+    }
+
+    /// [`Wendland::w_and_f_inside`] for two squared distances at once, the same operations in
+    /// the same order (so the same bits) lane by lane.
+    #[inline(always)]
+    pub(crate) fn w_and_f_lanes(&self, r2: F2) -> (F2, F2) {
+        let q = r2.sqrt() * F2::splat(self.inv_h);
+        let t = F2::splat(1.0) - F2::splat(0.5) * q;
+        let t3 = t * t * t;
+        (
+            F2::splat(self.alpha) * t3 * t * (F2::splat(1.0) + F2::splat(2.0) * q),
+            F2::splat(self.grad_factor) * t3,
+        )
     }
 
     /// `grad_i W(|r_ij|, h)` (1/m^4) for `r_ij = x_i - x_j`.
