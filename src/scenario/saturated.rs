@@ -86,18 +86,7 @@ impl Saturation {
         if done >= self.resettle_steps {
             return Ok(deposit.clone());
         }
-        let mut config = DemConfig::new(deposit.domain, self.dt_dem);
-        config.law = self.law;
-        config.gravity = gravity;
-        config.local_damping = self.resettle_damping;
-        let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?;
-        let mut dem = DemSystem::from_state(
-            config,
-            deposit.library.clone(),
-            deposit.state.clone(),
-            vec![base],
-        )?;
-        dem.restore_contacts(&deposit.contacts)?;
+        let mut dem = self.grains(deposit, deposit.domain, gravity, self.resettle_damping)?;
         dem.steps(self.resettle_steps - done);
         let mut state = dem.state().clone();
         state.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
@@ -115,6 +104,31 @@ impl Saturation {
             }),
             ..deposit.clone()
         })
+    }
+
+    /// The grains of `deposit` in `domain` over the fixed base wall z = 0, under `gravity`
+    /// with PFC local damping `damping`, this saturation's law and step, its contact history
+    /// restored.
+    fn grains(
+        &self,
+        deposit: &Deposit,
+        domain: Domain,
+        gravity: DVec3,
+        damping: f64,
+    ) -> Result<DemSystem, CouplingError> {
+        let mut config = DemConfig::new(domain, self.dt_dem);
+        config.law = self.law;
+        config.gravity = gravity;
+        config.local_damping = damping;
+        let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?;
+        let mut dem = DemSystem::from_state(
+            config,
+            deposit.library.clone(),
+            deposit.state.clone(),
+            vec![base],
+        )?;
+        dem.restore_contacts(&deposit.contacts)?;
+        Ok(dem)
     }
 
     /// The coupled system over `deposit` (grains `motion`), and the height of the free surface.
@@ -140,17 +154,7 @@ impl Saturation {
             deposit.domain.periodic(),
         )
         .map_err(|e| CouplingError::Dem(e.into()))?;
-        let mut config = DemConfig::new(domain, self.dt_dem);
-        config.law = self.law;
-        config.gravity = g;
-        let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?;
-        let mut dem = DemSystem::from_state(
-            config,
-            deposit.library.clone(),
-            deposit.state.clone(),
-            vec![base],
-        )?;
-        dem.restore_contacts(&deposit.contacts)?;
+        let dem = self.grains(&deposit, domain, g, 0.0)?;
         let params = SphParams {
             form: PressureForm::Volume,
             ..self.sph

@@ -178,37 +178,23 @@ mod imp {
     }
 }
 
-impl std::ops::Add for F2 {
-    type Output = F2;
-    #[inline(always)]
-    fn add(self, o: F2) -> F2 {
-        F2::add(self, o)
-    }
+/// The operator for a lane-wise method of the same name (the inherent method is the one called).
+macro_rules! lane_operator {
+    ($op:ident, $f:ident) => {
+        impl std::ops::$op for F2 {
+            type Output = F2;
+            #[inline(always)]
+            fn $f(self, o: F2) -> F2 {
+                F2::$f(self, o)
+            }
+        }
+    };
 }
 
-impl std::ops::Sub for F2 {
-    type Output = F2;
-    #[inline(always)]
-    fn sub(self, o: F2) -> F2 {
-        F2::sub(self, o)
-    }
-}
-
-impl std::ops::Mul for F2 {
-    type Output = F2;
-    #[inline(always)]
-    fn mul(self, o: F2) -> F2 {
-        F2::mul(self, o)
-    }
-}
-
-impl std::ops::Div for F2 {
-    type Output = F2;
-    #[inline(always)]
-    fn div(self, o: F2) -> F2 {
-        F2::div(self, o)
-    }
-}
+lane_operator!(Add, add);
+lane_operator!(Sub, sub);
+lane_operator!(Mul, mul);
+lane_operator!(Div, div);
 
 #[cfg(test)]
 mod tests {
