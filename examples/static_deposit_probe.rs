@@ -9,7 +9,8 @@
 //! ```
 //!
 //! With `DEPOSIT` (a deposit file, e.g. `fixtures/deposit_1200_resettled.json`) that deposit
-//! is used as it is instead of the tiled fixture (`NX` is then ignored).
+//! is used as it is instead of the tiled fixture (`NX` is then ignored); a seventh argument sets
+//! the DEM sub-steps per SPH step (default 2: the SPH step is that many DEM steps of 6e-7 s).
 use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;
@@ -31,6 +32,9 @@ fn main() {
     };
     let mut sat = Saturation::paper();
     sat.resettle_steps = resettle;
+    if let Some(n) = a.get(6) {
+        sat.substeps = n.parse().unwrap();
+    }
     let t = std::time::Instant::now();
     let (mut sim, surface) = sat.build(&d, GrainMotion::Held).unwrap();
     println!(

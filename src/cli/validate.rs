@@ -130,16 +130,12 @@ fn static_deposit(
     out: &Path,
     from: Option<PathBuf>,
 ) -> Result<Summary, Box<dyn std::error::Error>> {
-    use quicksand::scenario::saturated::{Saturation, tiled};
+    use quicksand::scenario::saturated::Saturation;
     use validate::static_deposit as case;
-    let d = match from {
-        Some(p) => Deposit::load(&p)?,
-        None => tiled(
-            &Deposit::load(Path::new("fixtures/deposit_300_12mm.json"))?,
-            3,
-            3,
-        )?,
-    };
+    // The committed 300-block fixture tiled 3 x 3 and re-settled under its fluid's buoyancy
+    // (`quicksand resettle fixtures/deposit_300_12mm.json fixtures/deposit_2700_resettled.json
+    // --tile 3x3 --steps 60000`, 30 minutes on one thread), so that the run starts coupled.
+    let d = Deposit::load(&from.unwrap_or_else(|| "fixtures/deposit_2700_resettled.json".into()))?;
     println!(
         "static saturated deposit: {} grains, {:.1} x {:.1} mm, height {:.1} mm; 0.05 s at 30 g \
          (long: tens of minutes)",
