@@ -74,3 +74,26 @@ fn a_reduced_saturated_deposit_stays_at_rest() {
     );
     assert!(r.max_imbalance < 1e-12, "{}", r.max_imbalance);
 }
+
+/// The full validation's input (`quicksand validate static-deposit`): the 300-block fixture
+/// tiled 3 x 3 and re-settled as the validation's saturation would do it, so that it does not
+/// repeat the 30 minutes of re-settling.
+#[test]
+fn the_validation_deposit_is_the_fixture_tiled_and_resettled() {
+    let path = |name: &str| format!("{}/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+    let d = Deposit::load(Path::new(&path("deposit_2700_resettled.json"))).unwrap();
+    let source = tiled(
+        &Deposit::load(Path::new(&path("deposit_300_12mm.json"))).unwrap(),
+        3,
+        3,
+    )
+    .unwrap();
+    assert_eq!(d.spec, source.spec);
+    assert_eq!(d.domain, source.domain);
+    assert_eq!(d.state.id, source.state.id);
+    assert_eq!(d.state.shape, source.state.shape);
+    let mut sat = Saturation::paper();
+    sat.resettle_steps = 60_000;
+    assert_eq!(sat.steps_done(&d), 60_000);
+    assert!(d.state.velocity.iter().all(|v| v.length() == 0.0));
+}
