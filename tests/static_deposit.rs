@@ -23,22 +23,29 @@ use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::validate::static_deposit::{StaticRun, run, table};
 use std::path::Path;
 
-#[test]
-fn a_reduced_saturated_deposit_stays_at_rest() {
+/// The committed deposit `name`, checked to be the 300-block fixture tiled `n x n` (the same
+/// spec, box, grain ids and shapes; the re-settling moved the grains).
+fn tiled_fixture(name: &str, n: usize) -> Deposit {
     let path = |name: &str| format!("{}/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
-    let d = Deposit::load(Path::new(&path("deposit_1200_resettled.json"))).unwrap();
-    let mut sat = Saturation::paper();
-    sat.resettle_steps = 60_000;
-    // The fixture is the 300-block one tiled 2 x 2 and re-settled as `sat` would do it.
+    let d = Deposit::load(Path::new(&path(name))).unwrap();
     let source = tiled(
         &Deposit::load(Path::new(&path("deposit_300_12mm.json"))).unwrap(),
-        2,
-        2,
+        n,
+        n,
     )
     .unwrap();
     assert_eq!(d.spec, source.spec);
     assert_eq!(d.domain, source.domain);
     assert_eq!(d.state.id, source.state.id);
+    assert_eq!(d.state.shape, source.state.shape);
+    d
+}
+
+#[test]
+fn a_reduced_saturated_deposit_stays_at_rest() {
+    let d = tiled_fixture("deposit_1200_resettled.json", 2);
+    let mut sat = Saturation::paper();
+    sat.resettle_steps = 60_000;
     assert_eq!(
         d.resettled,
         Some(Resettled {
@@ -80,18 +87,7 @@ fn a_reduced_saturated_deposit_stays_at_rest() {
 /// repeat the 30 minutes of re-settling.
 #[test]
 fn the_validation_deposit_is_the_fixture_tiled_and_resettled() {
-    let path = |name: &str| format!("{}/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
-    let d = Deposit::load(Path::new(&path("deposit_2700_resettled.json"))).unwrap();
-    let source = tiled(
-        &Deposit::load(Path::new(&path("deposit_300_12mm.json"))).unwrap(),
-        3,
-        3,
-    )
-    .unwrap();
-    assert_eq!(d.spec, source.spec);
-    assert_eq!(d.domain, source.domain);
-    assert_eq!(d.state.id, source.state.id);
-    assert_eq!(d.state.shape, source.state.shape);
+    let d = tiled_fixture("deposit_2700_resettled.json", 3);
     let mut sat = Saturation::paper();
     sat.resettle_steps = 60_000;
     assert_eq!(sat.steps_done(&d), 60_000);

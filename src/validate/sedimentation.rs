@@ -249,7 +249,8 @@ pub struct Fig3 {
 /// Releasing the grains loads the column with their drag at once, a step load, so the column
 /// rings in its slowest acoustic mode ([`Sedimentation::acoustic_period`], 4.8 ms) about the
 /// new equilibrium: measured, the base value swings between about 0.1 and 1.9 for 0.1 s
-/// (viscosity damps it over about 0.3 s). Sampled at a few milliseconds this rings aliases
+/// (its amplitude falls only from 1.1 to 0.6 of the signal in 0.3 s). Sampled at a few
+/// milliseconds this ringing aliases
 /// into a slow swing (every 5 ms: a rise to 1.9 at 0.06 s, a beat of 0.13 s). So the window
 /// is a whole number of periods ending at the end of the run, as long as fits in the last
 /// `1 - window_from` of it, and the series carry the means over the last period too.
