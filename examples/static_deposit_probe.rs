@@ -11,6 +11,10 @@
 //! With `DEPOSIT` (a deposit file, e.g. `fixtures/deposit_1200_resettled.json`) that deposit
 //! is used as it is instead of the tiled fixture (`NX` is then ignored); a seventh argument sets
 //! the DEM sub-steps per SPH step (default 2: the SPH step is that many DEM steps of 6e-7 s).
+//!
+//! Environment: `PROBE_DETAIL=1` adds, per report, the rms excess and its lateral part and the
+//! fluid's and grains' mean vertical velocity per row; `PROBE_FINE=FROM:EVERY` reports every
+//! EVERY steps from step FROM (how the 7 kHz mode of issue 5 was found: `step` module doc).
 use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;
@@ -60,10 +64,21 @@ fn main() {
     };
     let damp = (-sim.dt() / 2e-4).exp();
     let mut p0 = rowp(&sim);
+    let mut pp0 = sim.fluid().pressure.clone();
+    let detail = std::env::var("PROBE_DETAIL").is_ok();
+    // `PROBE_FINE=FROM:EVERY` reports every EVERY steps from step FROM on.
+    let (fine_from, fine_every) = std::env::var("PROBE_FINE")
+        .ok()
+        .and_then(|v| {
+            let (a, b) = v.split_once(':')?;
+            Some((a.parse::<u64>().ok()?, b.parse::<u64>().ok()?.max(1)))
+        })
+        .unwrap_or((u64::MAX, 400));
     for k in 0..held_steps + free_steps {
         if k == held_steps {
             sim.set_grain_motion(GrainMotion::Free);
             p0 = rowp(&sim);
+            pp0 = sim.fluid().pressure.clone();
         }
         if let Err(e) = sim.step() {
             println!("step {k}: {e}");
@@ -72,7 +87,8 @@ fn main() {
         if k < held_steps.min(1666) {
             sim.fluid_mut().velocity.iter_mut().for_each(|v| *v *= damp);
         }
-        if k % 400 == 0 || k + 1 == held_steps + free_steps {
+        let every = if k >= fine_from { fine_every } else { 400 };
+        if k % every == 0 || k + 1 == held_steps + free_steps {
             let p = rowp(&sim);
             let ex: Vec<String> = p
                 .iter()
@@ -93,7 +109,60 @@ fn main() {
                 vg,
                 ex.join(" ")
             );
+            if detail {
+                print_detail(&sim, &pp0, nrow, dp);
+            }
         }
     }
     println!("wall {:.1} s", t.elapsed().as_secs_f64());
+}
+
+/// With `PROBE_DETAIL` set: the rms of the per-particle excess and of its part off the row
+/// means (a lateral mode), and the fluid's and the grains' mean vertical velocity per 4 mm
+/// layer (um/s).
+fn print_detail(sim: &quicksand::step::Simulation, pp0: &[f64], nrow: usize, dp: f64) {
+    let f = sim.fluid();
+    let mut rs = vec![0.0; nrow];
+    let mut rc = vec![0usize; nrow];
+    let mut fv = vec![0.0; nrow];
+    let row = |z: f64| ((z / dp).floor().max(0.0) as usize).min(nrow - 1);
+    let excess = |i: usize| f.pressure[i] - pp0[i];
+    for (i, x) in f.position.iter().enumerate() {
+        let k = row(x.z);
+        rs[k] += excess(i);
+        fv[k] += f.velocity[i].z;
+        rc[k] += 1;
+    }
+    let mut resid = 0.0f64;
+    let mut total = 0.0f64;
+    for (i, x) in f.position.iter().enumerate() {
+        let k = row(x.z);
+        let e = excess(i);
+        total += e * e;
+        let r = e - rs[k] / rc[k].max(1) as f64;
+        resid += r * r;
+    }
+    let st = sim.dem().state();
+    let mut gv = vec![0.0; nrow];
+    let mut gc = vec![0usize; nrow];
+    for k in 0..st.len() {
+        let l = row(st.position[k].z);
+        gv[l] += st.velocity[k].z;
+        gc[l] += 1;
+    }
+    let n = f.len() as f64;
+    let fmt = |v: &[f64], c: &[usize]| {
+        v.iter()
+            .zip(c)
+            .map(|(a, &b)| format!("{:.2}", 1e6 * a / b.max(1) as f64))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    println!(
+        "    excess rms {:.3} Pa, lateral rms {:.3} Pa; fluid vz {}; grain vz {}",
+        (total / n).sqrt(),
+        (resid / n).sqrt(),
+        fmt(&fv, &rc),
+        fmt(&gv, &gc)
+    );
 }

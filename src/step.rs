@@ -1,15 +1,28 @@
 //! The coupled loop of paper Section 2.4: [`Simulation`] owns the fluid, its walls, the grains
 //! and the exchange between them, and [`Simulation::step`] is the one loop.
 //!
-//! One step, of `dt_sph = N dt_dem`:
-//! 1. porosity at the fluid particles (Eq. 10), fluid velocity and porosity at the grains
-//!    (Eqs. 20-21), interaction forces (Eqs. 19, 22-25) and their reaction on the fluid
-//!    (Eq. 26 corrected): [`Exchange::exchange`], from the positions and velocities of time `t`;
-//! 2. the drag relaxation limits checked against the step (explicit coupling must resolve them);
-//! 3. one SPH step with the reaction held over it ([`Solver::step`]): the fluid receives the
-//!    impulse `f_i dt_sph`;
-//! 4. N DEM sub-steps with the interaction forces held ([`DemSystem::set_external_forces`]):
-//!    the grains receive `F_a N dt_dem`, the opposite of the fluid's impulse.
+//! One step, of `dt_sph = N dt_dem`, from the positions and velocities of time `t`:
+//! 1. fluid velocity and porosity at the grains (Eqs. 20-21), interaction forces (Eqs. 19,
+//!    22-25) and their reaction on the fluid (Eq. 26 corrected): [`Exchange::interaction`],
+//!    and the drag relaxation limits checked against the step (explicit coupling must resolve
+//!    them);
+//! 2. N DEM sub-steps with the interaction forces held ([`DemSystem::set_external_forces`]):
+//!    the grains receive `F_a N dt_dem` and reach time `t + dt_sph`;
+//! 3. porosity at the fluid particles (Eq. 10) from the grains' new positions
+//!    ([`Exchange::porosity_field`]);
+//! 4. one SPH step with the reaction held over it ([`Solver::step`]): the fluid receives the
+//!    impulse `f_i dt_sph`, the opposite of the grains'.
+//!
+//! Why the porosity follows the DEM sub-steps (the paper's Section 2.4 computes it first): the
+//! fluid's pressure depends on the grains' positions through Eq. 10 (`rho = rs / n`), and the
+//! SPH step evaluates its end-of-step pressure, which the next step's first kick uses, at time
+//! `t + dt_sph`. With the porosity of time `t` that pressure lags the grains by one step, and
+//! a restoring force that lags by `tau` anti-damps an oscillation of angular frequency `w` at
+//! about `w^2 tau / 2` times the grains' share of its stiffness. In a saturated deposit the
+//! column's acoustic modes (about 7 kHz in the 19 mm validation deposit) then grew at about
+//! 340 /s, which is `w^2 dt_sph / 2` times 0.3 (issue 5, `examples/static_deposit_probe.rs`).
+//! With the porosity at `t + dt_sph` the pressure and the grains are at the same time level.
+//! Held grains do not move: their porosity is computed afresh at the start of each step.
 //!
 //! So the exchange conserves momentum exactly (to round-off) over each step. Grains may be
 //! held (the porous block, the reference run of the sedimentation pressure): then the DEM is
@@ -116,6 +129,10 @@ pub struct Simulation {
     diameter: Vec<f64>,
     forces: Vec<DVec3>,
     last: Option<ExchangeStats>,
+    /// Particles floored by the last porosity pass, and whether that pass saw the present
+    /// grain positions and fluid positions (false after a mutable borrow of either).
+    floored: usize,
+    porosity_fresh: bool,
     times: StageTimes,
     steps: u64,
 }
@@ -176,6 +193,8 @@ impl Simulation {
             diameter,
             forces: Vec::new(),
             last: None,
+            floored: 0,
+            porosity_fresh: false,
             times: StageTimes::default(),
             steps: 0,
         };
@@ -206,6 +225,7 @@ impl Simulation {
 
     /// The fluid, mutable (e.g. to damp a start-up transient); keep its lengths.
     pub fn fluid_mut(&mut self) -> &mut FluidState {
+        self.porosity_fresh = false;
         &mut self.fluid
     }
 
@@ -226,6 +246,7 @@ impl Simulation {
 
     /// The grains, mutable.
     pub fn dem_mut(&mut self) -> &mut DemSystem {
+        self.porosity_fresh = false;
         &mut self.dem
     }
 
@@ -264,6 +285,12 @@ impl Simulation {
     /// fluid step means the run diverged.
     pub fn step(&mut self) -> Result<(), CouplingError> {
         let t0 = Instant::now();
+        // Held grains: Eq. 10 afresh at the fluid's present positions. Free grains: the pass
+        // that followed the last DEM sub-steps, carried along its gradient by the fluid step
+        // (unless something was changed since).
+        if self.config.grains == GrainMotion::Held || !self.porosity_fresh {
+            self.porosity_pass()?;
+        }
         let st = self.dem.state();
         let view = GrainsView {
             position: &st.position,
@@ -272,27 +299,52 @@ impl Simulation {
             diameter: &self.diameter,
             mass: &st.mass,
         };
-        // Porosity and the reaction are derived fields, recomputed at every step: a refusal
-        // below leaves the state (positions, velocities, densities) as it was.
-        let stats = self.exchange.exchange(&mut self.fluid, &view)?;
+        // The reaction is a derived field, recomputed at every step: a refusal below leaves
+        // the state (positions, velocities, densities) as it was.
+        let stats = self
+            .exchange
+            .interaction(&mut self.fluid, &view, self.floored)?;
         self.last = Some(stats);
         self.check_relaxation(&stats)?;
         let t1 = Instant::now();
-        let dt = self.dt();
-        self.sph.step(&mut self.fluid, &mut self.walls, dt)?;
-        let t2 = Instant::now();
         if self.config.grains == GrainMotion::Free {
             self.forces.clear();
             self.forces
                 .extend(self.exchange.grains().iter().map(|g| g.force));
             self.dem.set_external_forces(&self.forces)?;
             self.dem.steps(self.config.substeps as u64);
+            // The fluid's end-of-step pressure must see the grains where they now are
+            // (module doc, step 3).
+            let tp = Instant::now();
+            self.porosity_pass()?;
+            self.times.exchange += tp.elapsed();
+            self.times.dem += tp - t1;
         }
+        let t2 = Instant::now();
+        let dt = self.dt();
+        self.sph.step(&mut self.fluid, &mut self.walls, dt)?;
         let t3 = Instant::now();
         self.times.exchange += t1 - t0;
-        self.times.sph += t2 - t1;
-        self.times.dem += t3 - t2;
+        if self.config.grains == GrainMotion::Held {
+            self.times.dem += t2 - t1;
+        }
+        self.times.sph += t3 - t2;
         self.steps += 1;
+        Ok(())
+    }
+
+    /// Eq. 10 at the fluid particles from the grains' present positions.
+    fn porosity_pass(&mut self) -> Result<(), CouplingError> {
+        let st = self.dem.state();
+        let view = GrainsView {
+            position: &st.position,
+            velocity: &st.velocity,
+            volume: &self.volume,
+            diameter: &self.diameter,
+            mass: &st.mass,
+        };
+        self.floored = self.exchange.porosity_field(&mut self.fluid, &view)?;
+        self.porosity_fresh = true;
         Ok(())
     }
 

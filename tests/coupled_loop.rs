@@ -1,5 +1,6 @@
-//! The coupled loop's contracts: bit-identical results for any thread count, and steps the
-//! explicit exchange cannot resolve refused with the limit named.
+//! The coupled loop's contracts: bit-identical results for any thread count, steps the
+//! explicit exchange cannot resolve refused with the limit named, and a grain-laden acoustic
+//! wave that loses energy as the model's continuum equations say it must.
 
 use quicksand::scenario::sedimentation::Sedimentation;
 use quicksand::step::{CouplingError, GrainMotion};
@@ -81,4 +82,108 @@ fn a_step_beyond_the_fluid_cfl_limit_is_refused_at_build() {
     };
     let e = case.build(GrainMotion::Held).unwrap_err().to_string();
     assert!(e.contains("cfl") || e.contains("CFL"), "{e}");
+}
+
+/// Mechanical energy (J) of the coupled system: the fluid's kinetic energy and its elastic
+/// energy `V p^2 / (2 rho0 c_s^2)` per particle (second order in the density change; `V` the
+/// particle's fluid volume `m / rho`), and the grains' kinetic energy.
+fn mechanical_energy(sim: &quicksand::step::Simulation, rho0: f64, c_s: f64) -> f64 {
+    let f = sim.fluid();
+    let fluid: f64 = (0..f.len())
+        .map(|i| {
+            0.5 * f.mass[i] * f.velocity[i].length_squared()
+                + f.mass[i] / f.density[i] * f.pressure[i].powi(2) / (2.0 * rho0 * c_s * c_s)
+        })
+        .sum();
+    let g = sim.dem().state();
+    let grains: f64 = (0..g.len())
+        .map(|k| 0.5 * g.mass[k] * g.velocity[k].length_squared())
+        .sum();
+    fluid + grains
+}
+
+/// The largest mechanical energy in each block of 300 steps (about 10 periods of the wave),
+/// relative to the start, for a standing acoustic wave in a periodic 24 mm box of fluid
+/// (c_s 500 m/s, mu 6 Pa s) laden with free grains (a cubic lattice of 1.9 mm spheres 2 mm
+/// apart, porosity 0.55, no contacts, no gravity), grains and fluid started together at
+/// `1 mm/s sin(2 pi z / L)`. SPH step 1.2e-6 s (2 DEM sub-steps), within the CFL limit
+/// (1.85e-6 s) and half the fluid's drag relaxation time (1.6e-6 s).
+fn laden_acoustic_wave_energy() -> Vec<f64> {
+    use glam::DVec3;
+    use quicksand::coupling::exchange::ExchangeParams;
+    use quicksand::dem::{DemConfig, DemSystem, GrainInit, ShapeLibrary};
+    use quicksand::domain::Domain;
+    use quicksand::scenario::fill::{fluid_at_pressure, lattice_points, porosity_of};
+    use quicksand::sph::{SphParams, Tait, WallSet};
+    use quicksand::step::{CoupledConfig, Simulation};
+    let l = 0.024;
+    let (rho0, c_s) = (1000.0, 500.0);
+    let domain = Domain::new(DVec3::ZERO, DVec3::splat(l), [true; 3]).unwrap();
+    let params = SphParams {
+        c_s,
+        mu: 6.0,
+        gravity: DVec3::ZERO,
+        ..SphParams::paper()
+    };
+    let mut library = ShapeLibrary::new();
+    let shape = library.add_sphere(0.00095).unwrap();
+    let mut inits = Vec::new();
+    for k in 0..12 {
+        for j in 0..12 {
+            for i in 0..12 {
+                let x = (DVec3::new(i as f64, j as f64, k as f64) + 0.5) * 0.002;
+                inits.push(GrainInit::at_rest(inits.len() as u64, shape, x, 2650.0));
+            }
+        }
+    }
+    let mut config = DemConfig::new(domain, 6e-7);
+    config.gravity = DVec3::ZERO;
+    let dem = DemSystem::new(config, library, &inits, Vec::new()).unwrap();
+    let exchange = ExchangeParams::default();
+    let points = lattice_points(&domain, params.dp, 0.0, l);
+    let porosity = porosity_of(&domain, &params, &dem, &points, exchange, &[]).unwrap();
+    let eos = Tait::new(rho0, c_s);
+    let fluid = fluid_at_pressure(points, porosity, params.dp, &eos, |_| 0.0).unwrap();
+    let config = CoupledConfig {
+        substeps: 2,
+        exchange,
+        ..CoupledConfig::default()
+    };
+    let mut sim = Simulation::new(params, fluid, WallSet::none(), dem, config, Vec::new()).unwrap();
+    let wave = |x: DVec3| DVec3::Z * (1e-3 * (2.0 * std::f64::consts::PI * x.z / l).sin());
+    let f = sim.fluid_mut();
+    for i in 0..f.len() {
+        f.velocity[i] = wave(f.position[i]);
+    }
+    let st = sim.dem_mut().state_mut();
+    for k in 0..st.len() {
+        st.velocity[k] = wave(st.position[k]);
+    }
+    let e0 = mechanical_energy(&sim, rho0, c_s);
+    let mut blocks = vec![0.0f64; 5];
+    for k in 0..1500 {
+        sim.step().unwrap();
+        let b = &mut blocks[k / 300];
+        *b = b.max(mechanical_energy(&sim, rho0, c_s) / e0);
+    }
+    blocks
+}
+
+/// Nothing works on the laden wave from outside, and the linearised continuum equations of the
+/// model (Eqs. 1-2 with the drag of Eqs. 19, 22 and 25) have only decaying modes here (the
+/// box's fundamental decays at 1.5e4 /s, the shorter waves faster), so the energy must fall
+/// from block to block. A coupling whose pressure lags the grains by one step (the porosity of
+/// Eq. 10 taken before the DEM sub-steps, `step` module doc) fails this: its block maxima
+/// were 0.988, 0.026, 0.010, 0.019, 0.037 of the start (this one: 0.984, 6.1e-3, 1.1e-3,
+/// 4.4e-4, 2.3e-4).
+#[test]
+fn a_grain_laden_acoustic_wave_loses_energy() {
+    let blocks = laden_acoustic_wave_energy();
+    println!("largest mechanical energy per 300 steps, relative to the start: {blocks:?}");
+    for w in blocks.windows(2) {
+        assert!(
+            w[1] < w[0],
+            "the energy grew from block to block: {blocks:?}"
+        );
+    }
 }

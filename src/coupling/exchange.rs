@@ -3,7 +3,10 @@
 //! fluid (Eq. 26 in the corrected form of NOTES).
 //!
 //! Three gather passes, each parallel over its own index and summing its neighbours in the
-//! cell grid's fixed order, so the bits do not depend on the thread count (no atomics):
+//! cell grid's fixed order, so the bits do not depend on the thread count (no atomics). Pass 1
+//! is [`Exchange::porosity_field`], passes 2 and 3 [`Exchange::interaction`]: the coupled loop
+//! runs pass 1 after the grains' sub-steps, so that the fluid's pressure sees the grains at the
+//! time level it is evaluated at (`crate::step` module doc):
 //! 1. fluid over grains (and ghost grains): `n_i = 1 - sum_a W(r_ai, h) V_a`, Eq. 10, and its
 //!    spatial gradient `grad n_i = -sum_a V_a grad W(r_ai, h)` at fixed grains, which the
 //!    fluid's continuity needs to follow a particle through the porosity field (the
@@ -375,18 +378,27 @@ impl Exchange {
             .sum()
     }
 
-    /// One exchange at the present state: writes `fluid.porosity` (Eq. 10) and
-    /// `fluid.external_force` (Eq. 26 corrected; zero with one-way coupling), and the per-grain
-    /// results read by [`Exchange::grains`] (Eqs. 20-21, 25).
+    /// One exchange at the present state: [`Exchange::porosity_field`] then
+    /// [`Exchange::interaction`].
     pub fn exchange(
         &mut self,
         fluid: &mut FluidState,
         grains: &GrainsView<'_>,
     ) -> Result<ExchangeStats, ExchangeError> {
+        let floored = self.porosity_field(fluid, grains)?;
+        self.interaction(fluid, grains, floored)
+    }
+
+    /// Pass 1 at the present state: writes `fluid.porosity` (Eq. 10) and, with two-way
+    /// coupling, `fluid.porosity_gradient`; returns how many particles were floored.
+    /// Two-way: a porosity field with its gradient (the fluid's continuity follows the particles
+    /// through it, `sph::integrator` module doc). One-way: pure fluid, carried.
+    pub fn porosity_field(
+        &mut self,
+        fluid: &mut FluidState,
+        grains: &GrainsView<'_>,
+    ) -> Result<usize, ExchangeError> {
         self.bin_grains(grains)?;
-        // Pass 1: porosity.
-        // Two-way: a porosity field with its gradient (the fluid's continuity follows the
-        // particles through it, `sph::integrator` module doc). One-way: pure fluid, carried.
         let mut porosity = std::mem::take(&mut fluid.porosity);
         let mut gradient = std::mem::take(&mut fluid.porosity_gradient);
         porosity.resize(fluid.position.len(), 1.0);
@@ -400,6 +412,28 @@ impl Exchange {
         };
         fluid.porosity = porosity;
         fluid.porosity_gradient = gradient;
+        Ok(floored)
+    }
+
+    /// Passes 2 and 3 at the present state, with the fluid's porosity as it stands (from
+    /// [`Exchange::porosity_field`], possibly carried along its gradient since): the per-grain
+    /// results read by [`Exchange::grains`] (Eqs. 20-21, 25) and `fluid.external_force`
+    /// (Eq. 26 corrected; zero with one-way coupling). `floored` (pass 1's count) goes into the
+    /// statistics.
+    pub fn interaction(
+        &mut self,
+        fluid: &mut FluidState,
+        grains: &GrainsView<'_>,
+        floored: usize,
+    ) -> Result<ExchangeStats, ExchangeError> {
+        self.bin_grains(grains)?;
+        if fluid.porosity.len() != fluid.position.len() {
+            return Err(ExchangeError::LengthMismatch {
+                field: "fluid porosity (run the porosity pass first)",
+                expected: fluid.position.len(),
+                got: fluid.porosity.len(),
+            });
+        }
         // Pass 2: at the grains.
         let domain = self.domain;
         self.fx.clear();
