@@ -36,6 +36,19 @@ fn main() {
     };
     let mut sat = Saturation::paper();
     sat.resettle_steps = resettle;
+    // `PROBE_CORRECTION=off|exact` picks the SPH kernel correction (default: renormalised).
+    match std::env::var("PROBE_CORRECTION").as_deref() {
+        Ok("off") => sat.sph.correction = quicksand::sph::KernelCorrection::Off,
+        Ok("exact") => sat.sph.correction = quicksand::sph::KernelCorrection::RenormalisedExact,
+        _ => {}
+    }
+    // `PROBE_GRAVITY=s` scales the fluid's gravity (a diagnostic: pass RESETTLE 0 with it).
+    if let Some(scale) = std::env::var("PROBE_GRAVITY")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        sat.sph.gravity *= scale;
+    }
     if let Some(n) = a.get(6) {
         sat.substeps = n.parse().unwrap();
     }
@@ -150,6 +163,35 @@ fn print_detail(sim: &quicksand::step::Simulation, pp0: &[f64], nrow: usize, dp:
         gv[l] += st.velocity[k].z;
         gc[l] += 1;
     }
+    let fast = (0..st.len())
+        .max_by(|&a, &b| st.velocity[a].length().total_cmp(&st.velocity[b].length()))
+        .unwrap_or(0);
+    if let Some(c) = sim.exchange().grains().get(fast) {
+        println!(
+            "    fastest grain {} at {:?} m, v {:?} m/s, fluid force {:?} N (drag {:?}), weight {:.3e} N",
+            st.id[fast],
+            st.position[fast]
+                .to_array()
+                .map(|v| (v * 1e4).round() / 1e4),
+            st.velocity[fast].to_array().map(|v| format!("{v:.2e}")),
+            c.force.to_array().map(|v| format!("{v:.2e}")),
+            c.drag.to_array().map(|v| format!("{v:.2e}")),
+            st.mass[fast] * sim.dem().config().gravity.length()
+        );
+    }
+    let ffast = (0..f.len())
+        .max_by(|&a, &b| f.velocity[a].length().total_cmp(&f.velocity[b].length()))
+        .unwrap_or(0);
+    println!(
+        "    fastest fluid {} at {:?} m, v {:?} m/s, porosity {:.4}, excess {:.2} Pa",
+        ffast,
+        f.position[ffast]
+            .to_array()
+            .map(|v| (v * 1e4).round() / 1e4),
+        f.velocity[ffast].to_array().map(|v| format!("{v:.2e}")),
+        f.porosity[ffast],
+        excess(ffast)
+    );
     let n = f.len() as f64;
     let fmt = |v: &[f64], c: &[usize]| {
         v.iter()

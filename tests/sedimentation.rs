@@ -5,7 +5,7 @@
 //! test below.
 
 use quicksand::scenario::sedimentation::Sedimentation;
-use quicksand::validate::sedimentation::{SedimentationRun, run, table, write};
+use quicksand::validate::sedimentation::{SedimentationRun, history_bound, run, table, write};
 use std::path::PathBuf;
 
 fn out(name: &str) -> PathBuf {
@@ -33,11 +33,9 @@ fn one_way_grains_settle_at_stokes_velocity_along_eq28() {
             100.0 * dev
         );
         // The drag is held over each SPH step, so the history is explicit Euler with
-        // x = dt / tau: v_k = v_t (1 - (1 - x)^k), whose largest distance from Eq. 28 is
-        // x / (2e) of v_t (at t = tau). Add the fluid's residual motion, which the terminal
-        // run measures as the one-way deviation.
-        let x = dt / case.time_constant(k);
-        let bound = x / (2.0 * std::f64::consts::E) + dev.abs();
+        // x = dt / tau (largest distance from Eq. 28 about x / (2e) of v_t); add the drag law's
+        // and the fluid's shares (`history_bound`).
+        let bound = history_bound(dt / case.time_constant(k), dev, g.history_fluid);
         assert!(
             g.history_error < bound,
             "r {}: history {:.3} % above the bound {:.3} %",

@@ -90,6 +90,9 @@ pub struct GrainResult {
     pub two_way: f64,
     /// Largest `|v - v_Eq28| / v_t` over the history run.
     pub history_error: f64,
+    /// Largest vertical fluid velocity at the grain (Eq. 20) over the history run, over `v_t`:
+    /// Eq. 28 is for a quiescent fluid, and a grain relaxes towards the fluid's velocity.
+    pub history_fluid: f64,
 }
 
 /// Everything the case measured.
@@ -128,6 +131,22 @@ fn speeds(sim: &Simulation) -> Vec<f64> {
     sim.dem().state().velocity.iter().map(|v| -v.z).collect()
 }
 
+/// The bound on the one-way history's distance from Eq. 28 (a fraction of `v_t`):
+/// - the drag is held over each SPH step of `x = dt / tau`, so the grain follows explicit Euler,
+///   `v_k = v_t (1 - (1 - x)^k)` against `v_t (1 - exp(-k x))`; their largest distance,
+///   computed here exactly (`x / (2e)` to first order, at `t = tau`);
+/// - the drag law's distance from Stokes at terminal speed, `|dev|` (the terminal run's
+///   deviation, which also holds that run's fluid motion);
+/// - the fluid's own motion at the grain over the history run, `fluid` (largest `|u_z| / v_t`):
+///   Eq. 28 is for a quiescent fluid, and a grain relaxes towards the fluid's velocity.
+pub fn history_bound(x: f64, dev: f64, fluid: f64) -> f64 {
+    let steps = (60.0 / x).ceil() as i32;
+    let euler = (1..=steps)
+        .map(|k| ((-(k as f64) * x).exp() - (1.0 - x).powi(k)).abs())
+        .fold(0.0, f64::max);
+    euler + dev.abs() + fluid
+}
+
 /// Mean excess pressure (Pa) of the particles `rows`: pressure minus the hydrostatic pressure
 /// at each particle's present height below the initial free surface (NOTES' definition). The
 /// hydrostatic part matters: fluid dragged along by a grain moves particles by micrometres, and
@@ -164,8 +183,13 @@ pub fn run(
     let t0 = sim.time();
     let mut history = Vec::new();
     let mut history_error: Vec<f64> = vec![0.0; ng];
+    let mut history_fluid: Vec<f64> = vec![0.0; ng];
     while sim.time() - t0 < plan.history {
         sim.step()?;
+        for (k, u) in history_fluid.iter_mut().enumerate() {
+            let uz = sim.exchange().grains()[k].fluid_velocity.z;
+            *u = u.max(uz.abs() / case.stokes_velocity(k));
+        }
         let t = sim.time() - t0;
         let v = speeds(&sim);
         let mut row = vec![t];
@@ -195,6 +219,7 @@ pub fn run(
             one_way: one_way_v[k],
             two_way: f.speeds[k],
             history_error: history_error[k],
+            history_fluid: history_fluid[k],
         })
         .collect();
     Ok(SedimentationResult {
@@ -371,13 +396,13 @@ pub fn table(r: &SedimentationResult) -> String {
     let _ = writeln!(
         s,
         "Sedimentation (paper Section 3.1): terminal settling speeds\n\
-         {:>8} {:>6} {:>11} {:>11} {:>8} {:>11} {:>8} {:>10}",
-        "r (mm)", "h/d", "Stokes", "one-way", "dev %", "two-way", "dev %", "Eq.28 err%"
+         {:>8} {:>6} {:>11} {:>11} {:>8} {:>11} {:>8} {:>10} {:>10}",
+        "r (mm)", "h/d", "Stokes", "one-way", "dev %", "two-way", "dev %", "Eq.28 err%", "fluid %"
     );
     for g in &r.grains {
         let _ = writeln!(
             s,
-            "{:>8.2} {:>6.2} {:>11.4e} {:>11.4e} {:>8.2} {:>11.4e} {:>8.2} {:>10.2}",
+            "{:>8.2} {:>6.2} {:>11.4e} {:>11.4e} {:>8.2} {:>11.4e} {:>8.2} {:>10.2} {:>10.3}",
             g.radius * 1e3,
             g.h_over_d,
             g.stokes,
@@ -385,7 +410,8 @@ pub fn table(r: &SedimentationResult) -> String {
             100.0 * (g.one_way / g.stokes - 1.0),
             g.two_way,
             100.0 * (g.two_way / g.stokes - 1.0),
-            100.0 * g.history_error
+            100.0 * g.history_error,
+            100.0 * g.history_fluid
         );
     }
     let _ = writeln!(
@@ -562,10 +588,10 @@ pub fn summary(case: &Sedimentation, r: &SedimentationResult) -> super::Summary 
             lo: -0.02,
             hi: 0.02,
         });
-        let bound = dt / case.time_constant(k) / (2.0 * std::f64::consts::E) + dev.abs();
+        let bound = history_bound(dt / case.time_constant(k), dev, g.history_fluid);
         s.checks.push(super::Check {
             name: format!(
-                "one-way history error / v_t, r = {r_mm} mm (bound: dt/(2e tau) + fluid motion)"
+                "one-way history error / v_t, r = {r_mm} mm (bound: explicit hold + drag law + fluid motion)"
             ),
             value: g.history_error,
             lo: 0.0,
