@@ -12,9 +12,12 @@
 //! is used as it is instead of the tiled fixture (`NX` is then ignored); a seventh argument sets
 //! the DEM sub-steps per SPH step (default 2: the SPH step is that many DEM steps of 6e-7 s).
 //!
-//! Environment: `PROBE_DETAIL=1` adds, per report, the rms excess and its lateral part and the
-//! fluid's and grains' mean vertical velocity per row; `PROBE_FINE=FROM:EVERY` reports every
-//! EVERY steps from step FROM (how the 7 kHz mode of issue 5 was found: `step` module doc).
+//! Environment: `PROBE_DETAIL=1` adds, per report, the rms excess and its lateral part, the
+//! fluid's and grains' mean vertical velocity per row, and the fastest grain and fluid
+//! particle; `PROBE_FINE=FROM:EVERY` reports every EVERY steps from step FROM (how the 7 kHz
+//! mode of issue 5 was found: `step` module doc). Diagnostic switches: `PROBE_CORRECTION=off|
+//! exact` (kernel correction), `PROBE_GRAVITY=s` (scales gravity; pass RESETTLE 0 with it),
+//! `PROBE_MU=mu` (viscosity, Pa s).
 use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;
@@ -48,6 +51,13 @@ fn main() {
         .and_then(|v| v.parse::<f64>().ok())
     {
         sat.sph.gravity *= scale;
+    }
+    // `PROBE_MU=mu` sets the fluid's viscosity (Pa s; a diagnostic).
+    if let Some(mu) = std::env::var("PROBE_MU")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        sat.sph.mu = mu;
     }
     if let Some(n) = a.get(6) {
         sat.substeps = n.parse().unwrap();
