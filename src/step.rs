@@ -291,14 +291,7 @@ impl Simulation {
         if self.config.grains == GrainMotion::Held || !self.porosity_fresh {
             self.porosity_pass()?;
         }
-        let st = self.dem.state();
-        let view = GrainsView {
-            position: &st.position,
-            velocity: &st.velocity,
-            volume: &self.volume,
-            diameter: &self.diameter,
-            mass: &st.mass,
-        };
+        let view = grains_view(&self.dem, &self.volume, &self.diameter);
         // The reaction is a derived field, recomputed at every step: a refusal below leaves
         // the state (positions, velocities, densities) as it was.
         let stats = self
@@ -335,14 +328,7 @@ impl Simulation {
 
     /// Eq. 10 at the fluid particles from the grains' present positions.
     fn porosity_pass(&mut self) -> Result<(), CouplingError> {
-        let st = self.dem.state();
-        let view = GrainsView {
-            position: &st.position,
-            velocity: &st.velocity,
-            volume: &self.volume,
-            diameter: &self.diameter,
-            mass: &st.mass,
-        };
+        let view = grains_view(&self.dem, &self.volume, &self.diameter);
         self.floored = self.exchange.porosity_field(&mut self.fluid, &view)?;
         self.porosity_fresh = true;
         Ok(())
@@ -370,5 +356,17 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+}
+
+/// What the exchange reads of the grains of `dem`, with their volumes and diameters.
+fn grains_view<'a>(dem: &'a DemSystem, volume: &'a [f64], diameter: &'a [f64]) -> GrainsView<'a> {
+    let st = dem.state();
+    GrainsView {
+        position: &st.position,
+        velocity: &st.velocity,
+        volume,
+        diameter,
+        mass: &st.mass,
     }
 }
