@@ -18,9 +18,11 @@
 //! SPH step evaluates its end-of-step pressure, which the next step's first kick uses, at time
 //! `t + dt_sph`. With the porosity of time `t` that pressure lags the grains by one step, and
 //! a restoring force that lags by `tau` anti-damps an oscillation of angular frequency `w` at
-//! about `w^2 tau / 2` times the grains' share of its stiffness. In a saturated deposit the
-//! column's acoustic modes (about 7 kHz in the 19 mm validation deposit) then grew at about
-//! 340 /s, which is `w^2 dt_sph / 2` times 0.3 (issue 5, `examples/static_deposit_probe.rs`).
+//! about `w^2 tau / 2` times the grains' share of its stiffness. In the saturated validation
+//! deposit (19 mm of grains) an acoustic mode of 7 kHz grew at 340 /s and faked a pore
+//! pressure build-up; `w^2 dt_sph / 2` is 1,160 /s there, so the lag accounts for it if the
+//! grains carry about 0.3 of the mode's stiffness (issue 5, `examples/static_deposit_probe.rs`;
+//! with the porosity after the sub-steps the mode no longer grows).
 //! With the porosity at `t + dt_sph` the pressure and the grains are at the same time level.
 //! Held grains do not move: their porosity is computed afresh at the start of each step.
 //!
@@ -306,22 +308,18 @@ impl Simulation {
                 .extend(self.exchange.grains().iter().map(|g| g.force));
             self.dem.set_external_forces(&self.forces)?;
             self.dem.steps(self.config.substeps as u64);
+            let tp = Instant::now();
+            self.times.dem += tp - t1;
             // The fluid's end-of-step pressure must see the grains where they now are
             // (module doc, step 3).
-            let tp = Instant::now();
             self.porosity_pass()?;
             self.times.exchange += tp.elapsed();
-            self.times.dem += tp - t1;
         }
         let t2 = Instant::now();
         let dt = self.dt();
         self.sph.step(&mut self.fluid, &mut self.walls, dt)?;
-        let t3 = Instant::now();
         self.times.exchange += t1 - t0;
-        if self.config.grains == GrainMotion::Held {
-            self.times.dem += t2 - t1;
-        }
-        self.times.sph += t3 - t2;
+        self.times.sph += t2.elapsed();
         self.steps += 1;
         Ok(())
     }
