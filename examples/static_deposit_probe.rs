@@ -17,7 +17,7 @@
 //! particle; `PROBE_FINE=FROM:EVERY` reports every EVERY steps from step FROM (how the 7 kHz
 //! mode of issue 5 was found: `step` module doc). Diagnostic switches: `PROBE_CORRECTION=off|
 //! exact` (kernel correction), `PROBE_GRAVITY=s` (scales gravity; pass RESETTLE 0 with it),
-//! `PROBE_MU=mu` (viscosity, Pa s).
+//! `PROBE_MU=mu` (viscosity, Pa s), `PROBE_BACKGROUND=off` (no hydrostatic background).
 use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;
@@ -59,6 +59,11 @@ fn main() {
     {
         sat.sph.mu = mu;
     }
+    // `PROBE_BACKGROUND=off` drops the hydrostatic background of the pair sums (the scheme of
+    // before it, whose pore fluid grows: `sph::forces` module doc).
+    if std::env::var("PROBE_BACKGROUND").as_deref() == Ok("off") {
+        sat.hydrostatic_background = false;
+    }
     if let Some(n) = a.get(6) {
         sat.substeps = n.parse().unwrap();
     }
@@ -88,6 +93,11 @@ fn main() {
     let damp = (-sim.dt() / 2e-4).exp();
     let mut p0 = rowp(&sim);
     let mut pp0 = sim.fluid().pressure.clone();
+    let rows: Vec<String> = p0.iter().map(|v| format!("{v:.0}")).collect();
+    println!(
+        "row mean pressure (Pa, 4 mm rows from the base): {}",
+        rows.join(" ")
+    );
     let detail = std::env::var("PROBE_DETAIL").is_ok();
     // `PROBE_FINE=FROM:EVERY` reports every EVERY steps from step FROM on.
     let (fine_from, fine_every) = std::env::var("PROBE_FINE")

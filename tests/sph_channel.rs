@@ -51,6 +51,7 @@ fn channel(
         skin: 0.001,
         form: Default::default(),
         correction,
+        background: Default::default(),
     };
     let domain = Domain::new(DVec3::ZERO, DVec3::new(0.04, 0.04, L), [true, true, false]).unwrap();
     let eos = Tait::new(RHO, c_s);

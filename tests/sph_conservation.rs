@@ -25,12 +25,18 @@ fn params(gravity: DVec3, form: PressureForm) -> SphParams {
         skin: 0.001,
         form,
         correction: Default::default(),
+        background: Default::default(),
     }
 }
 
 /// A 48 mm periodic cube of fluid with random velocities (0.2 m/s, Mach 0.01), slightly
 /// jittered positions and, optionally, a random porosity field.
 fn periodic_box(seed: u64, porous: bool) -> (Domain, FluidState) {
+    periodic_box_at(seed, porous, 1000.0)
+}
+
+/// As [`periodic_box`], at intrinsic density `rho` (kg/m^3).
+fn periodic_box_at(seed: u64, porous: bool, rho: f64) -> (Domain, FluidState) {
     let domain = Domain::new(DVec3::ZERO, DVec3::splat(0.048), [true; 3]).unwrap();
     let eos = Tait::new(1000.0, 20.0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -54,7 +60,7 @@ fn periodic_box(seed: u64, porous: bool) -> (Domain, FluidState) {
             }
         })
         .collect();
-    let mut s = FluidState::on_lattice(pos, DP, por, vec![1000.0; n], &eos).unwrap();
+    let mut s = FluidState::on_lattice(pos, DP, por, vec![rho; n], &eos).unwrap();
     for v in s.velocity.iter_mut() {
         *v = 0.2
             * DVec3::new(
@@ -121,6 +127,13 @@ fn mass_exact_and_momentum_to_round_off_in_periodic_box() {
 
 /// A small walled column with a sliding top-less base: walls, images and rebuilds all used.
 fn walled_case() -> (Domain, SphParams, FluidState, WallSet) {
+    walled_case_with(false)
+}
+
+/// As [`walled_case`]; with `lid`, closed by a fixed wall one spacing above the top row and
+/// started 1 % above the reference density, so that no pressure crosses zero (see
+/// `second_order_in_time` for why that matters).
+fn walled_case_with(lid: bool) -> (Domain, SphParams, FluidState, WallSet) {
     let domain = Domain::new(
         DVec3::ZERO,
         DVec3::new(0.048, 0.048, 0.05),
@@ -136,7 +149,14 @@ fn walled_case() -> (Domain, SphParams, FluidState, WallSet) {
     let n = pos.len();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let por: Vec<f64> = (0..n).map(|_| 0.6 + 0.4 * rng.random::<f64>()).collect();
-    let mut s = FluidState::on_lattice(pos, DP, por, vec![1000.0; n], &eos).unwrap();
+    let mut s = FluidState::on_lattice(
+        pos,
+        DP,
+        por,
+        vec![if lid { 1010.0 } else { 1000.0 }; n],
+        &eos,
+    )
+    .unwrap();
     for v in s.velocity.iter_mut() {
         *v = 0.3
             * DVec3::new(
@@ -145,16 +165,19 @@ fn walled_case() -> (Domain, SphParams, FluidState, WallSet) {
                 rng.random::<f64>() - 0.5,
             );
     }
-    let walls = WallSet::new(
-        vec![PlanarWall {
-            point: DVec3::ZERO,
-            normal: DVec3::Z,
-            motion: Box::new(ConstantVelocity(DVec3::new(0.5, 0.2, 0.0))),
-        }],
-        &domain,
-        &p,
-    )
-    .unwrap();
+    let mut planes = vec![PlanarWall {
+        point: DVec3::ZERO,
+        normal: DVec3::Z,
+        motion: Box::new(ConstantVelocity(DVec3::new(0.5, 0.2, 0.0))),
+    }];
+    if lid {
+        planes.push(PlanarWall {
+            point: DVec3::new(0.0, 0.0, 6.0 * DP),
+            normal: -DVec3::Z,
+            motion: Box::new(Fixed),
+        });
+    }
+    let walls = WallSet::new(planes, &domain, &p).unwrap();
     (domain, p, s, walls)
 }
 
@@ -175,11 +198,12 @@ fn extrapolated_correction_follows_the_exact_one() {
     // present one (error of order dt^2 in the rates, like the integrator's predicted state);
     // `RenormalisedExact` computes them at the present configuration. Over 150 steps of the
     // walled porous flow (random velocities at Mach 0.004, list rebuilds, a base sliding at
-    // 0.54 m/s, which moves the moments of the rows above it fastest) the difference between
+    // 0.54 m/s, which moves the moments of the rows above it fastest; closed by a lid, at
+    // positive pressure, so that Eq. 9 stays on one branch) the difference between
     // the two must be of the order of the time-discretisation error or below (estimated as the
     // difference of the exact runs at dt and dt/2), and fall as dt^2.
     let run = |correction: KernelCorrection, div: usize| {
-        let (domain, p, mut s, mut walls) = walled_case();
+        let (domain, p, mut s, mut walls) = walled_case_with(true);
         let p = SphParams { correction, ..p };
         let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
         let dt = 0.9 * solver.limits(&s).max_dt() / div as f64;
@@ -246,9 +270,16 @@ fn identical_bits_for_one_and_two_threads() {
 #[test]
 fn second_order_in_time() {
     // The same 2 ms of a viscous, compressible, porous periodic flow at dt, dt/2, dt/4 against
-    // dt/16: errors must fall by about 4 per halving.
+    // dt/16: errors must fall by about 4 per halving. The fluid is held at 1 % above its
+    // reference density (about 4 kPa against pressure waves of tens of Pa), so that no
+    // pressure crosses zero: there Eq. 9's tensile term jumps from `0.01 (A_i + A_j)` to
+    // `0.2 (|A_i| + |A_j|)`, a force discontinuous in time that no integrator follows to second
+    // order. At the reference density, where pressures cross zero all the time, the errors at
+    // dt, dt/2, dt/4 were 1.3e-3, 4.4e-4, 2.4e-4 m/s (ratios 3.0 and 1.8), against 9.6e-3,
+    // 2.4e-3, 5.9e-4 for the scheme before this one (`sph::integrator` module doc); with the
+    // tensile term switched off (a temporary edit) they fell by 4.05 and 4.20.
     let run = |div: usize| {
-        let (domain, mut s) = periodic_box(3, true);
+        let (domain, mut s) = periodic_box_at(3, true, 1010.0);
         let p = SphParams {
             mu: 0.5,
             correction: match std::env::var("CORR").as_deref() {
@@ -425,7 +456,9 @@ fn verlet_skin_gives_the_same_flow_as_rebuilding_every_step() {
     };
     let (a, ra) = run(0.0);
     let (b, rb) = run(0.001);
-    assert_eq!(ra, 151, "skin 0 rebuilds at every evaluation");
+    // Two evaluations per step (continuity at the half step, forces at the end) and the
+    // first one.
+    assert_eq!(ra, 301, "skin 0 rebuilds at every evaluation");
     assert!(rb > 2 && rb < 50, "skin 1 mm rebuilt {rb} times");
     let scale = a.max_speed();
     let dv = a

@@ -75,6 +75,7 @@ fn column_on_base(
         skin: 0.001,
         form: Default::default(),
         correction: Default::default(),
+        background: Default::default(),
     };
     let domain = Domain::new(
         DVec3::ZERO,

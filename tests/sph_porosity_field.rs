@@ -18,7 +18,7 @@
 use glam::DVec3;
 use quicksand::domain::Domain;
 use quicksand::scenario::fill::{fixed_base, fluid_at_pressure, hydrostatic, lattice_points};
-use quicksand::sph::{FluidState, Solver, SphParams, Tait};
+use quicksand::sph::{FluidState, Solver, SphParams, Tait, WallSet};
 
 const SIDE: f64 = 0.024;
 const SURFACE: f64 = 0.032;
@@ -55,9 +55,9 @@ fn evaluate(s: &mut FluidState, p: &SphParams) {
     }
 }
 
-#[test]
-fn a_column_in_a_fixed_porosity_field_stays_at_rest_and_hydrostatic() {
-    let p = SphParams::paper();
+/// The column at hydrostatic pressure with its base wall and solver (the field not yet
+/// evaluated at the particles), and its lowest porosity.
+fn column(p: SphParams) -> (FluidState, WallSet, Solver, f64) {
     let domain = Domain::new(
         DVec3::ZERO,
         DVec3::new(SIDE, SIDE, 0.05),
@@ -66,14 +66,21 @@ fn a_column_in_a_fixed_porosity_field_stays_at_rest_and_hydrostatic() {
     .unwrap();
     let pts = lattice_points(&domain, p.dp, 0.0, SURFACE);
     let n: Vec<f64> = pts.iter().map(|x| field(*x)).collect();
-    assert!(n.iter().cloned().fold(1.0, f64::min) < 0.45);
+    let n_min = n.iter().cloned().fold(1.0, f64::min);
     let eos = Tait::new(p.rho0, p.c_s);
-    let g = p.gravity.length();
-    let mut s =
-        fluid_at_pressure(pts, n, p.dp, &eos, hydrostatic(p.rho0, p.gravity, SURFACE)).unwrap();
-    evaluate(&mut s, &p);
+    let s = fluid_at_pressure(pts, n, p.dp, &eos, hydrostatic(p.rho0, p.gravity, SURFACE)).unwrap();
     let mut walls = fixed_base(&domain, &p).unwrap();
-    let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    let solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    (s, walls, solver, n_min)
+}
+
+#[test]
+fn a_column_in_a_fixed_porosity_field_stays_at_rest_and_hydrostatic() {
+    let p = SphParams::paper();
+    let (mut s, mut walls, mut solver, n_min) = column(p);
+    assert!(n_min < 0.45);
+    let g = p.gravity.length();
+    evaluate(&mut s, &p);
     let dt = 1.2e-6;
     // 1 ms of relaxed start (velocities damped with a 0.2 ms time constant: the lattice start
     // is not the discrete equilibrium), then 8 ms free.
@@ -113,20 +120,7 @@ fn a_column_in_a_fixed_porosity_field_stays_at_rest_and_hydrostatic() {
 
 #[test]
 fn a_bad_porosity_gradient_is_refused_by_name() {
-    let p = SphParams::paper();
-    let domain = Domain::new(
-        DVec3::ZERO,
-        DVec3::new(SIDE, SIDE, 0.05),
-        [true, true, false],
-    )
-    .unwrap();
-    let pts = lattice_points(&domain, p.dp, 0.0, SURFACE);
-    let n: Vec<f64> = pts.iter().map(|x| field(*x)).collect();
-    let eos = Tait::new(p.rho0, p.c_s);
-    let mut s =
-        fluid_at_pressure(pts, n, p.dp, &eos, hydrostatic(p.rho0, p.gravity, SURFACE)).unwrap();
-    let mut walls = fixed_base(&domain, &p).unwrap();
-    let mut solver = Solver::new(&domain, p, &s, &mut walls).unwrap();
+    let (mut s, mut walls, mut solver, _) = column(SphParams::paper());
     // One gradient short.
     s.porosity_gradient = vec![DVec3::ZERO; s.len() - 1];
     let e = solver
@@ -146,4 +140,64 @@ fn a_bad_porosity_gradient_is_refused_by_name() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("porosity_gradient") && e.contains("id 7"), "{e}");
+}
+
+/// The largest speed (m/s) in each block of 5 ms after 1 ms of relaxed start, for the column
+/// above with viscosity `mu` (Pa s) and step `dt` (s).
+fn block_maxima(mu: f64, dt: f64, blocks: usize) -> Vec<f64> {
+    let p = SphParams {
+        mu,
+        ..SphParams::paper()
+    };
+    let (mut s, mut walls, mut solver, _) = column(p);
+    evaluate(&mut s, &p);
+    let (relax, block) = ((1e-3 / dt).round() as usize, (5e-3 / dt).round() as usize);
+    let damp = (-dt / 2e-4f64).exp();
+    let mut maxima = vec![0.0f64; blocks];
+    for k in 0..relax + block * blocks {
+        evaluate(&mut s, &p);
+        solver.step(&mut s, &mut walls, dt).unwrap();
+        if k < relax {
+            s.velocity.iter_mut().for_each(|v| *v *= damp);
+        } else {
+            let b = (k - relax) / block;
+            maxima[b] = maxima[b].max(s.max_speed());
+        }
+    }
+    maxima
+}
+
+#[test]
+fn pressure_waves_of_the_column_do_not_grow_up_to_the_cfl_limit() {
+    // The integrator moves the density like a position (Stormer-Verlet for the pair of
+    // velocity and density, `sph::integrator` module doc), so without viscosity the column's
+    // pressure waves keep their amplitude, and with it they decay, at any step inside the CFL
+    // limit (here 1.64e-6 s, at the lowest porosity 0.43). The exact solution is rest; the
+    // start leaves waves of about 2e-5 m/s. The scheme before this one (Heun's method for
+    // that pair) failed both checks on this column: without viscosity at 1.2e-6 s its block
+    // maxima grew from 3.1e-5 to 7.6e-3 m/s in 30 ms, and with the paper's viscosity at
+    // 1.6e-6 s a particle crossed the base wall before the 25 ms were out.
+    let show = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.2e}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let inviscid = block_maxima(0.0, 1.2e-6, 6);
+    let viscous = block_maxima(SphParams::paper().mu, 1.6e-6, 4);
+    println!(
+        "largest speed per 5 ms block (m/s): mu = 0 at 1.2e-6 s {}; mu = 0.6 Pa s at 1.6e-6 s {}",
+        show(&inviscid),
+        show(&viscous)
+    );
+    assert!(
+        inviscid.iter().all(|&v| v < 1.25 * inviscid[0]),
+        "inviscid waves grow: {}",
+        show(&inviscid)
+    );
+    assert!(
+        viscous.windows(2).all(|w| w[1] < w[0]),
+        "viscous waves do not decay: {}",
+        show(&viscous)
+    );
 }

@@ -20,6 +20,7 @@
 
 use quicksand::dem::deposit::{Deposit, Resettled};
 use quicksand::scenario::saturated::{Saturation, tiled};
+use quicksand::step::GrainMotion;
 use quicksand::validate::static_deposit::{StaticRun, run, table};
 use std::path::Path;
 
@@ -92,4 +93,60 @@ fn the_validation_deposit_is_the_fixture_tiled_and_resettled() {
     sat.resettle_steps = 60_000;
     assert_eq!(sat.steps_done(&d), 60_000);
     assert!(d.state.velocity.iter().all(|v| v.length() == 0.0));
+}
+
+/// The largest fluid speed (m/s) in each 5 ms block of a held-grain run of the reduced
+/// deposit after 10 ms (the start's transient), with or without the hydrostatic background.
+fn held_block_maxima(background: bool, blocks: usize) -> Vec<f64> {
+    let d = tiled_fixture("deposit_1200_resettled.json", 2);
+    let mut sat = Saturation::paper();
+    sat.resettle_steps = 60_000;
+    sat.hydrostatic_background = background;
+    let (mut sim, _) = sat.build(&d, GrainMotion::Held).unwrap();
+    let steps = |t: f64| (t / sim.dt()).round() as usize;
+    let (skip, block) = (steps(0.010), steps(0.005));
+    let mut maxima = vec![0.0f64; blocks];
+    for k in 0..skip + block * blocks {
+        sim.step().unwrap();
+        if k >= skip {
+            let b = (k - skip) / block;
+            maxima[b] = maxima[b].max(sim.fluid().max_speed());
+        }
+    }
+    maxima
+}
+
+#[test]
+fn the_held_deposit_pore_fluid_does_not_speed_up() {
+    // With the grains held the exact solution is a fluid at rest, and nothing feeds it: so
+    // the fluid's largest speed must not grow from block to block over 40 ms. Without the
+    // hydrostatic background of the pair sums (`sph::forces` module doc) it grew at about
+    // 60 /s (1.2e-6 s steps; about 70 /s at 0.6e-6, so not a time-step effect), and the full
+    // validation's grains then drifted: that run is the control that shows this check can
+    // fail.
+    let show = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.2e}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let with = held_block_maxima(true, 6);
+    let without = held_block_maxima(false, 6);
+    println!(
+        "largest fluid speed per 5 ms block from 10 ms (m/s): with the background {}; \
+         without {}",
+        show(&with),
+        show(&without)
+    );
+    let early = with[0].max(with[1]);
+    assert!(
+        with[4..].iter().all(|&v| v < early),
+        "with the background the fluid speeds up: {}",
+        show(&with)
+    );
+    assert!(
+        without[5] > 2.0 * without[0],
+        "the control without the background did not grow: {}",
+        show(&without)
+    );
 }

@@ -16,7 +16,7 @@ use crate::domain::Domain;
 use crate::scenario::fill::{
     fixed_base, fluid_at_pressure, hydrostatic, lattice_points, porosity_of,
 };
-use crate::sph::{PressureForm, SphParams, Tait};
+use crate::sph::{BackgroundPressure, PressureForm, SphParams, Tait};
 use crate::step::{CoupledConfig, CouplingError, GrainMotion, Simulation};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -36,6 +36,15 @@ pub struct Saturation {
     /// DEM steps of the buoyant re-settling, and its local damping.
     pub resettle_steps: u64,
     pub resettle_damping: f64,
+    /// Take the fluid's pair sums against the hydrostatic pressure below the free surface
+    /// ([`BackgroundPressure::Hydrostatic`]; on by default). Without it the pore fluid of a
+    /// deposit at 30 g is unstable (`sph::forces` module doc); off is kept as a diagnostic.
+    #[serde(default = "yes")]
+    pub hydrostatic_background: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Saturation {
@@ -50,6 +59,7 @@ impl Saturation {
             substeps: 2,
             resettle_steps: 20_000,
             resettle_damping: 0.3,
+            hydrostatic_background: true,
         }
     }
 
@@ -157,6 +167,12 @@ impl Saturation {
         let dem = self.grains(&deposit, domain, g, 0.0)?;
         let params = SphParams {
             form: PressureForm::Volume,
+            // The initial pressure below (`hydrostatic`) is this background.
+            background: if self.hydrostatic_background {
+                BackgroundPressure::Hydrostatic { surface }
+            } else {
+                self.sph.background
+            },
             ..self.sph
         };
         let mirrors = vec![MirrorPlane {

@@ -30,6 +30,49 @@
 //! `n u` (a porosity field: a dummy's is `n_w` times its Eq. 14 velocity; `integrator` module
 //! doc).
 //!
+//! # Background pressure ([`super::BackgroundPressure`], off by default)
+//!
+//! The volume form's pressure term splits as `-V_i [2 P_i G_i + sum_j V_j (P_j - P_i) grad W]`
+//! with `G_i = sum_j V_j grad W`. The first part is the particle's own pressure times `G_i`, a
+//! discretisation error: it vanishes for a complete, regular support of equal volumes and in
+//! the continuum. How `G_i` changes as the particles move is a stiffness proportional to `P_i`.
+//! In pure fluid it is the Hessian of an energy (equal volumes). In a porosity field a
+//! particle's volume `m / rs` goes as `1 / n` along its path (`integrator` module doc), so the
+//! volumes differ and that argument fails.
+//!
+//! What was measured. The saturated deposit at 30 g, 1,200 blocks held, pressures 0.6-9 kPa
+//! against `rho g dp` = 1.2 kPa (`examples/static_deposit_probe.rs`):
+//! - without a background, the pore fluid's largest speed grew at about 60-90 /s;
+//! - the rate was the same at steps of 1.2e-6 and 0.6e-6 s, and with either integrator;
+//! - with the hydrostatic background it did not grow over 50 ms
+//!   (`tests/static_deposit.rs`).
+//!
+//! The rippled porous column of `tests/sph_porosity_field.rs` (the same porosities, no grains,
+//! its buoyancy reaction a local body force) does not show that growth with or without the
+//! background. So the growth needs the grains' exchange (Eqs. 20-26) as well as the pressure's
+//! size. Its mechanism is not pinned down beyond that.
+//!
+//! The remedy: the pair sums can take a particle's own pressure against a smooth background
+//! `P_b`, `P_i + P_j - 2 P_b(x_i)` in place of `P_i + P_j`. That is the sum form for `P - P_b`
+//! plus the difference form `P_b(x_j) - P_b(x_i)` for the background. The error term becomes
+//! `2 (P_i - P_b,i) G_i`, whose size is the departure from hydrostatics, and the continuum limit
+//! is unchanged (`G -> 0`). What it costs:
+//! - the background's pair terms are symmetric, not antisymmetric, so the fluid's internal
+//!   forces sum to `2 sum_i P_b,i V_i G_i` rather than zero. That is a force the hydrostatic
+//!   field exerts, like a wall's, and it vanishes with `G_i`;
+//! - the continuity equation is unchanged, so the background's share of the pressure term has
+//!   no conjugate in it.
+//!
+//! The exchange (Eq. 26) is untouched and conserves momentum as before. The tensile term
+//! `R_ij` keeps the full pressures, for two reasons:
+//! - taken against the background, its sign tests would see the small `P - P_b`;
+//! - with `P` near zero, Eq. 9 jumps between its branches. With gravity off, a fluid at
+//!   `P` = 0 grew from round-off at several hundred per second in the porous column. It does not
+//!   grow with the tensile term removed.
+//!
+//! Volume form only: the paper form's pair sums `P_i / rs_i^2 + P_j / rs_j^2` are not taken
+//! against one pressure.
+//!
 //! # Kernel correction ([`KernelCorrection`], on by default)
 //!
 //! On a regular lattice the discrete moments of the kernel gradient are not those of the
@@ -166,6 +209,10 @@ pub(crate) struct Point {
     pub hc: f64,
     /// Half the viscous correction `cv_i / 2`, as `hc`.
     pub hcv: f64,
+    /// Twice the background pressure `2 P_b(x_i)` (Pa) that the particle's own pair sums are
+    /// taken against (module doc); zero without a background, for the paper form and for a
+    /// dummy (which is never the particle whose rates are summed).
+    pub pb2: f64,
 }
 
 /// Constants of the pair loop.
@@ -285,7 +332,8 @@ fn splat3(x: DVec3) -> (F2, F2, F2) {
 }
 
 /// Rates of the first `acc.len()` points (the fluid): acceleration without the external force
-/// (m/s^2) and `d rs/dt` (kg/m^3/s); and the moment traces `[tr M_i, tr Mv_i]` of the
+/// (m/s^2; continuity, Eq. 6, is [`fluid_continuity`], evaluated at the half step by the
+/// integrator); and the moment traces `[tr M_i, tr Mv_i]` of the
 /// configuration (as [`moment_traces`]), written into the first half of each `moments[i]`
 /// after its old first half has been moved to the second (the history the factors of the
 /// next evaluation are extrapolated from).
@@ -297,13 +345,12 @@ pub(crate) fn fluid_rates(
     kernel: &Wendland,
     c: &PairConstants,
     acc: &mut [DVec3],
-    drs: &mut [f64],
     moments: &mut [[f64; 4]],
 ) {
     // One monomorphised loop per form, so that the form is not tested per pair.
     match c.form {
-        PressureForm::Volume => rates::<true>(list, points, shifts, kernel, c, acc, drs, moments),
-        PressureForm::Paper => rates::<false>(list, points, shifts, kernel, c, acc, drs, moments),
+        PressureForm::Volume => rates::<true>(list, points, shifts, kernel, c, acc, moments),
+        PressureForm::Paper => rates::<false>(list, points, shifts, kernel, c, acc, moments),
     }
 }
 
@@ -317,7 +364,6 @@ fn rates<const VOLUME: bool>(
     kernel: &Wendland,
     c: &PairConstants,
     acc: &mut [DVec3],
-    drs: &mut [f64],
     moments: &mut [[f64; 4]],
 ) {
     let support2 = F2::splat(kernel.support2());
@@ -329,20 +375,20 @@ fn rates<const VOLUME: bool>(
         F2::splat(c.mu_sum),
     );
     acc.par_iter_mut()
-        .zip(drs.par_iter_mut())
         .zip(moments.par_iter_mut())
         .enumerate()
-        .for_each(|(i, ((a_out, d_out), m_out))| {
+        .for_each(|(i, (a_out, m_out))| {
             let pi = points[i];
             let (hci, hcvi) = (F2::splat(pi.hc), F2::splat(pi.hcv));
             let pvi = F2::splat(pi.pv);
+            let pb2 = F2::splat(pi.pb2);
             let pvi_abs = pvi.abs();
             let pi_positive = pi.pv > 0.0;
             let inv_rsi = F2::splat(pi.inv_rs);
-            let (vv, vc, xl) = (splat3(pi.v_visc), splat3(pi.v_cont), splat3(pi.x));
+            let (vv, xl) = (splat3(pi.v_visc), splat3(pi.x));
             let nbs = list.of(i);
             let (mut ax, mut ay, mut az) = (zero, zero, zero);
-            let (mut d, mut tr, mut trv) = (zero, zero, zero);
+            let (mut tr, mut trv) = (zero, zero);
             let mut k = 0;
             while k < nbs.len() {
                 let (j, [p0, p1], r, live) = lane_pair(nbs, k, points, shifts, xl);
@@ -363,7 +409,8 @@ fn rates<const VOLUME: bool>(
                 // Eq. (7) pressure term with the tensile correction of Eq. (9). In the volume
                 // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
                 // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
-                // applied after the loop.
+                // applied after the loop. The pressure sum is taken against the background
+                // (`2 P_b,i`, module doc), the tensile term's against zero.
                 let pvj = F2::new(p0.pv, p1.pv);
                 let sum = pvi + pvj;
                 let both_positive = if pi_positive {
@@ -379,7 +426,7 @@ fn rates<const VOLUME: bool>(
                 let ratio2 = ratio * ratio;
                 let fc = f * cp;
                 let mw = F2::new(p0.mw, p1.mw);
-                let pressure = (zero - mw) * (sum + rij * ratio2 * ratio2) * fc;
+                let pressure = (zero - mw) * ((sum - pb2) + rij * ratio2 * ratio2) * fc;
                 // Eq. (8): r . grad W = f r^2, so the term is
                 // `(mu_i + mu_j) V_j f r^2 / (r^2 + eta^2) / rs_i` times the velocity
                 // difference (`1 / rs_i` after the loop in the volume form). The moment terms
@@ -402,19 +449,56 @@ fn rates<const VOLUME: bool>(
                 ax = ax + (pressure * r.0 + visc * (vv.0 - F2::new(p0.v_visc.x, p1.v_visc.x)));
                 ay = ay + (pressure * r.1 + visc * (vv.1 - F2::new(p0.v_visc.y, p1.v_visc.y)));
                 az = az + (pressure * r.2 + visc * (vv.2 - F2::new(p0.v_visc.z, p1.v_visc.z)));
-                // Eq. (6), with m_j (paper) or V_j (volume form, times rs_i after the loop), and
-                // the pressure term's correction (the conjugate pair).
-                let dot = (vc.0 - F2::new(p0.v_cont.x, p1.v_cont.x)) * r.0
-                    + (vc.1 - F2::new(p0.v_cont.y, p1.v_cont.y)) * r.1
-                    + (vc.2 - F2::new(p0.v_cont.z, p1.v_cont.z)) * r.2;
-                d = d + mw * fc * dot;
             }
             let a = DVec3::new(ax.sum(), ay.sum(), az.sum());
-            let (d, tr, trv) = (d.sum(), tr.sum(), trv.sum());
+            let (tr, trv) = (tr.sum(), trv.sum());
             *a_out = if VOLUME { a * pi.inv_rs } else { a } + c.gravity;
-            *d_out = if VOLUME { d / pi.inv_rs } else { d };
             *m_out = [tr, trv, m_out[0], m_out[1]];
         });
+}
+
+/// `d rs/dt` of the first `out.len()` points (the fluid), Eq. (6) alone: the same sums, term
+/// for term and lane for lane, as the continuity part of [`fluid_rates`], for the integrator's
+/// density update at the half step (`integrator` module doc). Reads `x`, `v_cont`, `mw`,
+/// `inv_rs` (volume form) and `hc`.
+pub(crate) fn fluid_continuity(
+    list: &NeighborList,
+    points: &[Point],
+    shifts: &ImageShifts,
+    kernel: &Wendland,
+    c: &PairConstants,
+    out: &mut [f64],
+) {
+    let support2 = F2::splat(kernel.support2());
+    let nf = out.len() as u32;
+    let zero = F2::splat(0.0);
+    let volume_form = c.form == PressureForm::Volume;
+    out.par_iter_mut().enumerate().for_each(|(i, d_out)| {
+        let pi = points[i];
+        let hci = F2::splat(pi.hc);
+        let (vc, xl) = (splat3(pi.v_cont), splat3(pi.x));
+        let nbs = list.of(i);
+        let mut d = zero;
+        let mut k = 0;
+        while k < nbs.len() {
+            let (j, [p0, p1], r, live) = lane_pair(nbs, k, points, shifts, xl);
+            k += 2;
+            let r2 = length2(r);
+            let inside = r2.lt(support2).and(live);
+            let (_, f) = kernel.w_and_f_lanes(r2);
+            let f = inside.select(f, zero);
+            let fluid = M2::new(j[0] < nf, j[1] < nf);
+            let cp = hci + fluid.select(F2::new(p0.hc, p1.hc), hci);
+            let fc = f * cp;
+            let mw = F2::new(p0.mw, p1.mw);
+            let dot = (vc.0 - F2::new(p0.v_cont.x, p1.v_cont.x)) * r.0
+                + (vc.1 - F2::new(p0.v_cont.y, p1.v_cont.y)) * r.1
+                + (vc.2 - F2::new(p0.v_cont.z, p1.v_cont.z)) * r.2;
+            d = d + mw * fc * dot;
+        }
+        let d = d.sum();
+        *d_out = if volume_form { d / pi.inv_rs } else { d };
+    });
 }
 
 #[cfg(test)]
@@ -461,7 +545,7 @@ mod tests {
                     };
                     let ratio = w * c.inv_w_dp;
                     let fc = f * cp;
-                    let pressure = -pj.mw * (sum + rij * ratio.powi(4)) * fc;
+                    let pressure = -pj.mw * ((sum - pi.pb2) + rij * ratio.powi(4)) * fc;
                     let vj = if volume { pj.mw } else { pj.mw * pj.inv_rs };
                     let vfg = vj * f * r2 / (r2 + c.eta2);
                     tr -= vj * f * r2;
@@ -546,6 +630,11 @@ mod tests {
                     pv: p,
                     hc: 0.5 * rng.random_range(0.95..1.1),
                     hcv: 0.5 * rng.random_range(0.95..1.1),
+                    pb2: if k < nf {
+                        rng.random_range(0.0..4e4)
+                    } else {
+                        0.0
+                    },
                 }
             })
             .collect();
@@ -559,6 +648,11 @@ mod tests {
                     Point {
                         mw: form.mw(m, rs),
                         pv: form.pv(p.pv, rs),
+                        pb2: if form == PressureForm::Volume {
+                            p.pb2
+                        } else {
+                            0.0
+                        },
                         ..*p
                     }
                 })
@@ -573,16 +667,9 @@ mod tests {
             let mut acc = vec![DVec3::ZERO; nf];
             let mut drs = vec![0.0; nf];
             let mut moments = vec![[0.0; 4]; nf];
-            fluid_rates(
-                &list,
-                &points,
-                &shifts,
-                &kernel,
-                &c,
-                &mut acc,
-                &mut drs,
-                &mut moments,
-            );
+            fluid_rates(&list, &points, &shifts, &kernel, &c, &mut acc, &mut moments);
+            let mut drs = vec![0.0; nf];
+            fluid_continuity(&list, &points, &shifts, &kernel, &c, &mut drs);
             let mut traces = vec![[0.0; 2]; nf];
             moment_traces(&list, &points, &shifts, &kernel, &c, &mut traces);
             let reference = scalar_rates(&list, &points, &shifts, &kernel, &c, nf);
@@ -600,6 +687,41 @@ mod tests {
                     // The separate pass is the same sums in the same order: the same bits.
                     assert_eq!(traces[i][k], moments[i][k]);
                 }
+            }
+            if form == PressureForm::Volume {
+                // The background changes the acceleration by `2 P_b,i G_i / rs_i` alone, with
+                // `G_i = sum_j V_j c_ij grad W` summed here by brute force over every point
+                // and image (module doc); continuity does not read it.
+                let bare: Vec<Point> = points.iter().map(|p| Point { pb2: 0.0, ..*p }).collect();
+                let mut acc0 = vec![DVec3::ZERO; nf];
+                fluid_rates(&list, &bare, &shifts, &kernel, &c, &mut acc0, &mut moments);
+                let mut largest = 0.0f64;
+                for i in 0..nf {
+                    let pi = &points[i];
+                    let mut g = DVec3::ZERO;
+                    for (j, pj) in points.iter().enumerate() {
+                        // The images of the periodic x and y only.
+                        for c in (0..27u8).filter(|&c| crate::domain::Image(c).periods()[2] == 0) {
+                            let s = domain.image_shift(crate::domain::Image(c));
+                            let r = pi.x - (pj.x + s);
+                            let r2 = r.length_squared();
+                            if (j == i && r2 == 0.0) || r2 >= kernel.support2() {
+                                continue;
+                            }
+                            let cj = if j < nf { pj.hc } else { pi.hc };
+                            g += pj.mw * (pi.hc + cj) * kernel.w_and_f(r2).1 * r;
+                        }
+                    }
+                    let expected = pi.pb2 * pi.inv_rs * g;
+                    largest = largest.max(expected.length());
+                    let change = acc[i] - acc0[i];
+                    assert!(
+                        (change - expected).length() < 1e-9 * expected.length().max(1.0),
+                        "background {i}: {change} against {expected}"
+                    );
+                }
+                // Not a vacuous check: the jittered lattice and its wall have G_i != 0.
+                assert!(largest > 100.0, "largest background change {largest} m/s^2");
             }
         }
     }

@@ -1,22 +1,42 @@
 //! Time integration of the fluid and the time-step limits.
 //!
-//! # Integrator: kick-drift-kick velocity Verlet with predicted rates (second order)
+//! # Integrator: kick-drift-kick Verlet, the density as a position (second order)
 //!
-//! Per step of length `dt`, with `a^n` and `D^n = d rs/dt` from the evaluation that ended the
-//! previous step and the external force `f` held over the step:
+//! Per step of length `dt`, with `a^n` from the evaluation that ended the previous step and
+//! the external force `f` held over the step:
 //!
-//! 1. kick: `v^{n+1/2} = v^n + dt/2 (a^n + f/m)`, `rs^{n+1/2} = rs^n + dt/2 D^n`;
-//! 2. drift: `x^{n+1} = x^n + dt v^{n+1/2}`;
-//! 3. predict: `v* = v^n + dt (a^n + f/m)`, `rs* = rs^n + dt D^n` (Euler, error `O(dt^2)`);
-//! 4. evaluate `a^{n+1}, D^{n+1}` at `(x^{n+1}, v*, rs*)` at `t + dt` (walls moved there);
-//! 5. kick: `v^{n+1} = v^{n+1/2} + dt/2 (a^{n+1} + f/m)`, `rs^{n+1} = rs^{n+1/2} + dt/2 D^{n+1}`.
+//! 1. kick: `v^{n+1/2} = v^n + dt/2 (a^n + f/m)`; drift to the half step,
+//!    `x^{n+1/2} = x^n + dt/2 v^{n+1/2}`;
+//! 2. continuity there: `D^{n+1/2} = d rs/dt` at `(x^{n+1/2}, v^{n+1/2})` at `t + dt/2`
+//!    (walls moved there), with the volumes `m / rs` of `rs^n + dt/2 D^{n-1/2}`;
+//! 3. the rest of the drift, `x^{n+1} = x^{n+1/2} + dt/2 v^{n+1/2}`, and the density's whole
+//!    step `rs^{n+1} = rs^n + dt D^{n+1/2}`; predict `v* = v^{n+1/2} + dt/2 (a^n + f/m)`;
+//! 4. evaluate `a^{n+1}` at `(x^{n+1}, v*, rs^{n+1})` at `t + dt`;
+//! 5. kick: `v^{n+1} = v^{n+1/2} + dt/2 (a^{n+1} + f/m)`.
 //!
-//! Why: one force evaluation per step (the cost driver) and second order in time. Positions
-//! follow velocity Verlet (Taylor to `dt^2`); velocity and density follow the trapezoidal rule
-//! whose end-point rates are evaluated at an Euler-predicted state, so their error is
-//! `O(dt^2)` per rate and `O(dt^3)` per step. A plain velocity Verlet would evaluate the
-//! velocity-dependent viscous and continuity terms at `v^{n+1/2}`, which is only first order
-//! for them. Pair forces stay antisymmetric, so momentum is conserved as in any SPH scheme.
+//! Why: the pressure waves are an oscillation between the velocity (kicked by the pressure
+//! gradient) and the density (moved by the velocity's divergence). Moving the density like a
+//! position, with the half-step velocity, makes the scheme Stormer-Verlet for that pair:
+//! symplectic, so without viscosity a pressure wave neither grows nor decays for any step
+//! inside the CFL limit. Viscosity is the one velocity-dependent force left at the end of the
+//! step, evaluated at the predicted `v*` (an `O(dt^2)` error per rate, second order).
+//!
+//! The scheme before this one kicked the density like the velocity, by the trapezoidal rule
+//! with its end rate evaluated at Euler-predicted velocities and densities, which is Heun's
+//! method for that pair. Heun's method amplifies an oscillation of frequency `w` by
+//! `sqrt(1 + (w dt)^4 / 4)` per step. Near the CFL limit this beats the viscosity. It was
+//! measured on the rippled porous column of `tests/sph_porosity_field.rs`, with no drag, at
+//! 30 g and `dt` = 1.2e-6 s (the coupled deposit's step):
+//! - the largest speed grew about 200 /s (about 500 /s without viscosity);
+//! - at 0.6e-6 s it decayed;
+//! - at 1.6e-6 s (inside the porous CFL limit of 1.64e-6) the fluid blew up;
+//! - pure fluid at 2.4e-6 s (CFL 2.5e-6) blew up as well.
+//!
+//! With this scheme the same column decays at 1.2e-6 and at 1.6e-6 s, and stays at the level it
+//! started from without viscosity (the test there).
+//! The price is a second pass over the neighbour lists per step, for continuity alone (about a
+//! third of the force pass; `BENCHMARKS.md`). Pair forces stay antisymmetric, so momentum is
+//! conserved as in any SPH scheme.
 //!
 //! # Porosity fields: continuity along a particle's path
 //!
@@ -66,7 +86,8 @@
 
 use super::eos::Tait;
 use super::forces::{
-    KernelCorrection, PairConstants, Point, correction_factor, fluid_rates, moment_traces,
+    KernelCorrection, PairConstants, Point, correction_factor, fluid_continuity, fluid_rates,
+    moment_traces,
 };
 use super::kernel::Wendland;
 use super::state::FluidState;
@@ -120,6 +141,14 @@ impl StepLimits {
     }
 }
 
+/// Which rates an evaluation computes (module doc): the density rate at the half step, or the
+/// accelerations at the end of the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    Continuity,
+    Forces,
+}
+
 /// Advances a [`FluidState`] with its [`WallSet`]. Holds only parameters and scratch
 /// buffers (reused, so the hot loops do not allocate): the state belongs to the caller.
 #[derive(Debug)]
@@ -140,7 +169,6 @@ pub struct Solver {
     /// Moment traces of the present configuration when computed before the pair loop.
     traces: Vec<[f64; 2]>,
     v_half: Vec<DVec3>,
-    rs_half: Vec<f64>,
     v_pred: Vec<DVec3>,
     rs_pred: Vec<f64>,
     p_pred: Vec<f64>,
@@ -208,7 +236,6 @@ impl Solver {
             points: Vec::new(),
             traces: Vec::new(),
             v_half: Vec::new(),
-            rs_half: Vec::new(),
             v_pred: Vec::new(),
             rs_pred: Vec::new(),
             p_pred: Vec::new(),
@@ -367,7 +394,7 @@ impl Solver {
         for buf in [&mut self.v_half, &mut self.v_pred, &mut self.body_acc] {
             buf.resize(nf, DVec3::ZERO);
         }
-        for buf in [&mut self.rs_half, &mut self.rs_pred, &mut self.p_pred] {
+        for buf in [&mut self.rs_pred, &mut self.p_pred] {
             buf.resize(nf, 0.0);
         }
         if !state.rates_valid {
@@ -375,52 +402,70 @@ impl Solver {
             state.kernel_moment_count = 0;
             self.v_pred.copy_from_slice(&state.velocity);
             self.rs_pred.copy_from_slice(&state.superficial_density);
-            self.evaluate(state, walls, state.time);
+            self.evaluate(state, walls, state.time, Pass::Forces);
+            // No half-step rate yet: the first half step starts from the density as it is.
+            state.density_rate.iter_mut().for_each(|d| *d = 0.0);
         }
         let half = 0.5 * dt;
-        // Steps 1-3: kick, drift, predict.
+        let move_porosity = |state: &mut FluidState, v: &[DVec3]| {
+            if field {
+                // The porosity moves with the particle along the field's gradient (module doc).
+                state
+                    .porosity
+                    .par_iter_mut()
+                    .zip(&state.porosity_gradient)
+                    .zip(v)
+                    .for_each(|((n, g), vh)| {
+                        *n = (*n + half * g.dot(*vh)).clamp(POROSITY_MIN, 1.0);
+                    });
+            }
+        };
+        // Step 1: kick, and drift to the half step; continuity there sees the half-step
+        // velocity, and the density the last half-step rate predicts.
         (
             &mut state.position,
             &state.velocity,
             &state.superficial_density,
         )
             .into_par_iter()
-            .zip((
-                &mut self.v_half,
-                &mut self.v_pred,
-                &mut self.rs_half,
-                &mut self.rs_pred,
-            ))
+            .zip((&mut self.v_half, &mut self.v_pred, &mut self.rs_pred))
             .enumerate()
-            .for_each(|(i, ((x, v, rs), (vh, vp, rh, rp)))| {
+            .for_each(|(i, ((x, v, rs), (vh, vp, rp)))| {
                 let a = state.acceleration[i] + state.external_force[i] / state.mass[i];
-                let d = state.density_rate[i];
                 *vh = *v + half * a;
-                *x += dt * *vh;
-                *vp = *vh + half * a;
-                *rh = *rs + half * d;
-                *rp = *rs + dt * d;
+                *x += half * *vh;
+                *vp = *vh;
+                *rp = *rs + half * state.density_rate[i];
             });
-        if field {
-            // The porosity moves with the particle along the field's gradient (module doc).
-            state
-                .porosity
-                .par_iter_mut()
-                .zip(&state.porosity_gradient)
-                .zip(&self.v_half)
-                .for_each(|((n, g), vh)| {
-                    *n = (*n + dt * g.dot(*vh)).clamp(POROSITY_MIN, 1.0);
-                });
-        }
+        move_porosity(state, &self.v_half);
+        // Step 2: continuity at the half step.
+        self.evaluate(state, walls, state.time + half, Pass::Continuity);
+        // Step 3: the rest of the drift, the density's whole step, the predicted velocity.
+        (
+            &mut state.position,
+            &mut state.superficial_density,
+            &state.density_rate,
+        )
+            .into_par_iter()
+            .zip((&self.v_half, &mut self.v_pred, &mut self.rs_pred))
+            .enumerate()
+            .for_each(|(i, ((x, rs, d), (vh, vp, rp)))| {
+                let a = state.acceleration[i] + state.external_force[i] / state.mass[i];
+                *x += half * *vh;
+                *rs += dt * *d;
+                *vp = *vh + half * a;
+                *rp = *rs;
+            });
+        move_porosity(state, &self.v_half);
         let t_new = state.time + dt;
         // Step 4.
-        self.evaluate(state, walls, t_new);
+        self.evaluate(state, walls, t_new, Pass::Forces);
         state.time = t_new;
         // Step 5, and the outputs consistent with the new superficial density.
         let eos = self.eos;
         (
             &mut state.velocity,
-            &mut state.superficial_density,
+            &state.superficial_density,
             &mut state.density,
             &mut state.pressure,
         )
@@ -429,7 +474,6 @@ impl Solver {
             .for_each(|(i, (v, rs, rho, p))| {
                 let a = state.acceleration[i] + state.external_force[i] / state.mass[i];
                 *v = self.v_half[i] + half * a;
-                *rs = self.rs_half[i] + half * state.density_rate[i];
                 *rho = *rs / state.porosity[i];
                 *p = eos.pressure(*rho);
             });
@@ -438,10 +482,11 @@ impl Solver {
         check_walls(state, walls)
     }
 
-    /// Rates at the present positions, the predicted velocities and superficial densities in
-    /// `v_pred`, `rs_pred`, and time `t` (walls moved there). Writes `state.acceleration` and
-    /// `state.density_rate`; may wrap `state.position` when it rebuilds the lists.
-    fn evaluate(&mut self, state: &mut FluidState, walls: &mut WallSet, t: f64) {
+    /// Rates at the present positions, the velocities and superficial densities in `v_pred`,
+    /// `rs_pred`, and time `t` (walls moved there): `state.density_rate` for
+    /// [`Pass::Continuity`], `state.acceleration` (and the kernel moments' history) for
+    /// [`Pass::Forces`]. May wrap `state.position` when it rebuilds the lists.
+    fn evaluate(&mut self, state: &mut FluidState, walls: &mut WallSet, t: f64, pass: Pass) {
         walls.move_to(t);
         let nf = state.len();
         let n = nf + walls.len();
@@ -472,6 +517,7 @@ impl Solver {
         let g = self.params.gravity;
         let form = self.params.form;
         let field = !state.porosity_gradient.is_empty();
+        let (background, rho0) = (self.params.background, self.params.rho0);
         (&mut self.points[..nf], &mut self.p_pred, &mut self.body_acc)
             .into_par_iter()
             .enumerate()
@@ -491,6 +537,8 @@ impl Solver {
                     pv: form.pv(*p, rs),
                     hc: 0.5,
                     hcv: 0.5,
+                    // `validate` refuses a background with the paper form.
+                    pb2: 2.0 * background.at(rho0, g, self.points_x[i].z),
                 };
             });
         let volume = walls.volume();
@@ -532,9 +580,35 @@ impl Solver {
                     pv: form.pv(d.pressure, rs),
                     hc: 0.5,
                     hcv: 0.5,
+                    pb2: 0.0,
                 };
             });
         self.correction_factors(state, t);
+        if pass == Pass::Continuity {
+            fluid_continuity(
+                &self.list,
+                &self.points,
+                &self.shifts,
+                &self.kernel,
+                &self.constants,
+                &mut state.density_rate,
+            );
+            if field {
+                // The loop returned rs_i sum_j V_j c_ij (n_i u_i - n_j u_j) . grad W; add the
+                // particle's passage along the field (module doc).
+                let (rs_pred, v_pred) = (&self.rs_pred, &self.v_pred);
+                state
+                    .density_rate
+                    .par_iter_mut()
+                    .zip(&state.porosity)
+                    .zip(&state.porosity_gradient)
+                    .enumerate()
+                    .for_each(|(i, ((d, &n), g))| {
+                        *d = (*d + rs_pred[i] * v_pred[i].dot(*g)) / n;
+                    });
+            }
+            return;
+        }
         if state.kernel_moments.len() != nf {
             state.kernel_moments.clear();
             state.kernel_moments.resize(nf, [0.0; 4]);
@@ -547,23 +621,8 @@ impl Solver {
             &self.kernel,
             &self.constants,
             &mut state.acceleration,
-            &mut state.density_rate,
             &mut state.kernel_moments,
         );
-        if field {
-            // The loop returned rs_i sum_j V_j c_ij (n_i u_i - n_j u_j) . grad W; add the
-            // particle's passage along the field (module doc).
-            let (rs_pred, v_pred) = (&self.rs_pred, &self.v_pred);
-            state
-                .density_rate
-                .par_iter_mut()
-                .zip(&state.porosity)
-                .zip(&state.porosity_gradient)
-                .enumerate()
-                .for_each(|(i, ((d, &n), g))| {
-                    *d = (*d + rs_pred[i] * v_pred[i].dot(*g)) / n;
-                });
-        }
         state.kernel_moment_times = [t, state.kernel_moment_times[0]];
         state.kernel_moment_count = (state.kernel_moment_count + 1).min(2);
     }

@@ -150,6 +150,39 @@ pub struct SphParams {
     /// (`forces` module doc, `tests/sph_*.rs`). `Off` is the uncorrected scheme.
     #[serde(default)]
     pub correction: KernelCorrection,
+    /// The background pressure a particle's own pair terms are taken against
+    /// ([`BackgroundPressure`]; none by default). The saturated deposit needs the hydrostatic
+    /// one: without it its pore fluid is unstable (`forces` module doc).
+    #[serde(default)]
+    pub background: BackgroundPressure,
+}
+
+/// A smooth pressure field `P_b` that the volume form's pair sums take each particle's own
+/// pressure against: `P_i + P_j - 2 P_b(x_i)` in place of `P_i + P_j` (`forces` module doc,
+/// "Background pressure", for why and what it changes). Any smooth field keeps the scheme
+/// consistent; the closer it is to the actual pressure, the smaller the part of the pressure
+/// that multiplies the discretisation's error `sum_j V_j grad W`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum BackgroundPressure {
+    /// None: the pair sums of Eq. (7) as they are.
+    #[default]
+    None,
+    /// The hydrostatic pressure of the reference density below a free surface at height
+    /// `surface` (m): `P_b(z) = rho0 max(-g_z, 0) max(surface - z, 0)` (Pa), zero above it.
+    Hydrostatic { surface: f64 },
+}
+
+impl BackgroundPressure {
+    /// `P_b` (Pa) at height `z` (m) for reference density `rho0` and gravity `g`.
+    #[inline]
+    pub fn at(self, rho0: f64, gravity: DVec3, z: f64) -> f64 {
+        match self {
+            BackgroundPressure::None => 0.0,
+            BackgroundPressure::Hydrostatic { surface } => {
+                rho0 * (-gravity.z).max(0.0) * (surface - z).max(0.0)
+            }
+        }
+    }
 }
 
 impl SphParams {
@@ -166,6 +199,7 @@ impl SphParams {
             skin: 0.001,
             form: PressureForm::Volume,
             correction: KernelCorrection::Renormalised,
+            background: BackgroundPressure::None,
         }
     }
 
@@ -211,6 +245,23 @@ impl SphParams {
                 value: self.skin,
                 allowed: "must be a finite number >= 0",
             });
+        }
+        if let BackgroundPressure::Hydrostatic { surface } = self.background {
+            if !surface.is_finite() {
+                return Err(SphError::BadParameter {
+                    key: "background.surface",
+                    value: surface,
+                    allowed: "must be a finite height (m)",
+                });
+            }
+            if self.form != PressureForm::Volume {
+                return Err(SphError::BadParameter {
+                    key: "background.surface",
+                    value: surface,
+                    allowed: "a background pressure needs the volume form (form = Volume): \
+                              the paper form's pair sums are not taken against one pressure",
+                });
+            }
         }
         if self.dp > 2.0 * self.h {
             return Err(SphError::BadParameter {

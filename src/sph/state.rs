@@ -56,7 +56,8 @@ pub struct FluidState {
     pub external_force: Vec<DVec3>,
     /// Acceleration of the last evaluation without `external_force / mass` (m/s^2).
     pub acceleration: Vec<DVec3>,
-    /// Rate of `rs` of the last evaluation (kg/m^3/s).
+    /// Rate of `rs` at the half step of the last step (kg/m^3/s; the integrator moves `rs`
+    /// with it, and predicts the next half step's volumes from it).
     pub density_rate: Vec<f64>,
     /// Whether `acceleration` and `density_rate` belong to the present state. Clear it after
     /// changing positions, velocities or porosity by hand to force a fresh evaluation.
