@@ -665,7 +665,6 @@ mod tests {
                 form,
             };
             let mut acc = vec![DVec3::ZERO; nf];
-            let mut drs = vec![0.0; nf];
             let mut moments = vec![[0.0; 4]; nf];
             fluid_rates(&list, &points, &shifts, &kernel, &c, &mut acc, &mut moments);
             let mut drs = vec![0.0; nf];
