@@ -86,8 +86,8 @@
 
 use super::eos::Tait;
 use super::forces::{
-    KernelCorrection, PairConstants, Point, correction_factor, fluid_continuity, fluid_rates,
-    moment_traces,
+    KernelCorrection, PairConstants, Point, PressureForm, correction_factor, fluid_continuity,
+    fluid_rates, moment_traces,
 };
 use super::kernel::Wendland;
 use super::state::FluidState;
@@ -542,47 +542,70 @@ impl Solver {
                 };
             });
         let volume = walls.volume();
-        let fields = FluidFields {
-            velocity: &self.v_pred,
-            pressure: &self.p_pred,
-            porosity: &state.porosity,
-            superficial_density: &self.rs_pred,
-            body_accel: &self.body_acc,
-        };
-        walls.extrapolate(
-            &self.list,
-            &self.points_x,
-            &self.shifts,
-            &fields,
-            &self.kernel,
-            &eos,
-        );
         let form = self.params.form;
-        let walls_ref = &*walls;
-        self.points[nf..]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, pt)| {
-                let d = walls_ref.dummies()[k];
-                let rs = d.porosity * d.density;
-                *pt = Point {
-                    x: self.points_x[nf + k],
-                    v_visc: d.velocity,
-                    // Field mode: the dummy's superficial flux with its Eq. (14) velocity,
-                    // the mirror of the fluid's as its pressure is (module doc).
-                    v_cont: if field {
-                        d.porosity * d.velocity
-                    } else {
-                        walls_ref.wall_velocity(k)
-                    },
-                    mw: form.mw(rs * volume, rs),
-                    inv_rs: 1.0 / rs,
-                    pv: form.pv(d.pressure, rs),
-                    hc: 0.5,
-                    hcv: 0.5,
-                    pb2: 0.0,
-                };
-            });
+        if pass == Pass::Continuity && !field && form == PressureForm::Volume {
+            // Continuity with carried porosity reads of a dummy only its position, the wall's
+            // velocity and its volume `dp^3`: no extrapolation (Eqs. 14-17) is needed. Its
+            // pressure and density are not read; NaN would make a mistake loud.
+            let walls_ref = &*walls;
+            self.points[nf..]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, pt)| {
+                    *pt = Point {
+                        x: self.points_x[nf + k],
+                        v_visc: DVec3::ZERO,
+                        v_cont: walls_ref.wall_velocity(k),
+                        mw: volume,
+                        inv_rs: f64::NAN,
+                        pv: f64::NAN,
+                        hc: 0.5,
+                        hcv: 0.5,
+                        pb2: 0.0,
+                    };
+                });
+        } else {
+            let fields = FluidFields {
+                velocity: &self.v_pred,
+                pressure: &self.p_pred,
+                porosity: &state.porosity,
+                superficial_density: &self.rs_pred,
+                body_accel: &self.body_acc,
+            };
+            walls.extrapolate(
+                &self.list,
+                &self.points_x,
+                &self.shifts,
+                &fields,
+                &self.kernel,
+                &eos,
+            );
+            let walls_ref = &*walls;
+            self.points[nf..]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, pt)| {
+                    let d = walls_ref.dummies()[k];
+                    let rs = d.porosity * d.density;
+                    *pt = Point {
+                        x: self.points_x[nf + k],
+                        v_visc: d.velocity,
+                        // Field mode: the dummy's superficial flux with its Eq. (14) velocity,
+                        // the mirror of the fluid's as its pressure is (module doc).
+                        v_cont: if field {
+                            d.porosity * d.velocity
+                        } else {
+                            walls_ref.wall_velocity(k)
+                        },
+                        mw: form.mw(rs * volume, rs),
+                        inv_rs: 1.0 / rs,
+                        pv: form.pv(d.pressure, rs),
+                        hc: 0.5,
+                        hcv: 0.5,
+                        pb2: 0.0,
+                    };
+                });
+        }
         self.correction_factors(state, t);
         if pass == Pass::Continuity {
             fluid_continuity(
