@@ -27,15 +27,15 @@
 //! `sqrt(1 + (w dt)^4 / 4)` per step. Near the CFL limit this beats the viscosity. It was
 //! measured on the rippled porous column of `tests/sph_porosity_field.rs`, with no drag, at
 //! 30 g and `dt` = 1.2e-6 s (the coupled deposit's step):
-//! - the largest speed grew about 200 /s (about 500 /s without viscosity);
+//! - the largest speed grew about 200 /s (about 300 /s without viscosity);
 //! - at 0.6e-6 s it decayed;
 //! - at 1.6e-6 s (inside the porous CFL limit of 1.64e-6) the fluid blew up;
 //! - pure fluid at 2.4e-6 s (CFL 2.5e-6) blew up as well.
 //!
 //! With this scheme the same column decays at 1.2e-6 and at 1.6e-6 s, and stays at the level it
 //! started from without viscosity (the test there).
-//! The price is a second pass over the neighbour lists per step, for continuity alone (about a
-//! third of the force pass; `BENCHMARKS.md`). Pair forces stay antisymmetric, so momentum is
+//! The price is a second pass over the neighbour lists per step, for continuity alone: the
+//! 50,000-particle tank's step takes 37 % longer on one thread (`BENCHMARKS.md`). Pair forces stay antisymmetric, so momentum is
 //! conserved as in any SPH scheme.
 //!
 //! # Porosity fields: continuity along a particle's path
