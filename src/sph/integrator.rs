@@ -30,7 +30,8 @@
 //! - the largest speed grew about 200 /s (about 300 /s without viscosity);
 //! - at 0.6e-6 s it decayed;
 //! - at 1.6e-6 s (inside the porous CFL limit of 1.64e-6) the fluid blew up;
-//! - pure fluid at 2.4e-6 s (CFL 2.5e-6) blew up as well.
+//! - pure fluid without viscosity grew about 360 /s at 2.0e-6 s, and at 2.4e-6 s (CFL
+//!   2.5e-6) the solver stopped it with an error.
 //!
 //! With this scheme the same column decays at 1.2e-6 and at 1.6e-6 s, and stays at the level it
 //! started from without viscosity (the test there).
