@@ -274,9 +274,7 @@ pub(crate) fn moment_traces(
             let (_, p, r, live) = lane_pair(nbs, k, points, shifts, xl);
             k += 2;
             let r2 = length2(r);
-            let inside = r2.lt(support2).and(live);
-            let (_, f) = kernel.w_and_f_lanes(r2);
-            let f = inside.select(f, F2::splat(0.0));
+            let (_, f) = kernel_lanes(kernel, r2, support2, live);
             let mw = F2::new(p[0].mw, p[1].mw);
             let vj = if volume_form {
                 mw
@@ -329,6 +327,22 @@ fn lane_pair<'a>(
 #[inline(always)]
 fn splat3(x: DVec3) -> (F2, F2, F2) {
     (F2::splat(x.x), F2::splat(x.y), F2::splat(x.z))
+}
+
+/// `W` and the gradient factor `f` (`grad W = f r`) of both lanes at `|r|^2 = r2`, with `f`
+/// zeroed where a lane lies inside the Verlet skin but outside the kernel, or is the repeated
+/// last neighbour of an odd list (`live` false): that zeroes every term built on it.
+#[inline(always)]
+fn kernel_lanes(kernel: &Wendland, r2: F2, support2: F2, live: M2) -> (F2, F2) {
+    let (w, f) = kernel.w_and_f_lanes(r2);
+    (w, r2.lt(support2).and(live).select(f, F2::splat(0.0)))
+}
+
+/// A pair's kernel-correction factor `(c_i + c_j) / 2` from the halves `own = c_i / 2` and
+/// `c_j / 2` of neighbours `j` (fluid below `nf`); a dummy takes the fluid particle's own.
+#[inline(always)]
+fn pair_factor(own: F2, j: [u32; 2], nf: u32, half0: f64, half1: f64) -> F2 {
+    own + M2::new(j[0] < nf, j[1] < nf).select(F2::new(half0, half1), own)
 }
 
 /// Rates of the first `acc.len()` points (the fluid): acceleration without the external force
@@ -394,18 +408,13 @@ fn rates<const VOLUME: bool>(
                 let (j, [p0, p1], r, live) = lane_pair(nbs, k, points, shifts, xl);
                 k += 2;
                 let r2 = length2(r);
-                // Lanes inside the Verlet skin but outside the kernel, and a repeated last
-                // neighbour, get f = 0, which zeroes every term below.
-                let inside = r2.lt(support2).and(live);
                 // grad W = f r: kept as the scalar f, so that each term below multiplies r
-                // (or a velocity difference) once by a scalar coefficient.
-                let (w, f) = kernel.w_and_f_lanes(r2);
-                let f = inside.select(f, zero);
-                // Pair factors of the kernel correction: (c_i + c_j) / 2, with c_j = c_i for
-                // a dummy (1 for both without correction).
-                let fluid = M2::new(j[0] < nf, j[1] < nf);
-                let cp = hci + fluid.select(F2::new(p0.hc, p1.hc), hci);
-                let cv = hcvi + fluid.select(F2::new(p0.hcv, p1.hcv), hcvi);
+                // (or a velocity difference) once by a scalar coefficient; f = 0 zeroes every
+                // term of a lane outside the kernel.
+                let (w, f) = kernel_lanes(kernel, r2, support2, live);
+                // Pair factors of the kernel correction (1 for both without correction).
+                let cp = pair_factor(hci, j, nf, p0.hc, p1.hc);
+                let cv = pair_factor(hcvi, j, nf, p0.hcv, p1.hcv);
                 // Eq. (7) pressure term with the tensile correction of Eq. (9). In the volume
                 // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
                 // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
@@ -484,12 +493,8 @@ pub(crate) fn fluid_continuity(
             let (j, [p0, p1], r, live) = lane_pair(nbs, k, points, shifts, xl);
             k += 2;
             let r2 = length2(r);
-            let inside = r2.lt(support2).and(live);
-            let (_, f) = kernel.w_and_f_lanes(r2);
-            let f = inside.select(f, zero);
-            let fluid = M2::new(j[0] < nf, j[1] < nf);
-            let cp = hci + fluid.select(F2::new(p0.hc, p1.hc), hci);
-            let fc = f * cp;
+            let (_, f) = kernel_lanes(kernel, r2, support2, live);
+            let fc = f * pair_factor(hci, j, nf, p0.hc, p1.hc);
             let mw = F2::new(p0.mw, p1.mw);
             let dot = (vc.0 - F2::new(p0.v_cont.x, p1.v_cont.x)) * r.0
                 + (vc.1 - F2::new(p0.v_cont.y, p1.v_cont.y)) * r.1
