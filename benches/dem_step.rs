@@ -15,12 +15,9 @@
 //! and the machine's load average are printed with each system.
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
-use glam::DVec3;
+use quicksand::dem::DemSystem;
 use quicksand::dem::deposit::Deposit;
-use quicksand::dem::{ContactLaw, DemConfig, DemSystem, GrainInit, ShapeLibrary, Wall, WallMotion};
-use quicksand::domain::Domain;
 use quicksand::validate::deposit::{base_wall, settled_config};
-use rand::{RngExt, SeedableRng};
 use std::time::Duration;
 
 const DEPOSIT: &str = concat!(
@@ -91,55 +88,6 @@ fn block_systems() -> Option<Vec<(String, DemSystem)>> {
     Some(out)
 }
 
-/// 1,024 spheres settled in a 28.8 mm box with five walls.
-fn sphere_system() -> DemSystem {
-    let (n, side, d_min, d_max): (usize, f64, f64, f64) = (1024, 0.0288, 1.5e-3, 2.5e-3);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-    let cell = 1.05 * d_max;
-    let per = (side / cell).floor() as usize;
-    let layers = n.div_ceil(per * per);
-    let height = (layers as f64 + 1.0) * cell;
-    let domain = Domain::new(DVec3::ZERO, DVec3::new(side, side, height), [false; 3]).unwrap();
-    let mut lib = ShapeLibrary::new();
-    let grains: Vec<GrainInit> = (0..n)
-        .map(|k| {
-            let r = 0.5 * (d_min + (d_max - d_min) * rng.random::<f64>());
-            let s = lib.add_sphere(r).unwrap();
-            let (ix, iy, iz) = (k % per, (k / per) % per, k / (per * per));
-            let jitter = (cell - 2.0 * r) * (rng.random::<f64>() - 0.5);
-            let c = side / per as f64;
-            let p = DVec3::new(
-                (ix as f64 + 0.5) * c + jitter,
-                (iy as f64 + 0.5) * c - jitter,
-                (iz as f64 + 0.5) * cell,
-            );
-            GrainInit::at_rest(k as u64, s, p, 2650.0)
-        })
-        .collect();
-    let walls = |_: ()| -> Vec<Wall> {
-        [
-            (DVec3::Z, DVec3::ZERO),
-            (DVec3::X, DVec3::ZERO),
-            (-DVec3::X, DVec3::new(side, 0.0, 0.0)),
-            (DVec3::Y, DVec3::ZERO),
-            (-DVec3::Y, DVec3::new(0.0, side, 0.0)),
-        ]
-        .into_iter()
-        .map(|(nrm, p)| Wall::new(nrm, p, WallMotion::Fixed).unwrap())
-        .collect()
-    };
-    let mut cfg = DemConfig::new(domain, 6e-7);
-    cfg.gravity = DVec3::new(0.0, 0.0, -30.0 * 9.81);
-    cfg.law = ContactLaw::table1();
-    cfg.local_damping = 0.3;
-    let mut sys = DemSystem::new(cfg, lib.clone(), &grains, walls(())).unwrap();
-    sys.steps((0.05 / cfg.dt) as u64);
-    cfg.local_damping = 0.0;
-    let mut sys = DemSystem::from_state(cfg, lib, sys.state().clone(), walls(())).unwrap();
-    sys.steps(500);
-    sys
-}
-
 fn bench_group(c: &mut Criterion, name: &str, make: &(dyn Fn() -> DemSystem + Sync), steps: u64) {
     let mut g = c.benchmark_group(name);
     g.sample_size(10);
@@ -161,7 +109,20 @@ fn bench_group(c: &mut Criterion, name: &str, make: &(dyn Fn() -> DemSystem + Sy
     g.finish();
 }
 
+/// Whether the command line names benchmarks and none of them blocks (`cargo bench --bench
+/// dem_step -- spheres`): then the block systems, a minute to build, are not built.
+fn blocks_filtered_out() -> bool {
+    let filters: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    !filters.is_empty() && !filters.iter().any(|f| f.contains("blocks"))
+}
+
 fn bench_blocks(c: &mut Criterion) {
+    if blocks_filtered_out() {
+        return;
+    }
     let Some(systems) = block_systems() else {
         return;
     };
@@ -172,7 +133,7 @@ fn bench_blocks(c: &mut Criterion) {
 }
 
 fn bench_spheres(c: &mut Criterion) {
-    let sys = sphere_system();
+    let sys = quicksand::dem::testing::sphere_box(0.05).expect("the benchmark's bed");
     bench_group(c, "spheres_1024_five_walls", &|| sys.clone(), 100);
 }
 

@@ -9,12 +9,17 @@
 //! rebuilds and periodic wraps, and the slot order (hence every sum) is independent of the
 //! grid's traversal and of the thread count.
 //!
-//! Forces are computed per pair in parallel into a per-pair buffer; each grain then sums its
-//! pairs in the order of a CSR table built at rebuild (gather, not scatter: no atomics).
+//! Forces are computed per pair in parallel; each pair writes its force and torque on each of
+//! its two grains into that grain's entry of a CSR table built at rebuild (one entry per
+//! (grain, pair), written by that pair only), and each grain then sums its entries in CSR
+//! order. The sums are read sequentially, and their order is fixed: no accumulation across
+//! threads, no float atomics. The entries are written through relaxed atomic stores of the
+//! bits (plain stores on x86-64), the safe way to let a pair write a slot of another task's
+//! grains.
 
 use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::{GrainState, Shape, ShapeLibrary};
-use crate::domain::{Domain, Image};
+use crate::domain::{Image, ImageShifts};
 use crate::geometry::Pose;
 use crate::geometry::contact_sphere::{contact_block_sphere, contact_sphere_sphere};
 use crate::geometry::narrow::{NarrowStats, PairCache, narrow_block_block};
@@ -23,6 +28,7 @@ use crate::neighbor::CandidatePair;
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 
 /// Identity of a grain-grain contact: ids `a < b` and the periodic shift `k` (box lengths per
 /// axis) such that the separation is `unwrapped(b) + k L - unwrapped(a)`.
@@ -34,26 +40,38 @@ pub struct ContactKey {
 }
 
 /// One candidate pair: grain indices (`id[a] < id[b]`), the image of `b` seen from `a`, and its
-/// persistent state.
+/// persistent state. `repr(C)`: what the distance test of a pair apart reads (indices, image,
+/// `live`) shares the first cache line with the history.
+#[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct PairSlot {
     pub a: u32,
     pub b: u32,
+    /// Positions of this pair's entries in the CSR table of `a` and of `b`.
+    #[serde(skip)]
+    pub at_a: u32,
+    #[serde(skip)]
+    pub at_b: u32,
     pub image: Image,
-    pub key: ContactKey,
-    pub hist: ContactHistory,
-    pub cache: PairCache,
+    /// Whether the pair's history or output may be non-zero; a pair that stays apart with
+    /// this false costs its distance test only, no writes.
+    #[serde(default = "yes")]
+    pub live: bool,
     pub hint: u32,
+    pub hist: ContactHistory,
+    pub key: ContactKey,
+    pub cache: PairCache,
 }
 
-/// What one pair did this step.
+fn yes() -> bool {
+    true
+}
+
+/// What one pair did this step, for observers (the forces on grains go through [`Share`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct PairOut {
     /// Force on `b` (N); `a` gets the opposite.
     pub force: DVec3,
-    /// Torques about each centroid (N m).
-    pub torque_a: DVec3,
-    pub torque_b: DVec3,
     /// Signed normal force (N).
     pub fn_: f64,
     /// Overlap depth (m), 0 when not touching.
@@ -63,6 +81,36 @@ pub(crate) struct PairOut {
     pub arm_b: f64,
     /// Contact point (world, relative to `a`'s centroid) (m).
     pub branch: DVec3,
+}
+
+/// One grain's share of one pair this step: the force (N) and torque about the centroid (N m)
+/// on that grain, as the bits of six `f64`s. Zero for a pair that does not touch.
+#[derive(Debug, Default)]
+pub(crate) struct Share([AtomicU64; 6]);
+
+impl Share {
+    #[inline]
+    fn store(&self, f: DVec3, t: DVec3) {
+        for (c, x) in self.0.iter().zip([f.x, f.y, f.z, t.x, t.y, t.z]) {
+            c.store(x.to_bits(), Relaxed);
+        }
+    }
+
+    /// Force and torque.
+    #[inline]
+    pub fn load(&self) -> (DVec3, DVec3) {
+        let v = |i: usize| f64::from_bits(self.0[i].load(Relaxed));
+        (DVec3::new(v(0), v(1), v(2)), DVec3::new(v(3), v(4), v(5)))
+    }
+}
+
+impl Clone for Share {
+    fn clone(&self) -> Share {
+        let s = Share::default();
+        let (f, t) = self.load();
+        s.store(f, t);
+        s
+    }
 }
 
 /// Per-task scratch for the pair pass.
@@ -80,6 +128,8 @@ pub(crate) struct ContactList {
     /// `csr[csr_start[k]..csr_start[k + 1]]`: the pairs of grain `k` as `(pair, is_b)`.
     pub csr_start: Vec<u32>,
     pub csr: Vec<(u32, bool)>,
+    /// `shares[e]`: what the pair of `csr[e]` does to its grain this step.
+    pub shares: Vec<Share>,
     spare: Vec<PairSlot>,
     cursor: Vec<u32>,
 }
@@ -88,8 +138,12 @@ pub(crate) struct ContactList {
 pub(crate) struct PairInputs<'a> {
     pub state: &'a GrainState,
     pub rot: &'a [DMat3],
+    /// Bounding radius per grain (m).
+    pub radii: &'a [f64],
+    /// Sphere radius per grain (m), 0 for a block.
+    pub sphere_r: &'a [f64],
     pub library: &'a ShapeLibrary,
-    pub domain: &'a Domain,
+    pub shifts: &'a ImageShifts,
     pub law: &'a ContactLaw,
     pub dt: f64,
 }
@@ -119,11 +173,14 @@ impl ContactList {
             self.spare.push(PairSlot {
                 a,
                 b,
+                at_a: 0,
+                at_b: 0,
                 image,
                 key,
                 hist: ContactHistory::default(),
                 cache: PairCache::new(DVec3::ZERO),
                 hint: 0,
+                live: true,
             });
         }
         self.spare.sort_unstable_by_key(|s| s.key);
@@ -164,14 +221,18 @@ impl ContactList {
         let cursor = &mut self.cursor;
         cursor.clear();
         cursor.extend_from_slice(&self.csr_start[..n]);
-        for (p, s) in self.slots.iter().enumerate() {
+        for (p, s) in self.slots.iter_mut().enumerate() {
             let ca = &mut cursor[s.a as usize];
             self.csr[*ca as usize] = (p as u32, false);
+            s.at_a = *ca;
             *ca += 1;
             let cb = &mut cursor[s.b as usize];
             self.csr[*cb as usize] = (p as u32, true);
+            s.at_b = *cb;
             *cb += 1;
         }
+        self.shares.clear();
+        self.shares.resize_with(self.csr.len(), Share::default);
     }
 
     /// The per-pair force pass, in parallel over `scratch.len()` contiguous blocks of pairs.
@@ -180,10 +241,11 @@ impl ContactList {
         if n == 0 {
             return;
         }
+        let shares = &self.shares[..];
         if scratch.len() == 1 {
             let sc = &mut scratch[0];
             for (slot, out) in self.slots.iter_mut().zip(self.out.iter_mut()) {
-                *out = pair_force(slot, inp, sc);
+                pair_force(slot, inp, sc, out, shares);
             }
             return;
         }
@@ -194,7 +256,7 @@ impl ContactList {
             .zip(scratch.par_iter_mut())
             .for_each(|((slots, outs), sc)| {
                 for (slot, out) in slots.iter_mut().zip(outs.iter_mut()) {
-                    *out = pair_force(slot, inp, sc);
+                    pair_force(slot, inp, sc, out, shares);
                 }
             });
     }
@@ -212,13 +274,17 @@ fn pair_geometry(
 ) -> Option<(DVec3, f64, DVec3)> {
     let (a, b) = (slot.a as usize, slot.b as usize);
     let st = inp.state;
-    let sa = &inp.library.shapes()[st.shape[a] as usize];
-    let sb = &inp.library.shapes()[st.shape[b] as usize];
-    let reach = sa.bounding_radius() + sb.bounding_radius();
+    let reach = inp.radii[a] + inp.radii[b];
     let d = xb - xa;
     if d.length_squared() >= reach * reach {
         return None;
     }
+    let (sra, srb) = (inp.sphere_r[a], inp.sphere_r[b]);
+    if sra > 0.0 && srb > 0.0 {
+        return contact_sphere_sphere(sra, srb, d).map(|c| (c.normal, c.depth, xa + c.point));
+    }
+    let sa = &inp.library.shapes()[st.shape[a] as usize];
+    let sb = &inp.library.shapes()[st.shape[b] as usize];
     match (sa, sb) {
         (Shape::Sphere(ra), Shape::Sphere(rb)) => {
             contact_sphere_sphere(*ra, *rb, d).map(|c| (c.normal, c.depth, xa + c.point))
@@ -273,25 +339,40 @@ fn pair_geometry(
     }
 }
 
-/// One pair's force this step; resets the history of a pair that no longer touches.
+/// One pair's force this step into `out` and into its grains' shares; resets the history of
+/// a pair that no longer touches.
 #[inline]
-fn pair_force(slot: &mut PairSlot, inp: &PairInputs, sc: &mut PairScratch) -> PairOut {
+fn pair_force(
+    slot: &mut PairSlot,
+    inp: &PairInputs,
+    sc: &mut PairScratch,
+    out: &mut PairOut,
+    shares: &[Share],
+) {
     let (a, b) = (slot.a as usize, slot.b as usize);
     let st = inp.state;
     let xa = st.position[a];
-    let xb = st.position[b] + inp.domain.image_shift(slot.image);
+    let xb = st.position[b] + inp.shifts.get(slot.image);
     let Some((normal, depth, point)) = pair_geometry(slot, inp, xa, xb, sc) else {
-        slot.hist = ContactHistory::default();
-        return PairOut::default();
+        if slot.live {
+            slot.hist = ContactHistory::default();
+            *out = PairOut::default();
+            shares[slot.at_a as usize].store(DVec3::ZERO, DVec3::ZERO);
+            shares[slot.at_b as usize].store(DVec3::ZERO, DVec3::ZERO);
+            slot.live = false;
+        }
+        return;
     };
+    slot.live = true;
     let (ra, rb) = (point - xa, point - xb);
     let (wa, wb) = (st.angular_velocity[a], st.angular_velocity[b]);
     let vrel = (st.velocity[b] + wb.cross(rb)) - (st.velocity[a] + wa.cross(ra));
     let (ma, mb) = (st.mass[a], st.mass[b]);
-    let shapes = inp.library.shapes();
-    let r_roll = match (&shapes[st.shape[a] as usize], &shapes[st.shape[b] as usize]) {
-        (Shape::Sphere(r1), Shape::Sphere(r2)) => r1 * r2 / (r1 + r2),
-        _ => 0.0,
+    let (r1, r2) = (inp.sphere_r[a], inp.sphere_r[b]);
+    let r_roll = if r1 > 0.0 && r2 > 0.0 {
+        r1 * r2 / (r1 + r2)
+    } else {
+        0.0
     };
     let kin = ContactKinematics {
         normal,
@@ -302,14 +383,14 @@ fn pair_force(slot: &mut PairSlot, inp: &PairInputs, sc: &mut PairScratch) -> Pa
         r_roll,
     };
     let ContactForce { force, moment, fn_ } = inp.law.evaluate(&kin, inp.dt, &mut slot.hist);
-    PairOut {
+    shares[slot.at_a as usize].store(-force, -ra.cross(force) - moment);
+    shares[slot.at_b as usize].store(force, rb.cross(force) + moment);
+    *out = PairOut {
         force,
-        torque_a: -ra.cross(force) - moment,
-        torque_b: rb.cross(force) + moment,
         fn_,
         depth,
         arm_a: ra.length(),
         arm_b: rb.length(),
         branch: ra,
-    }
+    };
 }

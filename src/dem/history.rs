@@ -75,6 +75,7 @@ impl DemSystem {
                 )));
             }
             self.wall_contacts[k as usize * stride + w as usize].hist = h;
+            self.wall_live[k as usize * stride + w as usize] = true;
         }
         let mut slots: Vec<PairSlot> = saved
             .pairs
@@ -82,6 +83,8 @@ impl DemSystem {
             .map(|&(key, hist)| PairSlot {
                 a: 0,
                 b: 0,
+                at_a: 0,
+                at_b: 0,
                 image: Image::IDENTITY,
                 key,
                 hist,
@@ -91,6 +94,7 @@ impl DemSystem {
                     ..PairCache::new(DVec3::ZERO)
                 },
                 hint: 0,
+                live: true,
             })
             .collect();
         slots.sort_unstable_by_key(|s| s.key);

@@ -105,6 +105,76 @@ fn drift_one(
     *q = nq;
 }
 
+/// The first half of a step, fused per grain (one pass over the arrays instead of two): half
+/// kick by `h` with the forces held in the state, then drift over `dt`. The same operations in
+/// the same order as [`kick`] followed by [`drift`].
+pub fn kick_drift(s: &mut GrainState, h: f64, dt: f64) {
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn one(
+        x: &mut DVec3,
+        q: &mut DQuat,
+        v: &mut DVec3,
+        w: &mut DVec3,
+        odo: &mut Odometer,
+        f: DVec3,
+        t: DVec3,
+        m: f64,
+        i: DVec3,
+        h: f64,
+        dt: f64,
+    ) {
+        kick_one(v, w, f, t, m, i, *q, h);
+        drift_one(x, q, w, odo, *v, i, dt);
+    }
+    if s.len() < PARALLEL_MIN {
+        for k in 0..s.len() {
+            one(
+                &mut s.position[k],
+                &mut s.orientation[k],
+                &mut s.velocity[k],
+                &mut s.angular_velocity[k],
+                &mut s.odometer[k],
+                s.force[k],
+                s.torque[k],
+                s.mass[k],
+                s.inertia[k],
+                h,
+                dt,
+            );
+        }
+        return;
+    }
+    (
+        s.position.par_iter_mut(),
+        s.orientation.par_iter_mut(),
+        s.velocity.par_iter_mut(),
+        s.angular_velocity.par_iter_mut(),
+        s.odometer.par_iter_mut(),
+        s.force.par_iter(),
+        s.torque.par_iter(),
+        s.mass.par_iter(),
+        s.inertia.par_iter(),
+    )
+        .into_par_iter()
+        .for_each(|(x, q, v, w, odo, f, t, m, i)| one(x, q, v, w, odo, *f, *t, *m, *i, h, dt));
+}
+
+/// Half kick of one grain, for loops that own the grain (the gather applies it as soon as the
+/// grain's force is summed).
+#[inline]
+pub(crate) fn kick_grain(
+    s: &GrainState,
+    k: usize,
+    f: DVec3,
+    t: DVec3,
+    v: &mut DVec3,
+    w: &mut DVec3,
+    h: f64,
+) {
+    kick_one(v, w, f, t, s.mass[k], s.inertia[k], s.orientation[k], h);
+}
+
 /// Drift over `dt`: positions, orientations (free rotation), odometers. The angular velocity
 /// is updated to the new orientation at the same angular momentum.
 pub fn drift(s: &mut GrainState, dt: f64) {
@@ -140,8 +210,7 @@ pub fn drift(s: &mut GrainState, dt: f64) {
 pub fn rotate_free(q: DQuat, inertia: DVec3, w: DVec3, dt: f64) -> (DQuat, f64) {
     if inertia.x == inertia.y && inertia.y == inertia.z {
         let angle = w.length() * dt;
-        let nq = (DQuat::from_scaled_axis(w * dt) * q).normalize();
-        return (nq, angle);
+        return (renormalise(rotation_by(w, dt, angle) * q), angle);
     }
     let mut lb = inertia * (q.inverse() * w);
     let mut q = q;
@@ -157,4 +226,78 @@ pub fn rotate_free(q: DQuat, inertia: DVec3, w: DVec3, dt: f64) -> (DQuat, f64) 
         lb = r.inverse() * lb;
     }
     (q.normalize(), turned)
+}
+
+/// `q / |q|` for a quaternion within 1e-8 of unit length (a unit one times a rotation, to
+/// rounding): one Newton step for `1 / sqrt(|q|^2)`, whose error is `O((|q|^2 - 1)^2)`, below
+/// 1e-16 there, with no square root or division; farther from unit length, the exact one.
+#[inline]
+fn renormalise(q: DQuat) -> DQuat {
+    let e = q.length_squared() - 1.0;
+    if e.abs() < 1e-8 {
+        q * (1.0 - 0.5 * e)
+    } else {
+        q.normalize()
+    }
+}
+
+/// The rotation by the vector `w dt` (rad), `angle = |w| dt`. Below a half angle of 1e-2 rad
+/// (every step of a DEM run: `|w| dt` is about 1e-4 there) the half-angle sine and cosine come
+/// from their Taylor series, whose first omitted terms are below 3e-22 relative, i.e. exact in
+/// `f64`; that replaces a `sin_cos` and a division by the angle.
+#[inline]
+fn rotation_by(w: DVec3, dt: f64, angle: f64) -> DQuat {
+    let a = 0.5 * angle;
+    if a >= 1e-2 {
+        return DQuat::from_scaled_axis(w * dt);
+    }
+    let a2 = a * a;
+    // sin(a) / angle = (1/2) sin(a) / a.
+    let s = 0.5 * dt * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0)));
+    let c = 1.0 - 0.5 * a2 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+    let v = w * s;
+    DQuat::from_xyzw(v.x, v.y, v.z, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series rotation against glam's `sin_cos` one, over half angles from 1e-9 to just
+    /// below the series' limit: the same rotation to rounding.
+    #[test]
+    fn series_rotation_equals_the_trigonometric_one() {
+        let dt = 1e-6;
+        let dirs = [
+            DVec3::new(0.3, -0.5, 0.8).normalize(),
+            DVec3::X,
+            DVec3::new(-1.0, 2.0, 0.5).normalize(),
+        ];
+        let mut worst: f64 = 0.0;
+        for d in dirs {
+            for e in -9..=0 {
+                for m in [1.0, 3.0, 9.9] {
+                    let half = m * 10f64.powi(e) * 1e-3;
+                    let angle = 2.0 * half;
+                    let w = d * (angle / dt);
+                    let a = rotation_by(w, dt, w.length() * dt);
+                    let b = DQuat::from_scaled_axis(w * dt);
+                    worst = worst.max((a - b).length());
+                }
+            }
+        }
+        assert!(worst < 4.0 * f64::EPSILON, "largest difference {worst:e}");
+        // The Newton renormalisation against the exact one, near and far from unit length.
+        let q = DQuat::from_xyzw(0.3, -0.4, 0.5, 0.7).normalize();
+        for scale in [1.0 + 1e-16, 1.0 - 3e-9, 1.0 + 4.9e-9, 1.01] {
+            let r = renormalise(q * scale);
+            assert!((r - q).length() < 2.0 * f64::EPSILON, "scale {scale}: {r:?}");
+        }
+        // Above the limit it is the trigonometric rotation itself.
+        let w = DVec3::new(0.0, 0.0, 0.05 / dt);
+        assert_eq!(
+            rotation_by(w, dt, w.length() * dt),
+            DQuat::from_scaled_axis(w * dt)
+        );
+    }
 }

@@ -4,22 +4,29 @@
 //! friction, and meet rigid planar walls (the shaking base) and periodic faces in x and y.
 //!
 //! # One step ([`DemSystem::step`], velocity Verlet / central difference as PFC)
-//! 1. half kick of linear and angular momentum with the forces of time `t`;
-//! 2. drift: positions by `v dt`, orientations by the splitting of [`integrate`];
-//! 3. walls to `t + dt`;
-//! 4. broad phase when a grain has travelled half the Verlet skin (wrap into the box, rebuild,
+//! 1. half kick of linear and angular momentum with the forces of time `t`, fused per grain
+//!    with the drift: positions by `v dt`, orientations by the splitting of [`integrate`];
+//! 2. walls to `t + dt`;
+//! 3. broad phase when a grain has travelled half the Verlet skin (wrap into the box, rebuild,
 //!    merge contact history by key), narrow phase and contact law per candidate pair in
-//!    parallel into a per-pair buffer, grain-wall contacts, fixed-order gather per grain;
-//! 5. gravity, external (fluid) force and torque slots, PFC local damping;
-//! 6. second half kick.
+//!    parallel, each pair writing what it does to each of its grains into that grain's entry
+//!    of a CSR table;
+//! 4. per grain, in parallel: its CSR entries in order, its wall contacts, gravity, the
+//!    external (fluid) force and torque slots, PFC local damping, then its second half kick.
+//!
+//! So a step makes three passes over the grains and one over the pairs. Spheres take their own
+//! paths through the pair pass and the walls (no shape lookup, no rotation matrix); a pair or
+//! a (grain, wall) pair that stays apart costs a distance test and no write.
 //!
 //! Units: SI (m, kg, s, N, N m). World frame for every vector stored per grain; body frames
 //! only inside the narrow phase and Euler's equations.
 //!
 //! # Determinism
-//! Per-pair results depend only on that pair; each grain sums its pairs in the order of a CSR
-//! table built at rebuild (pairs sorted by contact key), so the results are bit-identical for
-//! any thread count. No atomics, no locks, and no allocation in the step once buffers are warm.
+//! Per-pair results depend only on that pair; each grain sums its CSR entries (its pairs,
+//! sorted by contact key at rebuild) in order, and the wall forces are summed over fixed
+//! blocks of grains, so the results are bit-identical for any thread count. No float
+//! atomics and no locks (an entry is written by its one pair, through relaxed stores of the
+//! bits), and no allocation in the step once buffers are warm.
 
 mod contacts;
 pub mod deposit;
@@ -30,6 +37,7 @@ mod observe;
 mod shape;
 mod state;
 mod system;
+pub mod testing;
 pub mod timestep;
 mod wall;
 

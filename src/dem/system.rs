@@ -2,13 +2,13 @@
 //! (the loop is in the [module doc](super)).
 
 use super::contacts::{ContactList, PairInputs, PairScratch};
-use super::integrate::{drift, kick};
+use super::integrate::{kick_drift, kick_grain};
 use super::timestep::CriticalStep;
-use super::wall::{WallContact, grain_wall};
+use super::wall::{GrainWall, WallContact, grain_wall};
 use super::{
-    ContactLaw, DemError, GrainState, ShapeLibrary, Wall, finite_vec, non_negative, positive,
+    ContactLaw, DemError, GrainState, Shape, ShapeLibrary, Wall, finite_vec, non_negative, positive,
 };
-use crate::domain::Domain;
+use crate::domain::{Domain, ImageShifts};
 use crate::geometry::narrow::{NarrowStats, Odometer};
 use crate::geometry::overlap_block_wall::WallScratch;
 use crate::neighbor::VerletPairs;
@@ -93,6 +93,9 @@ impl GrainInit {
     }
 }
 
+/// Grains per partial sum of the wall forces.
+const WALL_BLOCK: usize = 64;
+
 /// Grains, walls and contacts in motion.
 #[derive(Debug, Clone)]
 pub struct DemSystem {
@@ -102,12 +105,25 @@ pub struct DemSystem {
     pub(super) walls: Vec<Wall>,
     /// `wall_contacts[k * stride + w]`, `stride = max(walls, 1)`.
     pub(super) wall_contacts: Vec<WallContact>,
+    /// `wall_live[k * stride + w]`: whether that wall contact may hold non-zero state.
+    pub(super) wall_live: Vec<bool>,
     pub(super) wall_force: Vec<DVec3>,
     pub(super) contacts: ContactList,
     pub(super) broad: VerletPairs,
+    /// The periodic images' shifts, for the pair pass.
+    pub(super) shifts: ImageShifts,
     pub(super) travel_at_build: Vec<f64>,
     pub(super) radii: Vec<f64>,
+    /// Sphere radius per grain (m), 0 for a block: the pair pass and the walls take the
+    /// sphere paths from it without a shape lookup.
+    pub(super) sphere_r: Vec<f64>,
+    /// Whether any grain is a block (only blocks need `rot`).
+    pub(super) has_blocks: bool,
+    /// Body-to-world rotation matrices of the blocks (identity for spheres).
     pub(super) rot: Vec<DMat3>,
+    /// Per-block partial sums of the force on each wall, `wall_partial[b * stride + w]` over
+    /// grains `b * WALL_BLOCK ..`: fixed blocks, so the sum is the same for any thread count.
+    pub(super) wall_partial: Vec<DVec3>,
     pub(super) pair_scratch: Vec<PairScratch>,
     pub(super) wall_scratch: Vec<WallScratch>,
     pub(super) time: f64,
@@ -217,17 +233,31 @@ impl DemSystem {
             .iter()
             .map(|&s| library.shapes()[s as usize].bounding_radius())
             .collect();
+        let sphere_r: Vec<f64> = state
+            .shape
+            .iter()
+            .map(|&s| match &library.shapes()[s as usize] {
+                Shape::Sphere(r) => *r,
+                Shape::Block(_) => 0.0,
+            })
+            .collect();
+        let has_blocks = sphere_r.iter().any(|&r| r == 0.0);
         let mut sys = DemSystem {
             config,
             library,
             walls,
             wall_contacts: vec![WallContact::default(); n * stride],
+            wall_live: vec![false; n * stride],
             wall_force: Vec::new(),
             contacts: ContactList::default(),
             broad,
+            shifts: ImageShifts::new(&config.domain),
             travel_at_build: Vec::new(),
             radii,
+            sphere_r,
+            has_blocks,
             rot: vec![DMat3::IDENTITY; n],
+            wall_partial: vec![DVec3::ZERO; n.div_ceil(WALL_BLOCK) * stride],
             pair_scratch: Vec::new(),
             wall_scratch: Vec::new(),
             time: 0.0,
@@ -335,20 +365,20 @@ impl DemSystem {
         &self.contacts.csr[cs[i] as usize..cs[i + 1] as usize]
     }
 
-    /// Advances one step of `dt` (velocity Verlet).
+    /// Advances one step of `dt` (velocity Verlet). The first half kick is fused with the
+    /// drift, and the second is applied to each grain by the gather as soon as its force is
+    /// summed: three passes over the grains per step instead of five.
     pub fn step(&mut self) {
         if !self.primed {
-            self.compute_forces(0.0);
+            self.compute_forces(0.0, None);
             self.primed = true;
         }
         let dt = self.config.dt;
-        kick(&mut self.state, 0.5 * dt);
-        drift(&mut self.state, dt);
+        kick_drift(&mut self.state, 0.5 * dt, dt);
         self.time += dt;
         let t = self.time;
         self.walls.iter_mut().for_each(|w| w.advance(t, dt));
-        self.compute_forces(dt);
-        kick(&mut self.state, 0.5 * dt);
+        self.compute_forces(dt, Some(0.5 * dt));
         self.steps += 1;
     }
 
@@ -360,8 +390,9 @@ impl DemSystem {
     }
 
     /// Forces and torques at the current positions; `dt_hist` is the time over which
-    /// tangential history advances (0 when priming, so that a restart does not add a step).
-    fn compute_forces(&mut self, dt_hist: f64) {
+    /// tangential history advances (0 when priming, so that a restart does not add a step);
+    /// `kick`, the half kick each grain gets once its force is known.
+    fn compute_forces(&mut self, dt_hist: f64, kick: Option<f64>) {
         // One task on the calling thread for small systems (a dispatch costs more than the
         // work); otherwise four per thread, for balance. Results do not depend on it.
         let tasks = if self.state.len() < super::integrate::PARALLEL_MIN {
@@ -373,20 +404,27 @@ impl DemSystem {
             self.pair_scratch.resize_with(tasks, PairScratch::default);
             self.wall_scratch.resize_with(tasks, WallScratch::default);
         }
-        for (r, q) in self.rot.iter_mut().zip(&self.state.orientation) {
-            *r = DMat3::from_quat(*q);
+        if self.has_blocks {
+            let rs = self.rot.iter_mut().zip(&self.state.orientation);
+            for ((r, q), &sr) in rs.zip(&self.sphere_r) {
+                if sr == 0.0 {
+                    *r = DMat3::from_quat(*q);
+                }
+            }
         }
         self.broad_phase();
         let inputs = PairInputs {
             state: &self.state,
             rot: &self.rot,
+            radii: &self.radii,
+            sphere_r: &self.sphere_r,
             library: &self.library,
-            domain: &self.config.domain,
+            shifts: &self.shifts,
             law: &self.config.law,
             dt: dt_hist,
         };
         self.contacts.compute(&inputs, &mut self.pair_scratch);
-        self.gather(dt_hist);
+        self.gather(dt_hist, kick);
     }
 
     /// Wraps and rebuilds when some grain travelled more than half the skin since the last
@@ -421,21 +459,26 @@ impl DemSystem {
         self.contacts.rebuild(self.broad.pairs(), &self.state);
     }
 
-    /// Per grain: contact forces in CSR order, walls, gravity, external slots, local damping.
-    fn gather(&mut self, dt_hist: f64) {
+    /// Per grain: contact forces in CSR order, walls, gravity, external slots, local damping,
+    /// then the grain's half kick by `kick` (none when priming).
+    fn gather(&mut self, dt_hist: f64, kick: Option<f64>) {
         let n = self.state.len();
         if n == 0 {
             return;
         }
         let tasks = self.wall_scratch.len();
-        let chunk = n.div_ceil(tasks).max(1);
+        // Whole wall blocks per task, so that a block's partial sum never spans two tasks.
+        let chunk = n.div_ceil(tasks).div_ceil(WALL_BLOCK).max(1) * WALL_BLOCK;
         let stride = self.walls.len().max(1);
         let mut force = std::mem::take(&mut self.state.force);
         let mut torque = std::mem::take(&mut self.state.torque);
+        let mut velocity = std::mem::take(&mut self.state.velocity);
+        let mut spin = std::mem::take(&mut self.state.angular_velocity);
         let st = &self.state;
         let contacts = &self.contacts;
         let walls = &self.walls;
         let rot = &self.rot;
+        let (radii, sphere_r) = (&self.radii, &self.sphere_r);
         let library = &self.library;
         let wall_law = self.config.wall_law.as_ref().unwrap_or(&self.config.law);
         let g = self.config.gravity;
@@ -443,65 +486,89 @@ impl DemSystem {
         let per_chunk = |c: usize,
                          fs: &mut [DVec3],
                          ts: &mut [DVec3],
+                         vs: &mut [DVec3],
+                         ws: &mut [DVec3],
                          wcs: &mut [WallContact],
+                         live: &mut [bool],
+                         partial: &mut [DVec3],
                          scratch: &mut WallScratch| {
-            for (j, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
+            partial.fill(DVec3::ZERO);
+            for j in 0..fs.len() {
                 let k = c * chunk + j;
                 let (mut fk, mut tk) = (DVec3::ZERO, DVec3::ZERO);
                 let (s, e) = (contacts.csr_start[k], contacts.csr_start[k + 1]);
-                for &(p, is_b) in &contacts.csr[s as usize..e as usize] {
-                    let o = &contacts.out[p as usize];
-                    if is_b {
-                        fk += o.force;
-                        tk += o.torque_b;
-                    } else {
-                        fk -= o.force;
-                        tk += o.torque_a;
-                    }
+                for share in &contacts.shares[s as usize..e as usize] {
+                    let (f, t) = share.load();
+                    fk += f;
+                    tk += t;
                 }
+                let grain = GrainWall {
+                    k,
+                    v: vs[j],
+                    w: ws[j],
+                    radius: radii[k],
+                    sphere_r: sphere_r[k],
+                    rot: &rot[k],
+                };
+                let block = &mut partial[(j / WALL_BLOCK) * stride..];
                 for (w, wall) in walls.iter().enumerate() {
-                    let wc = &mut wcs[j * stride + w];
-                    grain_wall(
-                        k, wall, st, &rot[k], library, wall_law, dt_hist, wc, scratch,
-                    );
-                    fk += wc.force;
-                    tk += wc.torque;
+                    let (wc, lv) = (&mut wcs[j * stride + w], &mut live[j * stride + w]);
+                    if grain_wall(
+                        &grain, wall, st, library, wall_law, dt_hist, wc, lv, scratch,
+                    ) {
+                        fk += wc.force;
+                        tk += wc.torque;
+                        block[w] -= wc.force;
+                    }
                 }
                 fk += st.mass[k] * g + st.external_force[k];
                 tk += st.external_torque[k];
                 if alpha > 0.0 {
-                    fk -= alpha * fk.abs() * signum0(st.velocity[k]);
-                    tk -= alpha * tk.abs() * signum0(st.angular_velocity[k]);
+                    fk -= alpha * fk.abs() * signum0(vs[j]);
+                    tk -= alpha * tk.abs() * signum0(ws[j]);
                 }
-                *f = fk;
-                *t = tk;
+                fs[j] = fk;
+                ts[j] = tk;
+                if let Some(h) = kick {
+                    kick_grain(st, k, fk, tk, &mut vs[j], &mut ws[j], h);
+                }
             }
         };
+        let partial = &mut self.wall_partial;
+        partial.resize(n.div_ceil(WALL_BLOCK) * stride, DVec3::ZERO);
         if tasks == 1 {
             per_chunk(
                 0,
                 &mut force,
                 &mut torque,
+                &mut velocity,
+                &mut spin,
                 &mut self.wall_contacts,
+                &mut self.wall_live,
+                partial,
                 &mut self.wall_scratch[0],
             );
         } else {
             force
                 .par_chunks_mut(chunk)
                 .zip(torque.par_chunks_mut(chunk))
+                .zip(velocity.par_chunks_mut(chunk))
+                .zip(spin.par_chunks_mut(chunk))
                 .zip(self.wall_contacts.par_chunks_mut(chunk * stride))
+                .zip(self.wall_live.par_chunks_mut(chunk * stride))
+                .zip(partial.par_chunks_mut(chunk / WALL_BLOCK * stride))
                 .zip(self.wall_scratch.par_iter_mut())
                 .enumerate()
-                .for_each(|(c, (((fs, ts), wcs), scratch))| per_chunk(c, fs, ts, wcs, scratch));
+                .for_each(|(c, (((((((fs, ts), vs), ws), wcs), lv), pw), scratch))| {
+                    per_chunk(c, fs, ts, vs, ws, wcs, lv, pw, scratch)
+                });
         }
         self.state.force = force;
         self.state.torque = torque;
+        self.state.velocity = velocity;
+        self.state.angular_velocity = spin;
         for (w, total) in self.wall_force.iter_mut().enumerate() {
-            let mut sum = DVec3::ZERO;
-            for k in 0..n {
-                sum -= self.wall_contacts[k * stride + w].force;
-            }
-            *total = sum;
+            *total = partial.iter().skip(w).step_by(stride).sum();
         }
     }
 

@@ -101,52 +101,80 @@ impl Wall {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct WallContact {
     pub hist: ContactHistory,
-    pub hint: u32,
+    /// Overlap depth this step (m), 0 when not touching.
+    #[serde(skip)]
+    pub depth: f64,
+    #[serde(skip)]
+    pub fn_: f64,
     /// Force on the grain this step (N); the wall receives the opposite.
     #[serde(skip)]
     pub force: DVec3,
     #[serde(skip)]
     pub torque: DVec3,
     #[serde(skip)]
-    pub depth: f64,
-    #[serde(skip)]
-    pub fn_: f64,
-    #[serde(skip)]
     pub arm: f64,
+    pub hint: u32,
 }
 
-/// One grain against one wall: updates `wc` (force, torque on the grain, history).
+impl WallContact {
+    /// Clears a pair that no longer touches, keeping its support hint.
+    #[inline]
+    fn release(&mut self) {
+        let hint = self.hint;
+        *self = WallContact {
+            hint,
+            ..WallContact::default()
+        };
+    }
+}
+
+/// What the wall test needs of one grain: its index, its velocities now (the gather owns
+/// them), its bounding radius, its sphere radius (0 for a block) and its rotation matrix.
+pub(crate) struct GrainWall<'a> {
+    pub k: usize,
+    pub v: DVec3,
+    pub w: DVec3,
+    pub radius: f64,
+    pub sphere_r: f64,
+    pub rot: &'a DMat3,
+}
+
+/// One grain against one wall: updates `wc` (force, torque on the grain, history) and says
+/// whether they touch. `live` says whether `wc` may hold anything but zeros: most (grain,
+/// wall) pairs of a box are far apart every step, and those cost a plane distance only, without
+/// touching `wc`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn grain_wall(
-    k: usize,
+    g: &GrainWall,
     wall: &Wall,
     st: &GrainState,
-    rot: &DMat3,
     library: &ShapeLibrary,
     law: &ContactLaw,
     dt: f64,
     wc: &mut WallContact,
+    live: &mut bool,
     scratch: &mut WallScratch,
-) {
-    let x = st.position[k];
-    let shape = &library.shapes()[st.shape[k] as usize];
+) -> bool {
+    let x = st.position[g.k];
     let n = wall.normal;
     let height = n.dot(x - wall.point);
-    wc.force = DVec3::ZERO;
-    wc.torque = DVec3::ZERO;
-    wc.depth = 0.0;
-    wc.fn_ = 0.0;
-    wc.arm = 0.0;
-    let hit = if height >= shape.bounding_radius() {
+    let sphere = |r: f64| {
+        let depth = r - height;
+        (depth > 0.0).then(|| (depth, x - n * (r - 0.5 * depth), r))
+    };
+    let hit = if height >= g.radius {
+        if !*live {
+            return false;
+        }
         None
+    } else if g.sphere_r > 0.0 {
+        sphere(g.sphere_r)
     } else {
-        match shape {
-            Shape::Sphere(r) => {
-                let depth = r - height;
-                (depth > 0.0).then(|| (depth, x - n * (r - 0.5 * depth), *r))
-            }
+        match &library.shapes()[st.shape[g.k] as usize] {
+            Shape::Sphere(r) => sphere(*r),
             Shape::Block(p) => {
+                let rot = g.rot;
                 let plane = WallPlane {
                     normal: rot.transpose() * n,
                     offset: n.dot(wall.point - x),
@@ -157,17 +185,20 @@ pub(crate) fn grain_wall(
         }
     };
     let Some((depth, point, r_roll)) = hit else {
-        wc.hist = ContactHistory::default();
-        return;
+        if *live {
+            wc.release();
+            *live = false;
+        }
+        return false;
     };
+    *live = true;
     let r = point - x;
-    let w = st.angular_velocity[k];
     let kin = ContactKinematics {
         normal: n,
         depth,
-        vrel: st.velocity[k] + w.cross(r) - wall.velocity,
-        wrel: w,
-        m_eff: st.mass[k],
+        vrel: g.v + g.w.cross(r) - wall.velocity,
+        wrel: g.w,
+        m_eff: st.mass[g.k],
         r_roll,
     };
     let ContactForce { force, moment, fn_ } = law.evaluate(&kin, dt, &mut wc.hist);
@@ -176,4 +207,5 @@ pub(crate) fn grain_wall(
     wc.depth = depth;
     wc.fn_ = fn_;
     wc.arm = r.length();
+    true
 }

@@ -1,0 +1,66 @@
+//! Robust wall-clock timing of issue 3's sphere benchmark system, for comparing code changes on
+//! a noisy host (criterion's `cargo bench --bench dem_step -- spheres` is the recorded figure):
+//!
+//! ```sh
+//! cargo run --release --example time_sphere_step -- REPS STEPS [BED]
+//! ```
+//!
+//! Builds [`quicksand::dem::testing::sphere_box`] (about 30 s), then on 1 and on 2 threads
+//! times `REPS` (default 30) runs of `STEPS` (default 200) steps each and prints the best and
+//! the median particle-steps per second (the best is the least disturbed by other load).
+//!
+//! With `BED` (a file name), the settled bed is read from it if it exists, else written to it
+//! (grain state and contact history, JSON): then `valgrind --tool=callgrind` can count the
+//! instructions of a few steps (`REPS` 1, `STEPS` 0 and 10) without 83,000 settling steps.
+
+use quicksand::dem::SavedContacts;
+use quicksand::dem::testing::{sphere_box, sphere_box_resume, sphere_box_start};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let reps: usize = args.get(1).map_or(Ok(30), |s| s.parse())?;
+    let steps: u64 = args.get(2).map_or(Ok(200), |s| s.parse())?;
+    let bed = match args.get(3) {
+        Some(file) if std::path::Path::new(file).exists() => {
+            let (state, contacts): (_, SavedContacts) =
+                serde_json::from_str(&std::fs::read_to_string(file)?)?;
+            let mut bed = sphere_box_resume(&sphere_box_start()?, state)?;
+            bed.restore_contacts(&contacts)?;
+            bed
+        }
+        Some(file) => {
+            let bed = sphere_box(0.05)?;
+            let saved = (bed.state(), bed.saved_contacts());
+            std::fs::write(file, serde_json::to_string(&saved)?)?;
+            bed
+        }
+        None => sphere_box(0.05)?,
+    };
+    let n = bed.state().len() as f64;
+    println!(
+        "{} spheres, coordination {:.2}",
+        bed.state().len(),
+        bed.coordination_number()
+    );
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        let mut sys = bed.clone();
+        let mut rates: Vec<f64> = pool.install(|| {
+            sys.steps(steps);
+            (0..reps)
+                .map(|_| {
+                    let t = std::time::Instant::now();
+                    sys.steps(steps);
+                    n * steps as f64 / t.elapsed().as_secs_f64()
+                })
+                .collect()
+        });
+        rates.sort_by(f64::total_cmp);
+        println!(
+            "{threads} thread(s): best {:.3e}, median {:.3e} particle-steps/s",
+            rates.last().copied().unwrap_or(f64::NAN),
+            rates.get(reps / 2).copied().unwrap_or(f64::NAN)
+        );
+    }
+    Ok(())
+}
