@@ -291,7 +291,10 @@ mod tests {
         let q = DQuat::from_xyzw(0.3, -0.4, 0.5, 0.7).normalize();
         for scale in [1.0 + 1e-16, 1.0 - 3e-9, 1.0 + 4.9e-9, 1.01] {
             let r = renormalise(q * scale);
-            assert!((r - q).length() < 2.0 * f64::EPSILON, "scale {scale}: {r:?}");
+            assert!(
+                (r - q).length() < 2.0 * f64::EPSILON,
+                "scale {scale}: {r:?}"
+            );
         }
         // Above the limit it is the trigonometric rotation itself.
         let w = DVec3::new(0.0, 0.0, 0.05 / dt);

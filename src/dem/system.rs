@@ -241,7 +241,7 @@ impl DemSystem {
                 Shape::Block(_) => 0.0,
             })
             .collect();
-        let has_blocks = sphere_r.iter().any(|&r| r == 0.0);
+        let has_blocks = sphere_r.contains(&0.0);
         let mut sys = DemSystem {
             config,
             library,
@@ -705,6 +705,7 @@ impl DemSystem {
             s.axis_tests += p.stats.axis_tests;
             s.gjk_calls += p.stats.gjk_calls;
             s.overlaps += p.stats.overlaps;
+            s.vertex_face += p.stats.vertex_face;
         }
         s
     }

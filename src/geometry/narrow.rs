@@ -7,11 +7,15 @@
 //! times accumulated rotation angle), so while the sum of both grains' bounds stays below the
 //! gap, the pair is provably still separated and costs a few flops (PERFORMANCE.md: "keep the
 //! separating plane per candidate pair and skip the test while the accumulated relative motion
-//! is below the margin"). A touching pair re-clips its overlap every step, but only the faces
-//! around last step's normal take part.
+//! is below the margin"). A touching pair whose overlap is a vertex of one block through a face
+//! of the other (the commonest contact of a settled deposit) keeps that vertex and face and
+//! takes the exact closed form of [`overlap_vertex_face`](super::overlap_vertex_face) while its
+//! conditions hold; any other touching pair re-clips its overlap every step, with only the
+//! faces around last step's normal taking part.
 
 use super::gjk::gjk_distance;
 use super::overlap_block_block::{Overlap, OverlapScratch, SlabOutcome, overlap_block_block};
+use super::overlap_vertex_face::{ContactFeature, find_vertex_face, vertex_in_face};
 use super::{Polyhedron, Pose};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -43,6 +47,9 @@ pub struct PairCache {
     pub gap: f64,
     /// Odometers of A and B when `gap` was measured.
     pub odo: [Odometer; 2],
+    /// The vertex-face contact of the last overlap, if it was one.
+    #[serde(default)]
+    pub feature: ContactFeature,
 }
 
 impl PairCache {
@@ -58,6 +65,7 @@ impl PairCache {
             hints: [0, 0],
             gap: 0.0,
             odo: [Odometer::default(); 2],
+            feature: ContactFeature::None,
         }
     }
 }
@@ -91,6 +99,8 @@ pub struct NarrowStats {
     pub gjk_calls: u64,
     /// Overlaps computed.
     pub overlaps: u64,
+    /// Of those, overlaps taken in the vertex-face closed form.
+    pub vertex_face: u64,
 }
 
 /// Advances one block pair: B posed by `rel` in A's frame, odometers of both grains now.
@@ -110,11 +120,20 @@ pub fn narrow_block_block(
         stats.skipped += 1;
         return None;
     }
+    if let Some(o) = closed_form(a, b, rel, &cache.feature) {
+        stats.overlaps += 1;
+        stats.vertex_face += 1;
+        cache.axis = o.normal;
+        cache.gap = 0.0;
+        return Some(o);
+    }
+    cache.feature = ContactFeature::None;
     match overlap_block_block(a, b, rel, cache.axis, &mut cache.hints, scratch) {
         SlabOutcome::Overlapping(o) => {
             stats.overlaps += 1;
             cache.axis = o.normal;
             cache.gap = 0.0;
+            cache.feature = feature_of(a, b, rel, &o, cache.hints);
             Some(o)
         }
         SlabOutcome::Separated { gap } => {
@@ -142,6 +161,57 @@ pub fn narrow_block_block(
     }
 }
 
+/// The pose of A in B's frame, from B's in A's.
+#[inline]
+fn inverse(rel: &Pose) -> Pose {
+    let rot = rel.rot.transpose();
+    Pose {
+        rot,
+        pos: -(rot * rel.pos),
+    }
+}
+
+/// The overlap by the closed form of the cached vertex-face contact, in A's frame, if its
+/// conditions hold.
+#[inline]
+fn closed_form(a: &Polyhedron, b: &Polyhedron, rel: &Pose, f: &ContactFeature) -> Option<Overlap> {
+    match f {
+        ContactFeature::None => None,
+        ContactFeature::FaceOfA(vf) => vertex_in_face(a, b, rel, vf),
+        ContactFeature::FaceOfB(vf) => {
+            // In B's frame, the normal from B toward A: turn it around into A's frame.
+            let o = vertex_in_face(b, a, &inverse(rel), vf)?;
+            Some(Overlap {
+                centroid: rel.apply(o.centroid),
+                normal: -(rel.rot * o.normal),
+                ..o
+            })
+        }
+    }
+}
+
+/// The vertex-face contact behind the general overlap `o`, if it is one: a face of A whose
+/// normal is `o`'s, or a face of B whose normal is its opposite.
+fn feature_of(
+    a: &Polyhedron,
+    b: &Polyhedron,
+    rel: &Pose,
+    o: &Overlap,
+    hints: [u32; 2],
+) -> ContactFeature {
+    let near_a = a.support_from(o.normal, hints[0]);
+    if let Some(vf) = find_vertex_face(a, b, rel, o.normal, near_a, hints[1]) {
+        return ContactFeature::FaceOfA(vf);
+    }
+    let inv = inverse(rel);
+    let nb = rel.rot.transpose() * -o.normal;
+    let near_b = b.support_from(nb, hints[1]);
+    match find_vertex_face(b, a, &inv, nb, near_b, hints[0]) {
+        Some(vf) => ContactFeature::FaceOfB(vf),
+        None => ContactFeature::None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,7 +225,7 @@ mod tests {
     fn cached_narrow_phase_equals_fresh_evaluation_along_trajectories() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         let r = 1e-3;
-        let (mut skipped, mut touching_steps) = (0, 0);
+        let (mut skipped, mut touching_steps, mut closed) = (0, 0, 0);
         for k in 0..20 {
             let a = random_block(k, 40, r);
             let b = random_block(k + 77, 40, r);
@@ -211,9 +281,18 @@ mod tests {
                 }
             }
             skipped += stats.skipped;
+            closed += stats.vertex_face;
         }
         assert!(touching_steps > 1000, "{touching_steps}");
         assert!(skipped > 1000, "the motion bound must skip work: {skipped}");
-        eprintln!("touching steps {touching_steps}, skipped tests {skipped}");
+        // Both ways of computing a touching pair take part: the closed form of a vertex in a
+        // face (rare here: these overlaps reach 0.35 of a radius), and the general clipping.
+        assert!(
+            closed > 0 && closed < touching_steps,
+            "{closed} of {touching_steps} in closed form"
+        );
+        eprintln!(
+            "touching steps {touching_steps} ({closed} in closed form), skipped tests {skipped}"
+        );
     }
 }
