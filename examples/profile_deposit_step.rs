@@ -45,8 +45,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let s = sys.narrow_stats();
         println!(
             "{} grains, coordination {:.2}, {} steps in {:.3} s ({:.3e} particle-steps/s); \
-             narrow phase so far: {} overlaps ({} in the vertex-face closed form), {} GJK calls, \
-             {} skipped",
+             narrow phase so far: {} overlaps ({} in the vertex-face closed form, {} edge-edge), \
+             {} GJK calls, {} skipped",
             sys.state().len(),
             sys.coordination_number(),
             steps,
@@ -54,6 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             (steps as f64 * sys.state().len() as f64) / t.elapsed().as_secs_f64(),
             s.overlaps,
             s.vertex_face,
+            s.edge_edge,
             s.gjk_calls,
             s.skipped
         );

@@ -706,6 +706,7 @@ impl DemSystem {
             s.gjk_calls += p.stats.gjk_calls;
             s.overlaps += p.stats.overlaps;
             s.vertex_face += p.stats.vertex_face;
+            s.edge_edge += p.stats.edge_edge;
         }
         s
     }

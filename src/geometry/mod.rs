@@ -9,6 +9,7 @@ pub mod gjk;
 pub mod narrow;
 pub mod overlap_block_block;
 pub mod overlap_block_wall;
+pub mod overlap_edge_edge;
 pub mod overlap_vertex_face;
 pub mod polyhedron;
 pub mod pose;

@@ -15,7 +15,8 @@
 
 use super::gjk::gjk_distance;
 use super::overlap_block_block::{Overlap, OverlapScratch, SlabOutcome, overlap_block_block};
-use super::overlap_vertex_face::{ContactFeature, find_vertex_face, vertex_in_face};
+use super::overlap_edge_edge::{EdgePair, edge_through_edge, find_edge_edge};
+use super::overlap_vertex_face::{VertexFace, find_vertex_face, vertex_in_face};
 use super::{Polyhedron, Pose};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -34,6 +35,20 @@ impl Odometer {
     pub fn moved_since(&self, then: &Odometer, radius: f64) -> f64 {
         (self.travel - then.travel) + radius * (self.turn - then.turn)
     }
+}
+
+/// The contact features of a pair's last overlap, when they make it a closed form.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub enum ContactFeature {
+    /// None known: the general method runs.
+    #[default]
+    None,
+    /// A vertex of B in a face of A.
+    FaceOfA(VertexFace),
+    /// A vertex of A in a face of B.
+    FaceOfB(VertexFace),
+    /// An edge of A across an edge of B.
+    EdgeEdge(EdgePair),
 }
 
 /// What the narrow phase remembers about a candidate pair between steps.
@@ -101,6 +116,8 @@ pub struct NarrowStats {
     pub overlaps: u64,
     /// Of those, overlaps taken in the vertex-face closed form.
     pub vertex_face: u64,
+    /// Of those, overlaps taken in the edge-edge closed form.
+    pub edge_edge: u64,
 }
 
 /// Advances one block pair: B posed by `rel` in A's frame, odometers of both grains now.
@@ -122,7 +139,11 @@ pub fn narrow_block_block(
     }
     if let Some(o) = closed_form(a, b, rel, &cache.feature) {
         stats.overlaps += 1;
-        stats.vertex_face += 1;
+        if matches!(cache.feature, ContactFeature::EdgeEdge(_)) {
+            stats.edge_edge += 1;
+        } else {
+            stats.vertex_face += 1;
+        }
         cache.axis = o.normal;
         cache.gap = 0.0;
         return Some(o);
@@ -178,6 +199,7 @@ fn closed_form(a: &Polyhedron, b: &Polyhedron, rel: &Pose, f: &ContactFeature) -
     match f {
         ContactFeature::None => None,
         ContactFeature::FaceOfA(vf) => vertex_in_face(a, b, rel, vf),
+        ContactFeature::EdgeEdge(e) => edge_through_edge(a, b, rel, e),
         ContactFeature::FaceOfB(vf) => {
             // In B's frame, the normal from B toward A: turn it around into A's frame.
             let o = vertex_in_face(b, a, &inverse(rel), vf)?;
@@ -190,8 +212,9 @@ fn closed_form(a: &Polyhedron, b: &Polyhedron, rel: &Pose, f: &ContactFeature) -
     }
 }
 
-/// The vertex-face contact behind the general overlap `o`, if it is one: a face of A whose
-/// normal is `o`'s, or a face of B whose normal is its opposite.
+/// The closed-form contact behind the general overlap `o`, if it is one: a face of A whose
+/// normal is `o`'s, a face of B whose normal is its opposite, or an edge of each whose faces'
+/// normals bracket it.
 fn feature_of(
     a: &Polyhedron,
     b: &Polyhedron,
@@ -206,8 +229,11 @@ fn feature_of(
     let inv = inverse(rel);
     let nb = rel.rot.transpose() * -o.normal;
     let near_b = b.support_from(nb, hints[1]);
-    match find_vertex_face(b, a, &inv, nb, near_b, hints[0]) {
-        Some(vf) => ContactFeature::FaceOfB(vf),
+    if let Some(vf) = find_vertex_face(b, a, &inv, nb, near_b, hints[0]) {
+        return ContactFeature::FaceOfB(vf);
+    }
+    match find_edge_edge(a, b, rel, o.normal, near_a, near_b) {
+        Some(e) => ContactFeature::EdgeEdge(e),
         None => ContactFeature::None,
     }
 }
@@ -281,12 +307,12 @@ mod tests {
                 }
             }
             skipped += stats.skipped;
-            closed += stats.vertex_face;
+            closed += stats.vertex_face + stats.edge_edge;
         }
         assert!(touching_steps > 1000, "{touching_steps}");
         assert!(skipped > 1000, "the motion bound must skip work: {skipped}");
-        // Both ways of computing a touching pair take part: the closed form of a vertex in a
-        // face (rare here: these overlaps reach 0.35 of a radius), and the general clipping.
+        // Both ways of computing a touching pair take part: the closed forms (rare here: these
+        // overlaps reach 0.35 of a radius), and the general clipping.
         assert!(
             closed > 0 && closed < touching_steps,
             "{closed} of {touching_steps} in closed form"

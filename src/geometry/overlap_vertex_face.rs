@@ -43,18 +43,6 @@ pub struct VertexFace {
     pub room: f64,
 }
 
-/// Which body holds the face of a cached vertex-face contact.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub enum ContactFeature {
-    /// None known: the general method runs.
-    #[default]
-    None,
-    /// A vertex of B in a face of A.
-    FaceOfA(VertexFace),
-    /// A vertex of A in a face of B.
-    FaceOfB(VertexFace),
-}
-
 /// The depth below face `face` of `f` to which the prism under the face stays inside `f`.
 pub fn room_below(f: &Polyhedron, face: u32) -> f64 {
     let n = f.normals()[face as usize];
