@@ -25,6 +25,7 @@
 //! Frames: everything in A's frame; B is posed by `rel` in it. Lengths in m.
 
 use super::overlap_block_block::Overlap;
+use super::overlap_vertex_face::in_triangle;
 use super::{Polyhedron, Pose};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -44,15 +45,6 @@ fn crossing(p0: DVec3, p1: DVec3, n: DVec3, h: f64) -> Option<DVec3> {
     let den = n.dot(p1 - p0);
     let t = (h - n.dot(p0)) / den;
     (0.0..=1.0).contains(&t).then(|| p0 + t * (p1 - p0))
-}
-
-/// Whether `p` (on the plane of the triangle `t` with outward normal `n`) lies in it.
-#[inline]
-fn in_triangle(t: [DVec3; 3], n: DVec3, p: DVec3) -> bool {
-    (0..3).all(|i| {
-        let (a, b) = (t[i], t[(i + 1) % 3]);
-        (b - a).cross(p - a).dot(n) >= 0.0
-    })
 }
 
 /// Whether the four unit vectors positively span space: their one linear dependency
@@ -177,7 +169,9 @@ pub fn find_edge_edge(
 mod tests {
     use super::*;
     use crate::geometry::overlap_block_block::{OverlapScratch, SlabOutcome, overlap_block_block};
-    use crate::geometry::testing::{random_block, random_rotation, random_unit};
+    use crate::geometry::testing::{
+        assert_same_overlap, cuboid, random_block, random_rotation, random_unit,
+    };
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -232,19 +226,7 @@ mod tests {
                 continue;
             };
             accepted += 1;
-            let rel_err = |x: f64, y: f64| (x - y).abs() / y.abs();
-            assert!(rel_err(fast.volume, o.volume) < 1e-8, "{k}: {fast:?} {o:?}");
-            assert!(rel_err(fast.area, o.area) < 1e-8, "{k}: {fast:?} {o:?}");
-            assert!(rel_err(fast.depth, o.depth) < 1e-8, "{k}: {fast:?} {o:?}");
-            assert!(
-                (fast.normal - o.normal).length() < 1e-8,
-                "{k}: {fast:?} {o:?}"
-            );
-            let lens = o.area.sqrt().max(o.depth);
-            assert!(
-                (fast.centroid - o.centroid).length() < 1e-8 * lens,
-                "{k}: {fast:?} {o:?}"
-            );
+            assert_same_overlap(&fast, &o, 1e-8, &format!("pair {k}"));
         }
         assert!(
             touching > 300 && accepted * 10 > touching * 3 && accepted < touching,
@@ -257,18 +239,7 @@ mod tests {
     /// and lowered onto A by `d`.
     #[test]
     fn crossed_box_edges_give_the_tetrahedron() {
-        let cube = |s: f64| {
-            let mut v = Vec::new();
-            for i in 0..8 {
-                v.push(DVec3::new(
-                    if i & 1 == 0 { -s } else { s },
-                    if i & 2 == 0 { -s } else { s },
-                    if i & 4 == 0 { -s } else { s },
-                ));
-            }
-            Polyhedron::convex_hull(&v).unwrap()
-        };
-        let (a, b) = (cube(1.0), cube(1.0));
+        let (a, b) = (cuboid(DVec3::ONE), cuboid(DVec3::ONE));
         let qa = glam::DQuat::from_rotation_y(std::f64::consts::FRAC_PI_4);
         let qb = glam::DQuat::from_rotation_x(std::f64::consts::FRAC_PI_4);
         let d = 1e-3;

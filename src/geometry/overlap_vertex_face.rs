@@ -62,7 +62,7 @@ pub fn room_below(f: &Polyhedron, face: u32) -> f64 {
 
 /// Whether `p` (on the plane of the triangle `t` with outward normal `n`) lies in it.
 #[inline]
-fn in_triangle(t: [DVec3; 3], n: DVec3, p: DVec3) -> bool {
+pub(crate) fn in_triangle(t: [DVec3; 3], n: DVec3, p: DVec3) -> bool {
     (0..3).all(|i| {
         let (a, b) = (t[i], t[(i + 1) % 3]);
         (b - a).cross(p - a).dot(n) >= 0.0
@@ -169,7 +169,7 @@ pub fn find_vertex_face(
 mod tests {
     use super::*;
     use crate::geometry::overlap_block_block::{OverlapScratch, SlabOutcome, overlap_block_block};
-    use crate::geometry::testing::{random_block, random_rotation};
+    use crate::geometry::testing::{assert_same_overlap, random_block, random_rotation};
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -220,20 +220,8 @@ mod tests {
             else {
                 panic!("pair {k}: the closed form found an overlap the general method does not");
             };
-            let rel_err = |x: f64, y: f64| (x - y).abs() / y.abs();
             // The general method's own round-off on these lenses is about 1e-9.
-            assert!(rel_err(fast.volume, o.volume) < 1e-8, "{k}: {fast:?} {o:?}");
-            assert!(rel_err(fast.area, o.area) < 1e-8, "{k}: {fast:?} {o:?}");
-            assert!(rel_err(fast.depth, o.depth) < 1e-8, "{k}: {fast:?} {o:?}");
-            assert!(
-                (fast.normal - o.normal).length() < 1e-9,
-                "{k}: {fast:?} {o:?}"
-            );
-            let lens = o.area.sqrt().max(o.depth);
-            assert!(
-                (fast.centroid - o.centroid).length() < 1e-8 * lens,
-                "{k}: {fast:?} {o:?}"
-            );
+            assert_same_overlap(&fast, &o, 1e-8, &format!("pair {k}"));
             assert!((fast.depth - depth).abs() < 1e-9 * r, "{k}");
         }
         assert!(

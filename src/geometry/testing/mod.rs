@@ -297,3 +297,21 @@ pub fn sat_separation(a: &Polyhedron, b: &Polyhedron, rel: &super::Pose) -> f64 
     }
     best
 }
+
+/// Asserts that overlap `got` is `want` to the relative tolerance `tol`: volume, area, depth,
+/// the normal, and the centroid relative to the lens size; `what` names the case.
+pub fn assert_same_overlap(
+    got: &super::overlap_block_block::Overlap,
+    want: &super::overlap_block_block::Overlap,
+    tol: f64,
+    what: &str,
+) {
+    let rel_err = |x: f64, y: f64| (x - y).abs() / y.abs();
+    let lens = want.area.sqrt().max(want.depth);
+    let ok = rel_err(got.volume, want.volume) < tol
+        && rel_err(got.area, want.area) < tol
+        && rel_err(got.depth, want.depth) < tol
+        && (got.normal - want.normal).length() < tol
+        && (got.centroid - want.centroid).length() < tol * lens;
+    assert!(ok, "{what}: {got:?} against {want:?}");
+}
