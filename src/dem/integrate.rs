@@ -54,36 +54,6 @@ fn kick_one(v: &mut DVec3, w: &mut DVec3, f: DVec3, t: DVec3, m: f64, i: DVec3, 
     }
 }
 
-/// Half kick: `v += F/m h`, `L += T h` with `h = dt/2` (or any `h`).
-pub fn kick(s: &mut GrainState, h: f64) {
-    if s.len() < PARALLEL_MIN {
-        for k in 0..s.len() {
-            kick_one(
-                &mut s.velocity[k],
-                &mut s.angular_velocity[k],
-                s.force[k],
-                s.torque[k],
-                s.mass[k],
-                s.inertia[k],
-                s.orientation[k],
-                h,
-            );
-        }
-        return;
-    }
-    (
-        s.velocity.par_iter_mut(),
-        s.angular_velocity.par_iter_mut(),
-        s.force.par_iter(),
-        s.torque.par_iter(),
-        s.mass.par_iter(),
-        s.inertia.par_iter(),
-        s.orientation.par_iter(),
-    )
-        .into_par_iter()
-        .for_each(|(v, w, f, t, m, i, q)| kick_one(v, w, *f, *t, *m, *i, *q, h));
-}
-
 #[inline]
 fn drift_one(
     x: &mut DVec3,
@@ -105,9 +75,10 @@ fn drift_one(
     *q = nq;
 }
 
-/// The first half of a step, fused per grain (one pass over the arrays instead of two): half
-/// kick by `h` with the forces held in the state, then drift over `dt`. The same operations in
-/// the same order as [`kick`] followed by [`drift`].
+/// The first half of a step, in one pass per grain: half kick by `h` (`v += F/m h`,
+/// `L += T h`) with the forces held in the state, then drift over `dt` (positions,
+/// orientations by the free rotation, odometers; the angular velocity follows the new
+/// orientation at the same angular momentum).
 pub fn kick_drift(s: &mut GrainState, h: f64, dt: f64) {
     #[allow(clippy::too_many_arguments)]
     #[inline]
@@ -173,35 +144,6 @@ pub(crate) fn kick_grain(
     h: f64,
 ) {
     kick_one(v, w, f, t, s.mass[k], s.inertia[k], s.orientation[k], h);
-}
-
-/// Drift over `dt`: positions, orientations (free rotation), odometers. The angular velocity
-/// is updated to the new orientation at the same angular momentum.
-pub fn drift(s: &mut GrainState, dt: f64) {
-    if s.len() < PARALLEL_MIN {
-        for k in 0..s.len() {
-            drift_one(
-                &mut s.position[k],
-                &mut s.orientation[k],
-                &mut s.angular_velocity[k],
-                &mut s.odometer[k],
-                s.velocity[k],
-                s.inertia[k],
-                dt,
-            );
-        }
-        return;
-    }
-    (
-        s.position.par_iter_mut(),
-        s.orientation.par_iter_mut(),
-        s.angular_velocity.par_iter_mut(),
-        s.odometer.par_iter_mut(),
-        s.velocity.par_iter(),
-        s.inertia.par_iter(),
-    )
-        .into_par_iter()
-        .for_each(|(x, q, w, odo, v, i)| drift_one(x, q, w, odo, *v, *i, dt));
 }
 
 /// Torque-free rotation of a body over `dt` (see the module doc). Returns the new unit
