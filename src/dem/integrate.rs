@@ -160,7 +160,7 @@ pub fn rotate_free(q: DQuat, inertia: DVec3, w: DVec3, dt: f64) -> (DQuat, f64) 
     for (axis, frac) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
         let theta = frac * dt * lb[axis] / inertia[axis];
         turned += theta.abs();
-        let (sn, cs) = (0.5 * theta).sin_cos();
+        let (sn, cs) = sin_cos_small(0.5 * theta);
         let mut v = DVec3::ZERO;
         v[axis] = sn;
         let r = DQuat::from_xyzw(v.x, v.y, v.z, cs);
@@ -181,6 +181,20 @@ fn renormalise(q: DQuat) -> DQuat {
     } else {
         q.normalize()
     }
+}
+
+/// `(sin x, cos x)`, by the Taylor series below `|x| = 1e-2` (every sub-rotation of a DEM
+/// step), whose first omitted terms are below 3e-22 relative, i.e. exact in `f64`.
+#[inline]
+fn sin_cos_small(x: f64) -> (f64, f64) {
+    if x.abs() >= 1e-2 {
+        return x.sin_cos();
+    }
+    let x2 = x * x;
+    (
+        x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0))),
+        1.0 - 0.5 * x2 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0))),
+    )
 }
 
 /// The rotation by the vector `w dt` (rad), `angle = |w| dt`. Below a half angle of 1e-2 rad
@@ -229,6 +243,12 @@ mod tests {
             }
         }
         assert!(worst < 4.0 * f64::EPSILON, "largest difference {worst:e}");
+        // The series sine and cosine against libm's, below and at the limit.
+        for x in [1e-12, -3e-7, 2e-4, -9.9e-3, 1e-2, 0.3] {
+            let (s, c) = sin_cos_small(x);
+            assert!((s - x.sin()).abs() <= f64::EPSILON * x.abs(), "sin {x}");
+            assert!((c - x.cos()).abs() <= f64::EPSILON, "cos {x}");
+        }
         // The Newton renormalisation against the exact one, near and far from unit length.
         let q = DQuat::from_xyzw(0.3, -0.4, 0.5, 0.7).normalize();
         for scale in [1.0 + 1e-16, 1.0 - 3e-9, 1.0 + 4.9e-9, 1.01] {
