@@ -49,8 +49,9 @@ fn kick_one(v: &mut DVec3, w: &mut DVec3, f: DVec3, t: DVec3, m: f64, i: DVec3, 
     if i.x == i.y && i.y == i.z {
         *w += t * (h / i.x);
     } else {
-        let l = angular_momentum(q, i, *w) + t * h;
-        *w = angular_velocity(q, i, l);
+        // `L += T h` at fixed orientation changes `w = R I^-1 R^T L` by `R I^-1 R^T T h`: two
+        // rotations instead of the four of going through `L`.
+        *w += q * ((q.inverse() * (t * h)) / i);
     }
 }
 
@@ -66,13 +67,18 @@ fn drift_one(
 ) {
     *x += v * dt;
     odo.travel += v.length() * dt;
-    let (nq, turn) = rotate_free(*q, i, *w, dt);
-    odo.turn += turn;
-    if !(i.x == i.y && i.y == i.z) {
-        let l = angular_momentum(*q, i, *w);
-        *w = angular_velocity(nq, i, l);
+    if i.x == i.y && i.y == i.z {
+        let angle = w.length() * dt;
+        *q = renormalise(rotation_by(*w, dt, angle) * *q);
+        odo.turn += angle;
+    } else {
+        let (nq, turn, lb) = rotate_free_body(*q, i, i * (q.inverse() * *w), dt);
+        odo.turn += turn;
+        // The angular momentum is carried through the sub-rotations in the body frame, so the
+        // new angular velocity is one rotation away.
+        *w = nq * (lb / i);
+        *q = nq;
     }
-    *q = nq;
 }
 
 /// The first half of a step, in one pass per grain: half kick by `h` (`v += F/m h`,
@@ -154,20 +160,55 @@ pub fn rotate_free(q: DQuat, inertia: DVec3, w: DVec3, dt: f64) -> (DQuat, f64) 
         let angle = w.length() * dt;
         return (renormalise(rotation_by(w, dt, angle) * q), angle);
     }
-    let mut lb = inertia * (q.inverse() * w);
-    let mut q = q;
+    let (q, turned, _) = rotate_free_body(q, inertia, inertia * (q.inverse() * w), dt);
+    (q, turned)
+}
+
+/// The splitting of the module doc for body-frame angular momentum `lb` (kg m^2/s): the new
+/// unit orientation, the sum of the sub-rotation angles (rad) and the body-frame angular
+/// momentum in the new orientation. Each sub-rotation about body axis `a` by `theta` is
+/// written out: the quaternion product with `(sin(theta/2) e_a, cos(theta/2))` and the plane
+/// rotation of `lb` by `-theta` touch only the components that change.
+#[inline]
+fn rotate_free_body(q: DQuat, inertia: DVec3, lb: DVec3, dt: f64) -> (DQuat, f64, DVec3) {
+    let mut qv = [q.x, q.y, q.z, q.w];
+    let mut l = lb.to_array();
+    let inv = (1.0 / inertia).to_array();
     let mut turned = 0.0;
-    for (axis, frac) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
-        let theta = frac * dt * lb[axis] / inertia[axis];
-        turned += theta.abs();
-        let (sn, cs) = sin_cos_small(0.5 * theta);
-        let mut v = DVec3::ZERO;
-        v[axis] = sn;
-        let r = DQuat::from_xyzw(v.x, v.y, v.z, cs);
-        q *= r;
-        lb = r.inverse() * lb;
-    }
-    (q.normalize(), turned)
+    // Written out with constant axes, so that the indices fold away.
+    sub_rotation::<0, 1, 2>(&mut qv, &mut l, &inv, 0.5 * dt, &mut turned);
+    sub_rotation::<1, 2, 0>(&mut qv, &mut l, &inv, 0.5 * dt, &mut turned);
+    sub_rotation::<2, 0, 1>(&mut qv, &mut l, &inv, dt, &mut turned);
+    sub_rotation::<1, 2, 0>(&mut qv, &mut l, &inv, 0.5 * dt, &mut turned);
+    sub_rotation::<0, 1, 2>(&mut qv, &mut l, &inv, 0.5 * dt, &mut turned);
+    let q = renormalise(DQuat::from_array(qv));
+    (q, turned, DVec3::from_array(l))
+}
+
+/// One sub-rotation of the splitting, about body axis `A` (`J`, `K` the next two, cyclic) over
+/// `h`: the quaternion `q = [x, y, z, w]` times `(s e_A, c)` with `s, c` the sine and cosine of
+/// half the angle `theta = h L_A / I_A`, and `l` rotated by `-theta` about `e_A`.
+#[inline(always)]
+fn sub_rotation<const A: usize, const J: usize, const K: usize>(
+    q: &mut [f64; 4],
+    l: &mut [f64; 3],
+    inv: &[f64; 3],
+    h: f64,
+    turned: &mut f64,
+) {
+    let theta = h * l[A] * inv[A];
+    *turned += theta.abs();
+    let (s, c) = sin_cos_small(0.5 * theta);
+    let (qa, qj, qk, qw) = (q[A], q[J], q[K], q[3]);
+    q[A] = qw * s + c * qa;
+    q[J] = c * qj + s * qk;
+    q[K] = c * qk - s * qj;
+    q[3] = qw * c - s * qa;
+    // cos(theta) = 1 - 2 s^2, sin(theta) = 2 s c.
+    let (ct, st) = (1.0 - 2.0 * s * s, 2.0 * s * c);
+    let (lj, lk) = (l[J], l[K]);
+    l[J] = ct * lj + st * lk;
+    l[K] = ct * lk - st * lj;
 }
 
 /// `q / |q|` for a quaternion within 1e-8 of unit length (a unit one times a rotation, to
@@ -191,10 +232,22 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
         return x.sin_cos();
     }
     let x2 = x * x;
-    (
-        x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0))),
-        1.0 - 0.5 * x2 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0))),
-    )
+    (x * sin_series(x2), cos_series(x2))
+}
+
+/// `sin(x) / x` from `x^2`, below `|x| = 1e-2`, by Horner's rule on the Taylor series with the
+/// coefficients' reciprocals as constants (a division costs ten multiplications' time).
+#[inline]
+fn sin_series(x2: f64) -> f64 {
+    const C: [f64; 3] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0];
+    1.0 - x2 * C[0] * (1.0 - x2 * C[1] * (1.0 - x2 * C[2]))
+}
+
+/// `cos(x)` from `x^2`, below `|x| = 1e-2`, as [`sin_series`].
+#[inline]
+fn cos_series(x2: f64) -> f64 {
+    const C: [f64; 3] = [1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0];
+    1.0 - 0.5 * x2 * (1.0 - x2 * C[0] * (1.0 - x2 * C[1] * (1.0 - x2 * C[2])))
 }
 
 /// The rotation by the vector `w dt` (rad), `angle = |w| dt`. Below a half angle of 1e-2 rad
@@ -209,8 +262,8 @@ fn rotation_by(w: DVec3, dt: f64, angle: f64) -> DQuat {
     }
     let a2 = a * a;
     // sin(a) / angle = (1/2) sin(a) / a.
-    let s = 0.5 * dt * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0)));
-    let c = 1.0 - 0.5 * a2 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+    let s = 0.5 * dt * sin_series(a2);
+    let c = cos_series(a2);
     let v = w * s;
     DQuat::from_xyzw(v.x, v.y, v.z, c)
 }
@@ -218,6 +271,48 @@ fn rotation_by(w: DVec3, dt: f64, angle: f64) -> DQuat {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The written-out sub-rotations against glam's quaternion products of the splitting:
+    /// the same orientation, angle and body angular momentum to rounding, and the momentum's
+    /// length kept.
+    #[test]
+    fn written_out_splitting_equals_the_quaternion_products() {
+        let inertia = DVec3::new(2.0e-9, 3.1e-9, 4.5e-9);
+        let dt = 1e-6;
+        for (k, w) in [
+            DVec3::new(300.0, -500.0, 800.0),
+            DVec3::new(-2.0e4, 1.0e3, 5.0),
+            DVec3::new(0.0, 0.0, 1.0e5),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let q = DQuat::from_euler(glam::EulerRot::XYZ, 0.3 * k as f64, -0.7, 1.1);
+            let lb0 = inertia * (q.inverse() * w);
+            let (mut rq, mut rl, mut rturn) = (q, lb0, 0.0);
+            for (axis, frac) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
+                let theta = frac * dt * rl[axis] / inertia[axis];
+                rturn += f64::abs(theta);
+                let mut v = DVec3::ZERO;
+                v[axis] = (0.5 * theta).sin();
+                let r = DQuat::from_xyzw(v.x, v.y, v.z, (0.5 * theta).cos());
+                rq *= r;
+                rl = r.inverse() * rl;
+            }
+            let (nq, turn, lb) = rotate_free_body(q, inertia, lb0, dt);
+            assert!(
+                (nq - rq.normalize()).length() < 4.0 * f64::EPSILON,
+                "{nq:?} {rq:?}"
+            );
+            assert!(
+                (lb - rl).length() < 8.0 * f64::EPSILON * lb0.length(),
+                "{lb} {rl}"
+            );
+            assert!((turn - rturn).abs() <= 4.0 * f64::EPSILON * rturn);
+            assert!((lb.length() - lb0.length()).abs() < 8.0 * f64::EPSILON * lb0.length());
+            assert_eq!(rotate_free(q, inertia, w, dt), (nq, turn));
+        }
+    }
 
     /// The series rotation against glam's `sin_cos` one, over half angles from 1e-9 to just
     /// below the series' limit: the same rotation to rounding.

@@ -94,8 +94,10 @@ pub fn edge_through_edge(
         if !in_triangle(tf, nf[i], q[i]) {
             return None;
         }
-        let tg = b.faces()[e.fb[i] as usize].map(|x| rel.apply(bv[x as usize]));
-        if !in_triangle(tg, ng[i], p[i]) {
+        // In B's own frame: one point moved instead of three corners.
+        let g = e.fb[i] as usize;
+        let tg = b.faces()[g].map(|x| bv[x as usize]);
+        if !in_triangle(tg, b.normals()[g], rel.apply_inverse(p[i])) {
             return None;
         }
     }

@@ -18,7 +18,8 @@
 //!   (`n_g.n < 0`) and the vertices `x` of `f` (faces with `n_g.n >= 0` cannot cut the prism).
 //!   Then P's vertices lie in that prism, and so does P (both are convex).
 //!
-//! Every condition is checked at every use; when one fails the caller runs the general method.
+//! Every condition is checked at every use; when one fails the caller runs the general method
+//! (as it does for a vertex of more than 16 edges, beyond the closed form's fixed buffers).
 //!
 //! # The overlap of a pyramid (the conventions of `overlap_block_block`)
 //! * normal: the area vector of the boundary part on F's surface (the base, on `f`) points
@@ -69,6 +70,32 @@ pub(crate) fn in_triangle(t: [DVec3; 3], n: DVec3, p: DVec3) -> bool {
     })
 }
 
+/// Most edges at one vertex the pyramid takes; a vertex with more goes to the general method.
+const MAX_DEGREE: usize = 16;
+
+/// A triangle's in-plane edge normals `n x (b - a)`, for repeated point-in-triangle tests of
+/// points on its plane (the same test as [`in_triangle`], three dot products each).
+struct TriangleTest {
+    corners: [DVec3; 3],
+    edge_normals: [DVec3; 3],
+}
+
+impl TriangleTest {
+    #[inline]
+    fn new(t: [DVec3; 3], n: DVec3) -> TriangleTest {
+        TriangleTest {
+            corners: t,
+            edge_normals: [0, 1, 2].map(|i| n.cross(t[(i + 1) % 3] - t[i])),
+        }
+    }
+
+    /// `(b - a) x (p - a) . n = (n x (b - a)) . (p - a) >= 0` on every edge.
+    #[inline]
+    fn contains(&self, p: DVec3) -> bool {
+        (0..3).all(|i| self.edge_normals[i].dot(p - self.corners[i]) >= 0.0)
+    }
+}
+
 /// The overlap of F and V when it is the pyramid of `vf.vertex` of V under `vf.face` of F,
 /// in F's frame with V posed by `rel`; `None` when a condition of the module doc fails.
 pub fn vertex_in_face(
@@ -85,35 +112,37 @@ pub fn vertex_in_face(
         return None;
     }
     let fv = f.vertices();
-    let tri = f.faces()[vf.face as usize].map(|i| fv[i as usize]);
+    let tri = TriangleTest::new(f.faces()[vf.face as usize].map(|i| fv[i as usize]), n);
     let q = apex + delta * n;
-    if !in_triangle(tri, n, q) {
+    if !tri.contains(q) {
         return None;
     }
-    // Every neighbour above the plane, and where its edge crosses it inside the face.
-    for &u in v.neighbors(vf.vertex) {
-        let pu = rel.apply(v.vertices()[u as usize]);
+    // Every neighbour above the plane, and where its edge crosses it inside the face; the
+    // crossings are kept for the base.
+    let (vv, around) = (v.vertices(), v.neighbors(vf.vertex));
+    if around.len() > MAX_DEGREE {
+        return None;
+    }
+    let mut crossings = [DVec3::ZERO; MAX_DEGREE];
+    for (x, &u) in crossings.iter_mut().zip(around) {
+        let pu = rel.apply(vv[u as usize]);
         let above = n.dot(pu) - h;
         if above.is_nan() || above <= 0.0 {
             return None;
         }
-        let cross = apex + (pu - apex) * (delta / (delta + above));
-        if !in_triangle(tri, n, cross) {
+        *x = apex + (pu - apex) * (delta / (delta + above));
+        if !tri.contains(*x) {
             return None;
         }
     }
+    let crossing = |u: u32| around.iter().position(|&x| x == u).map(|i| crossings[i]);
     // The base, fanned from q over V's faces around the vertex: each face (vertex, a, b)
     // contributes the triangle (q, p_a, p_b); signed areas along n.
     let (mut area, mut moment) = (0.0, DVec3::ZERO);
-    let vv = v.vertices();
-    let crossing = |u: u32| {
-        let pu = rel.apply(vv[u as usize]);
-        apex + (pu - apex) * (delta / (delta + (n.dot(pu) - h)))
-    };
     for &face in v.vertex_faces(vf.vertex) {
         let t = v.faces()[face as usize];
         let k = t.iter().position(|&x| x == vf.vertex)?;
-        let (pa, pb) = (crossing(t[(k + 1) % 3]), crossing(t[(k + 2) % 3]));
+        let (pa, pb) = (crossing(t[(k + 1) % 3])?, crossing(t[(k + 2) % 3])?);
         let a = 0.5 * (pa - q).cross(pb - q).dot(n);
         area += a;
         moment += a * (q + pa + pb);
