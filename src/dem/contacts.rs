@@ -58,6 +58,12 @@ pub(crate) struct PairSlot {
     #[serde(default = "yes")]
     pub live: bool,
     pub hint: u32,
+    /// Effective mass `m_a m_b / (m_a + m_b)` (kg) and rolling radius `r_a r_b / (r_a + r_b)`
+    /// of two spheres, else 0 (m): constants of the pair, set at each rebuild.
+    #[serde(skip)]
+    pub m_eff: f64,
+    #[serde(skip)]
+    pub r_roll: f64,
     pub hist: ContactHistory,
     pub key: ContactKey,
     pub cache: PairCache,
@@ -76,11 +82,11 @@ pub(crate) struct PairOut {
     pub fn_: f64,
     /// Overlap depth (m), 0 when not touching.
     pub depth: f64,
-    /// Lever arms |contact point - centroid| (m).
-    pub arm_a: f64,
-    pub arm_b: f64,
     /// Contact point (world, relative to `a`'s centroid) (m).
     pub branch: DVec3,
+    /// Contact point relative to `b`'s centroid (m); the lever arms are the two lengths
+    /// (taken where they are needed, not at every step).
+    pub branch_b: DVec3,
 }
 
 /// One grain's share of one pair this step: the force (N) and torque about the centroid (N m)
@@ -151,7 +157,8 @@ pub(crate) struct PairInputs<'a> {
 impl ContactList {
     /// Replaces the candidate pairs with `pairs` (grid order), carrying the state of pairs
     /// that were already candidates. Allocation-free once buffers have grown.
-    pub fn rebuild(&mut self, pairs: &[CandidatePair], state: &GrainState) {
+    /// `sphere_r`: sphere radius per grain (m), 0 for a block.
+    pub fn rebuild(&mut self, pairs: &[CandidatePair], state: &GrainState, sphere_r: &[f64]) {
         self.spare.clear();
         for p in pairs {
             let (mut a, mut b, mut image) = (p.i, p.j, p.image);
@@ -170,12 +177,20 @@ impl ContactList {
                     s[2] - pb[2] + pa[2],
                 ],
             };
+            let (ma, mb) = (state.mass[a as usize], state.mass[b as usize]);
+            let (ra, rb) = (sphere_r[a as usize], sphere_r[b as usize]);
             self.spare.push(PairSlot {
                 a,
                 b,
                 at_a: 0,
                 at_b: 0,
                 image,
+                m_eff: ma * mb / (ma + mb),
+                r_roll: if ra > 0.0 && rb > 0.0 {
+                    ra * rb / (ra + rb)
+                } else {
+                    0.0
+                },
                 key,
                 hist: ContactHistory::default(),
                 cache: PairCache::new(DVec3::ZERO),
@@ -367,20 +382,13 @@ fn pair_force(
     let (ra, rb) = (point - xa, point - xb);
     let (wa, wb) = (st.angular_velocity[a], st.angular_velocity[b]);
     let vrel = (st.velocity[b] + wb.cross(rb)) - (st.velocity[a] + wa.cross(ra));
-    let (ma, mb) = (st.mass[a], st.mass[b]);
-    let (r1, r2) = (inp.sphere_r[a], inp.sphere_r[b]);
-    let r_roll = if r1 > 0.0 && r2 > 0.0 {
-        r1 * r2 / (r1 + r2)
-    } else {
-        0.0
-    };
     let kin = ContactKinematics {
         normal,
         depth,
         vrel,
         wrel: wb - wa,
-        m_eff: ma * mb / (ma + mb),
-        r_roll,
+        m_eff: slot.m_eff,
+        r_roll: slot.r_roll,
     };
     let ContactForce { force, moment, fn_ } = inp.law.evaluate(&kin, inp.dt, &mut slot.hist);
     shares[slot.at_a as usize].store(-force, -ra.cross(force) - moment);
@@ -389,8 +397,7 @@ fn pair_force(
         force,
         fn_,
         depth,
-        arm_a: ra.length(),
-        arm_b: rb.length(),
         branch: ra,
+        branch_b: rb,
     };
 }

@@ -86,6 +86,8 @@ impl DemSystem {
                 at_a: 0,
                 at_b: 0,
                 image: Image::IDENTITY,
+                m_eff: 0.0,
+                r_roll: 0.0,
                 key,
                 hist,
                 cache: PairCache {

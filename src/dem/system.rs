@@ -93,6 +93,12 @@ impl GrainInit {
     }
 }
 
+/// Most walls a system may have (one bit each in [`DemSystem::wall_near`]).
+pub const MAX_WALLS: usize = 64;
+
+/// Tasks per thread of the pair pass and the gather, for balance (1 measured no faster).
+const TASKS_PER_THREAD: usize = 4;
+
 /// Grains per partial sum of the wall forces.
 const WALL_BLOCK: usize = 64;
 
@@ -107,6 +113,11 @@ pub struct DemSystem {
     pub(super) wall_contacts: Vec<WallContact>,
     /// `wall_live[k * stride + w]`: whether that wall contact may hold non-zero state.
     pub(super) wall_live: Vec<bool>,
+    /// Per grain, bit `w` set when the grain may touch wall `w` before the next marking
+    /// ([`DemSystem::mark_near_walls`]); the gather tests only those walls.
+    pub(super) wall_near: Vec<u64>,
+    /// Each wall's normal and point at the last marking; empty: not marked.
+    pub(super) wall_marked: Vec<(DVec3, DVec3)>,
     pub(super) wall_force: Vec<DVec3>,
     pub(super) contacts: ContactList,
     pub(super) broad: VerletPairs,
@@ -211,6 +222,13 @@ impl DemSystem {
         walls: Vec<Wall>,
     ) -> Result<DemSystem, DemError> {
         state.check_lengths().map_err(DemError::State)?;
+        if walls.len() > MAX_WALLS {
+            return Err(DemError::State(format!(
+                "{} walls: at most {MAX_WALLS} are supported (the gather keeps one bit per \
+                 wall and grain for the walls in reach)",
+                walls.len()
+            )));
+        }
         for (k, &s) in state.shape.iter().enumerate() {
             if s as usize >= library.len() {
                 return Err(DemError::UnknownShape {
@@ -248,6 +266,8 @@ impl DemSystem {
             walls,
             wall_contacts: vec![WallContact::default(); n * stride],
             wall_live: vec![false; n * stride],
+            wall_near: vec![0; n],
+            wall_marked: Vec::new(),
             wall_force: Vec::new(),
             contacts: ContactList::default(),
             broad,
@@ -339,7 +359,7 @@ impl DemSystem {
             for &(p, is_b) in self.grain_pairs(i) {
                 let o = &self.contacts.out[p as usize];
                 if o.depth > 0.0 {
-                    let arm = if is_b { o.arm_b } else { o.arm_a };
+                    let arm = if is_b { o.branch_b } else { o.branch }.length();
                     sk += kg;
                     skr += kg * arm * arm;
                 }
@@ -398,7 +418,7 @@ impl DemSystem {
         let tasks = if self.state.len() < super::integrate::PARALLEL_MIN {
             1
         } else {
-            4 * rayon::current_num_threads().max(1)
+            TASKS_PER_THREAD * rayon::current_num_threads().max(1)
         };
         if self.pair_scratch.len() != tasks {
             self.pair_scratch.resize_with(tasks, PairScratch::default);
@@ -429,8 +449,49 @@ impl DemSystem {
 
     /// Wraps and rebuilds when some grain travelled more than half the skin since the last
     /// build (the same test [`VerletPairs::update`] makes, so that wrapping happens exactly at
-    /// rebuilds and images stay valid in between).
+    /// rebuilds and images stay valid in between), then marks the walls in reach.
     fn broad_phase(&mut self) {
+        let rebuilt = self.rebuild_if_stale();
+        self.mark_near_walls(rebuilt);
+    }
+
+    /// Marks, per grain, the walls it may touch until the next marking: those closer than its
+    /// bounding radius plus the skin, and those it touched at the last evaluation. Until the
+    /// next rebuild no grain moves more than half the skin (the rebuild criterion), and a
+    /// wall that moves more than half the skin along its normal, or turns, triggers a new
+    /// marking here, so an unmarked (grain, wall) pair cannot touch.
+    fn mark_near_walls(&mut self, rebuilt: bool) {
+        let half = 0.5 * self.broad.skin();
+        let moved = self.wall_marked.len() != self.walls.len()
+            || self
+                .walls
+                .iter()
+                .zip(&self.wall_marked)
+                .any(|(w, (n, p))| w.normal != *n || w.normal.dot(w.point - *p).abs() > half);
+        if !(rebuilt || moved) {
+            return;
+        }
+        let stride = self.walls.len().max(1);
+        let reach = 2.0 * half;
+        for (k, near) in self.wall_near.iter_mut().enumerate() {
+            let x = self.state.position[k];
+            *near = 0;
+            for (w, wall) in self.walls.iter().enumerate() {
+                if wall.normal.dot(x - wall.point) < self.radii[k] + reach
+                    || self.wall_live[k * stride + w]
+                {
+                    *near |= 1 << w;
+                }
+            }
+        }
+        self.wall_marked.clear();
+        self.wall_marked
+            .extend(self.walls.iter().map(|w| (w.normal, w.point)));
+    }
+
+    /// Wraps and rebuilds the candidate pairs when some grain travelled more than half the
+    /// skin since the last build; says whether it did.
+    fn rebuild_if_stale(&mut self) -> bool {
         let half = 0.5 * self.broad.skin();
         let odo = &self.state.odometer;
         let stale = self.travel_at_build.len() != odo.len()
@@ -439,7 +500,7 @@ impl DemSystem {
                 .zip(&self.travel_at_build)
                 .any(|(o, t0)| o.travel - t0 > half);
         if !stale {
-            return;
+            return false;
         }
         let domain = self.config.domain;
         for (x, p) in self.state.position.iter_mut().zip(&mut self.state.periods) {
@@ -456,7 +517,9 @@ impl DemSystem {
         let rebuilt = self.broad.update(&self.state.position, &self.radii, travel);
         // Same criterion on the same odometers: VerletPairs rebuilds exactly when we do.
         debug_assert!(rebuilt);
-        self.contacts.rebuild(self.broad.pairs(), &self.state);
+        self.contacts
+            .rebuild(self.broad.pairs(), &self.state, &self.sphere_r);
+        true
     }
 
     /// Per grain: contact forces in CSR order, walls, gravity, external slots, local damping,
@@ -477,6 +540,7 @@ impl DemSystem {
         let st = &self.state;
         let contacts = &self.contacts;
         let walls = &self.walls;
+        let wall_near = &self.wall_near;
         let rot = &self.rot;
         let (radii, sphere_r) = (&self.radii, &self.sphere_r);
         let library = &self.library;
@@ -504,6 +568,7 @@ impl DemSystem {
                 }
                 let grain = GrainWall {
                     k,
+                    x: st.position[k],
                     v: vs[j],
                     w: ws[j],
                     radius: radii[k],
@@ -511,10 +576,13 @@ impl DemSystem {
                     rot: &rot[k],
                 };
                 let block = &mut partial[(j / WALL_BLOCK) * stride..];
-                for (w, wall) in walls.iter().enumerate() {
+                let mut near = wall_near[k];
+                while near != 0 {
+                    let w = near.trailing_zeros() as usize;
+                    near &= near - 1;
                     let (wc, lv) = (&mut wcs[j * stride + w], &mut live[j * stride + w]);
                     if grain_wall(
-                        &grain, wall, st, library, wall_law, dt_hist, wc, lv, scratch,
+                        &grain, &walls[w], st, library, wall_law, dt_hist, wc, lv, scratch,
                     ) {
                         fk += wc.force;
                         tk += wc.torque;

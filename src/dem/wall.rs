@@ -128,10 +128,12 @@ impl WallContact {
     }
 }
 
-/// What the wall test needs of one grain: its index, its velocities now (the gather owns
+/// What the wall test needs of one grain: its index and centroid, its velocities now (the gather owns
 /// them), its bounding radius, its sphere radius (0 for a block) and its rotation matrix.
 pub(crate) struct GrainWall<'a> {
     pub k: usize,
+    /// Centroid (m).
+    pub x: DVec3,
     pub v: DVec3,
     pub w: DVec3,
     pub radius: f64,
@@ -156,7 +158,7 @@ pub(crate) fn grain_wall(
     live: &mut bool,
     scratch: &mut WallScratch,
 ) -> bool {
-    let x = st.position[g.k];
+    let x = g.x;
     let n = wall.normal;
     let height = n.dot(x - wall.point);
     let sphere = |r: f64| {

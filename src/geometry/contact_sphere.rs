@@ -31,7 +31,8 @@ pub fn contact_sphere_sphere(r1: f64, r2: f64, d: DVec3) -> Option<PointContact>
         return None;
     }
     let dist = dist2.sqrt();
-    let normal = d / dist;
+    // One division, not three.
+    let normal = d * (1.0 / dist);
     let depth = reach - dist;
     Some(PointContact {
         point: normal * (r1 - 0.5 * depth),
