@@ -50,7 +50,7 @@ pub use law::{ContactLaw, NormalDamping, RollingModel};
 pub use observe::ContactView;
 pub use shape::{Shape, ShapeLibrary};
 pub use state::GrainState;
-pub use system::{DemConfig, DemSystem, GrainInit};
+pub use system::{DemConfig, DemSystem, GrainInit, MAX_WALLS};
 pub use timestep::CriticalStep;
 pub use wall::{Wall, WallMotion};
 

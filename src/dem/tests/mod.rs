@@ -9,6 +9,7 @@ mod history;
 mod incline;
 mod restitution;
 mod rotation;
+mod walls;
 
 use super::*;
 use crate::domain::Domain;
