@@ -65,7 +65,15 @@ pub struct PairCache {
     /// The vertex-face contact of the last overlap, if it was one.
     #[serde(default)]
     pub feature: ContactFeature,
+    /// General overlaps left before identifying features again: a pair whose contact has no
+    /// closed form (or whose closed form was just refused and would be identified again)
+    /// keeps its configuration for many steps, and need not pay the identification at each.
+    #[serde(default)]
+    pub retry: u8,
 }
+
+/// General overlaps between identifications after one that found no usable closed form.
+const RETRY_AFTER: u8 = 16;
 
 impl PairCache {
     /// A fresh cache for a pair whose B centroid sits at `rel_pos` in A's frame.
@@ -81,6 +89,7 @@ impl PairCache {
             gap: 0.0,
             odo: [Odometer::default(); 2],
             feature: ContactFeature::None,
+            retry: 0,
         }
     }
 }
@@ -148,13 +157,22 @@ pub fn narrow_block_block(
         cache.gap = 0.0;
         return Some(o);
     }
-    cache.feature = ContactFeature::None;
+    let refused = std::mem::take(&mut cache.feature);
     match overlap_block_block(a, b, rel, cache.axis, &mut cache.hints, scratch) {
         SlabOutcome::Overlapping(o) => {
             stats.overlaps += 1;
             cache.axis = o.normal;
             cache.gap = 0.0;
-            cache.feature = feature_of(a, b, rel, &o, cache.hints);
+            if cache.retry > 0 {
+                cache.retry -= 1;
+            } else {
+                let found = feature_of(a, b, rel, &o, cache.hints);
+                if found == ContactFeature::None || found == refused {
+                    cache.retry = RETRY_AFTER;
+                } else {
+                    cache.feature = found;
+                }
+            }
             Some(o)
         }
         SlabOutcome::Separated { gap } => {
