@@ -58,6 +58,9 @@ fn tiled_system(d: &Deposit, nx: usize, ny: usize) -> Option<DemSystem> {
     cfg.domain = domain;
     let mut sys =
         DemSystem::from_state(cfg, d.library.clone(), state, vec![base_wall().ok()?]).ok()?;
+    // With the shear springs loaded as saved, so that the tiling starts settled and is
+    // stepped in the state the small deposit is, not sagging and ringing.
+    sys.restore_contacts(&d.tiled_contacts(nx, ny).ok()?).ok()?;
     sys.steps(300);
     Some(sys)
 }

@@ -6,7 +6,7 @@
 //! ```
 //!
 //! Loads the deposit `FILE` (default the committed 300-block fixture), tiles it `TILES x
-//! TILES` (default 1; tiles lose the saved contact history), steps it `WARMUP` steps (default
+//! TILES` (default 1; with the saved contact history carried to every tile), steps it `WARMUP` steps (default
 //! 300), then `STEPS` more (default 20) on one thread. Run with STEPS = 0 and STEPS = n: the difference over n x
 //! grains is the cost of one particle-step.
 
@@ -30,11 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut cfg = settled_config(&d);
     let (domain, state) = d.tiled(tiles, tiles)?;
     cfg.domain = domain;
-    let history = if tiles == 1 {
-        d.contacts.clone()
-    } else {
-        Default::default()
-    };
+    let history = d.tiled_contacts(tiles, tiles)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     pool.install(|| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let mut sys = DemSystem::from_state(cfg, d.library.clone(), state, vec![base_wall()?])?;
