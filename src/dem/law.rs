@@ -209,7 +209,8 @@ fn rotate_into_plane(v: DVec3, n: DVec3) -> DVec3 {
     }
     let p = v - v.dot(n) * n;
     let p2 = p.length_squared();
-    if p2 > 0.0 {
+    // A projection lost to rounding has no direction to rescale.
+    if p2 > 1e-24 * l2 {
         p * (l2 / p2).sqrt()
     } else {
         DVec3::ZERO
@@ -229,6 +230,22 @@ mod tests {
             m_eff: 1e-5,
             r_roll: 0.0,
         }
+    }
+
+    /// Over tilts of the old vector from none to large: in the plane, with the old length; a
+    /// vector along the normal (no projection left) and a zero one give zero.
+    #[test]
+    fn rotate_into_plane_keeps_the_length_in_the_plane() {
+        let n = DVec3::new(0.2, -0.3, 0.9).normalize();
+        let u = n.any_orthonormal_vector();
+        for tilt in [0.0, 1e-12, 1e-7, 3e-4, 9.9e-3, 1e-2, 0.03, 0.5] {
+            let v = (u + tilt * n) * 2.5e-6;
+            let r = rotate_into_plane(v, n);
+            assert!((r.length() - v.length()).abs() <= 4.0 * f64::EPSILON * v.length());
+            assert!(r.dot(n).abs() <= 4.0 * f64::EPSILON * v.length());
+        }
+        assert_eq!(rotate_into_plane(n, n), DVec3::ZERO);
+        assert_eq!(rotate_into_plane(DVec3::ZERO, n), DVec3::ZERO);
     }
 
     #[test]
