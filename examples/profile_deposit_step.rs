@@ -2,12 +2,12 @@
 //!
 //! ```sh
 //! cargo build --release --example profile_deposit_step
-//! valgrind --tool=callgrind target/release/examples/profile_deposit_step FILE TILES STEPS WARMUP
+//! valgrind --tool=callgrind target/release/examples/profile_deposit_step FILE TILES STEPS WARMUP [THREADS]
 //! ```
 //!
 //! Loads the deposit `FILE` (default the committed 300-block fixture), tiles it `TILES x
 //! TILES` (default 1; with the saved contact history carried to every tile), steps it `WARMUP` steps (default
-//! 300), then `STEPS` more (default 20) on one thread. Run with STEPS = 0 and STEPS = n: the difference over n x
+//! 300), then `STEPS` more (default 20) on `THREADS` threads (default 1). Run with STEPS = 0 and STEPS = n: the difference over n x
 //! grains is the cost of one particle-step.
 
 use quicksand::dem::DemSystem;
@@ -31,7 +31,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (domain, state) = d.tiled(tiles, tiles)?;
     cfg.domain = domain;
     let history = d.tiled_contacts(tiles, tiles)?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let threads: usize = args.get(5).map_or(Ok(1), |s| s.parse())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     pool.install(|| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let mut sys = DemSystem::from_state(cfg, d.library.clone(), state, vec![base_wall()?])?;
         sys.restore_contacts(&history)?;
