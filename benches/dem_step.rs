@@ -5,7 +5,8 @@
 //!   3 x 3 in x and y (18,000 blocks, 72 x 72 mm: a periodic deposit tiles into a valid dense
 //!   one). Without that file: the committed 300-block fixture tiled 2 x 3 (1,800 blocks) and
 //!   8 x 8 (19,200). Stepped with the settling law and time step, without local damping (as
-//!   the dynamic runs), after 300 steps that rebuild the contact history.
+//!   the dynamic runs), with the saved contact history restored in every tile (settled, not
+//!   ringing), after 300 steps.
 //! * Spheres: 1,024 spheres of 1.5-2.5 mm dropped from a loose lattice into a 28.8 x 28.8 mm box
 //!   with five walls (base and four sides), settled for 0.05 s at 30 g with local damping 0.3,
 //!   then stepped with Table 1's law (linear springs, tangential history, rolling resistance)

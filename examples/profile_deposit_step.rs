@@ -6,9 +6,10 @@
 //! ```
 //!
 //! Loads the deposit `FILE` (default the committed 300-block fixture), tiles it `TILES x
-//! TILES` (default 1; with the saved contact history carried to every tile), steps it `WARMUP` steps (default
-//! 300), then `STEPS` more (default 20) on `THREADS` threads (default 1). Run with STEPS = 0 and STEPS = n: the difference over n x
-//! grains is the cost of one particle-step.
+//! TILES` (default 1) with the saved contact history carried to every tile, steps it `WARMUP`
+//! steps (default 300), then `STEPS` more (default 20) on `THREADS` threads (default 1). Run
+//! with STEPS = 0 and STEPS = n: the difference over n x grains is the cost of one
+//! particle-step.
 
 use quicksand::dem::DemSystem;
 use quicksand::dem::deposit::Deposit;

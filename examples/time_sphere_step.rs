@@ -37,10 +37,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => sphere_box(0.05)?,
     };
     let n = bed.state().len() as f64;
+    // A loaded bed has no contacts evaluated yet: one step on a copy counts them.
+    let mut probe = bed.clone();
+    probe.step();
     println!(
         "{} spheres, coordination {:.2}",
         bed.state().len(),
-        bed.coordination_number()
+        probe.coordination_number()
     );
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
