@@ -14,7 +14,9 @@ pub fn run() -> CmdResult {
     println!("quicksand {}", env!("CARGO_PKG_VERSION"));
     println!("SPH-DEM simulation of saturated granular soil (Sizkow & El Shamy).");
     println!(
-        "Built so far: convex grain geometry (issue 2). The liquefaction scenario comes with the DEM, SPH and coupling issues.\n"
+        "Built so far: grain geometry, the DEM engine, the SPH pore fluid and their coupling, with\n\
+         their validation cases (`quicksand validate`). The liquefaction scenario, which will be\n\
+         this default run, comes with its own issue.\n"
     );
     let gradation = Gradation::uniform(1.5e-3, 2.5e-3)?;
     let generator = BlockGenerator::new(0.98)?;
