@@ -68,9 +68,9 @@ fn drift_one(
     *x += v * dt;
     odo.travel += v.length() * dt;
     if i.x == i.y && i.y == i.z {
-        let angle = w.length() * dt;
-        *q = renormalise(rotation_by(*w, dt, angle) * *q);
-        odo.turn += angle;
+        let (nq, turn) = rotate_free(*q, i, *w, dt);
+        odo.turn += turn;
+        *q = nq;
     } else {
         let (nq, turn, lb) = rotate_free_body(*q, i, i * (q.inverse() * *w), dt);
         odo.turn += turn;
