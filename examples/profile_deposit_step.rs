@@ -45,7 +45,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let s = sys.narrow_stats();
         println!(
             "{} grains, coordination {:.2}, {} steps in {:.3} s ({:.3e} particle-steps/s); \
-             narrow phase so far: {} overlaps ({} in the vertex-face closed form, {} edge-edge), \
+             narrow phase so far: {} overlaps ({} in the vertex-face closed form, {} edge-edge, {} vertex-edge, \
+             {} edge-corner), \
              {} GJK calls, {} skipped",
             sys.state().len(),
             sys.coordination_number(),
@@ -55,6 +56,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.overlaps,
             s.vertex_face,
             s.edge_edge,
+            s.vertex_edge,
+            s.edge_corner,
             s.gjk_calls,
             s.skipped
         );

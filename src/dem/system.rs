@@ -775,6 +775,8 @@ impl DemSystem {
             s.overlaps += p.stats.overlaps;
             s.vertex_face += p.stats.vertex_face;
             s.edge_edge += p.stats.edge_edge;
+            s.vertex_edge += p.stats.vertex_edge;
+            s.edge_corner += p.stats.edge_corner;
         }
         s
     }

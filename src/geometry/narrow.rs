@@ -15,7 +15,9 @@
 
 use super::gjk::gjk_distance;
 use super::overlap_block_block::{Overlap, OverlapScratch, SlabOutcome, overlap_block_block};
+use super::overlap_edge_corner::{EdgeCorner, edge_across_corner, find_edge_corner};
 use super::overlap_edge_edge::{EdgePair, edge_through_edge, find_edge_edge};
+use super::overlap_vertex_edge::{VertexEdge, find_vertex_edge, vertex_in_edge};
 use super::overlap_vertex_face::{VertexFace, find_vertex_face, vertex_in_face};
 use super::{Polyhedron, Pose};
 use glam::DVec3;
@@ -49,6 +51,14 @@ pub enum ContactFeature {
     FaceOfB(VertexFace),
     /// An edge of A across an edge of B.
     EdgeEdge(EdgePair),
+    /// A vertex of B through an edge of A.
+    EdgeOfA(VertexEdge),
+    /// A vertex of A through an edge of B.
+    EdgeOfB(VertexEdge),
+    /// An edge of A across a corner of B.
+    CornerOfB(EdgeCorner),
+    /// An edge of B across a corner of A.
+    CornerOfA(EdgeCorner),
 }
 
 /// What the narrow phase remembers about a candidate pair between steps.
@@ -127,6 +137,10 @@ pub struct NarrowStats {
     pub vertex_face: u64,
     /// Of those, overlaps taken in the edge-edge closed form.
     pub edge_edge: u64,
+    /// Of those, overlaps taken in the vertex-edge closed form.
+    pub vertex_edge: u64,
+    /// Of those, overlaps taken in the edge-across-corner closed form.
+    pub edge_corner: u64,
 }
 
 /// Advances one block pair: B posed by `rel` in A's frame, odometers of both grains now.
@@ -148,10 +162,11 @@ pub fn narrow_block_block(
     }
     if let Some(o) = closed_form(a, b, rel, &cache.feature) {
         stats.overlaps += 1;
-        if matches!(cache.feature, ContactFeature::EdgeEdge(_)) {
-            stats.edge_edge += 1;
-        } else {
-            stats.vertex_face += 1;
+        match cache.feature {
+            ContactFeature::EdgeEdge(_) => stats.edge_edge += 1,
+            ContactFeature::EdgeOfA(_) | ContactFeature::EdgeOfB(_) => stats.vertex_edge += 1,
+            ContactFeature::CornerOfA(_) | ContactFeature::CornerOfB(_) => stats.edge_corner += 1,
+            _ => stats.vertex_face += 1,
         }
         cache.axis = o.normal;
         cache.gap = 0.0;
@@ -166,7 +181,7 @@ pub fn narrow_block_block(
             if cache.retry > 0 {
                 cache.retry -= 1;
             } else {
-                let found = feature_of(a, b, rel, &o, cache.hints);
+                let found = feature_of(a, b, rel, &o, cache.hints, scratch.piece_faces());
                 if found == ContactFeature::None || found == refused {
                     cache.retry = RETRY_AFTER;
                 } else {
@@ -210,7 +225,17 @@ fn inverse(rel: &Pose) -> Pose {
     }
 }
 
-/// The overlap by the closed form of the cached vertex-face contact, in A's frame, if its
+/// An overlap found in B's frame (normal from B toward A), in A's frame.
+#[inline]
+fn from_b(rel: &Pose, o: Overlap) -> Overlap {
+    Overlap {
+        centroid: rel.apply(o.centroid),
+        normal: -(rel.rot * o.normal),
+        ..o
+    }
+}
+
+/// The overlap by the closed form of the cached contact features, in A's frame, if its
 /// conditions hold.
 #[inline]
 fn closed_form(a: &Polyhedron, b: &Polyhedron, rel: &Pose, f: &ContactFeature) -> Option<Overlap> {
@@ -218,28 +243,46 @@ fn closed_form(a: &Polyhedron, b: &Polyhedron, rel: &Pose, f: &ContactFeature) -
         ContactFeature::None => None,
         ContactFeature::FaceOfA(vf) => vertex_in_face(a, b, rel, vf),
         ContactFeature::EdgeEdge(e) => edge_through_edge(a, b, rel, e),
-        ContactFeature::FaceOfB(vf) => {
-            // In B's frame, the normal from B toward A: turn it around into A's frame.
-            let o = vertex_in_face(b, a, &inverse(rel), vf)?;
-            Some(Overlap {
-                centroid: rel.apply(o.centroid),
-                normal: -(rel.rot * o.normal),
-                ..o
-            })
+        ContactFeature::FaceOfB(vf) => Some(from_b(rel, vertex_in_face(b, a, &inverse(rel), vf)?)),
+        ContactFeature::EdgeOfA(ve) => vertex_in_edge(a, b, rel, ve),
+        ContactFeature::EdgeOfB(ve) => Some(from_b(rel, vertex_in_edge(b, a, &inverse(rel), ve)?)),
+        ContactFeature::CornerOfB(ec) => edge_across_corner(a, b, rel, ec),
+        ContactFeature::CornerOfA(ec) => {
+            Some(from_b(rel, edge_across_corner(b, a, &inverse(rel), ec)?))
         }
     }
 }
 
-/// The closed-form contact behind the general overlap `o`, if it is one: a face of A whose
-/// normal is `o`'s, a face of B whose normal is its opposite, or an edge of each whose faces'
-/// normals bracket it.
+/// The closed-form contact behind the general overlap `o`, if it is one: by the faces its
+/// boundary lies on (`pieces`, of A and of B), a vertex in an edge or an edge across a corner;
+/// else by its normal, a face
+/// of A whose normal is `o`'s, a face of B whose normal is its opposite, or an edge of each
+/// whose faces' normals bracket it.
 fn feature_of(
     a: &Polyhedron,
     b: &Polyhedron,
     rel: &Pose,
     o: &Overlap,
     hints: [u32; 2],
+    pieces: (&[u32], &[u32]),
 ) -> ContactFeature {
+    let (on_a, on_b) = pieces;
+    if on_a.len() == 2 && on_b.len() > 2 {
+        if let Some(ve) = find_vertex_edge(a, b, on_a, on_b) {
+            return ContactFeature::EdgeOfA(ve);
+        }
+        if let Some(ec) = find_edge_corner(a, b, on_a, on_b) {
+            return ContactFeature::CornerOfB(ec);
+        }
+    }
+    if on_b.len() == 2 && on_a.len() > 2 {
+        if let Some(ve) = find_vertex_edge(b, a, on_b, on_a) {
+            return ContactFeature::EdgeOfB(ve);
+        }
+        if let Some(ec) = find_edge_corner(b, a, on_b, on_a) {
+            return ContactFeature::CornerOfA(ec);
+        }
+    }
     let near_a = a.support_from(o.normal, hints[0]);
     if let Some(vf) = find_vertex_face(a, b, rel, o.normal, near_a, hints[1]) {
         return ContactFeature::FaceOfA(vf);
@@ -325,7 +368,7 @@ mod tests {
                 }
             }
             skipped += stats.skipped;
-            closed += stats.vertex_face + stats.edge_edge;
+            closed += stats.vertex_face + stats.edge_edge + stats.vertex_edge + stats.edge_corner;
         }
         assert!(touching_steps > 1000, "{touching_steps}");
         assert!(skipped > 1000, "the motion bound must skip work: {skipped}");

@@ -77,12 +77,22 @@ pub struct OverlapScratch {
     lens: Vec<DVec3>,
     /// The clipped boundary polygons: (first point in `lens`, point count, on A's surface).
     pieces: Vec<(u32, u32, bool)>,
+    /// The faces of A and of B that bound the last overlap (those with a piece).
+    piece_faces_a: Vec<u32>,
+    piece_faces_b: Vec<u32>,
 }
 
 impl OverlapScratch {
     /// Empty buffers; they grow to the largest shapes met.
     pub fn new() -> OverlapScratch {
         OverlapScratch::default()
+    }
+
+    /// The faces of A and of B on which the boundary of the last overlap found lies: what
+    /// kind of contact it is (a vertex in a face is one face against all those around a
+    /// vertex, an edge across an edge two against two).
+    pub fn piece_faces(&self) -> (&[u32], &[u32]) {
+        (&self.piece_faces_a, &self.piece_faces_b)
     }
 
     /// Faces of A and of B that were clipped in the last overlap query (for profiles).
@@ -338,6 +348,8 @@ pub fn overlap_block_block(
     // centroid lands anywhere (seen at depth 2e-10 m: 33 mm away).
     s.lens.clear();
     s.pieces.clear();
+    s.piece_faces_a.clear();
+    s.piece_faces_b.clear();
     let av = a.vertices();
     for &f in &s.kept_a {
         let [i, j, k] = a.faces()[f as usize];
@@ -348,6 +360,7 @@ pub fn overlap_block_block(
         if s.poly.len() >= 3 {
             s.pieces
                 .push((s.lens.len() as u32, s.poly.len() as u32, true));
+            s.piece_faces_a.push(f);
             s.lens.extend_from_slice(&s.poly);
         }
     }
@@ -364,6 +377,7 @@ pub fn overlap_block_block(
         if s.poly.len() >= 3 {
             s.pieces
                 .push((s.lens.len() as u32, s.poly.len() as u32, false));
+            s.piece_faces_b.push(f);
             s.lens.extend_from_slice(&s.poly);
         }
     }

@@ -71,18 +71,18 @@ pub(crate) fn in_triangle(t: [DVec3; 3], n: DVec3, p: DVec3) -> bool {
 }
 
 /// Most edges at one vertex the pyramid takes; a vertex with more goes to the general method.
-const MAX_DEGREE: usize = 16;
+pub(crate) const MAX_DEGREE: usize = 16;
 
 /// A triangle's in-plane edge normals `n x (b - a)`, for repeated point-in-triangle tests of
 /// points on its plane (the same test as [`in_triangle`], three dot products each).
-struct TriangleTest {
+pub(crate) struct TriangleTest {
     corners: [DVec3; 3],
     edge_normals: [DVec3; 3],
 }
 
 impl TriangleTest {
     #[inline]
-    fn new(t: [DVec3; 3], n: DVec3) -> TriangleTest {
+    pub(crate) fn new(t: [DVec3; 3], n: DVec3) -> TriangleTest {
         TriangleTest {
             corners: t,
             edge_normals: [0, 1, 2].map(|i| n.cross(t[(i + 1) % 3] - t[i])),
@@ -91,7 +91,7 @@ impl TriangleTest {
 
     /// `(b - a) x (p - a) . n = (n x (b - a)) . (p - a) >= 0` on every edge.
     #[inline]
-    fn contains(&self, p: DVec3) -> bool {
+    pub(crate) fn contains(&self, p: DVec3) -> bool {
         (0..3).all(|i| self.edge_normals[i].dot(p - self.corners[i]) >= 0.0)
     }
 }
