@@ -16,7 +16,7 @@
 use super::gjk::gjk_distance;
 use super::overlap_block_block::{Overlap, OverlapScratch, SlabOutcome, overlap_block_block};
 use super::overlap_edge_corner::{EdgeCorner, edge_across_corner, find_edge_corner};
-use super::overlap_edge_edge::{EdgePair, edge_through_edge, find_edge_edge};
+use super::overlap_edge_edge::{EdgePair, edge_pair_of_pieces, edge_through_edge, find_edge_edge};
 use super::overlap_vertex_edge::{VertexEdge, find_vertex_edge, vertex_in_edge};
 use super::overlap_vertex_face::{VertexFace, find_vertex_face, vertex_in_face};
 use super::{Polyhedron, Pose};
@@ -254,8 +254,8 @@ fn closed_form(a: &Polyhedron, b: &Polyhedron, rel: &Pose, f: &ContactFeature) -
 }
 
 /// The closed-form contact behind the general overlap `o`, if it is one: by the faces its
-/// boundary lies on (`pieces`, of A and of B), a vertex in an edge or an edge across a corner;
-/// else by its normal, a face
+/// boundary lies on (`pieces`, of A and of B), a vertex in an edge, an edge across an edge or
+/// an edge across a corner; else by its normal, a face
 /// of A whose normal is `o`'s, a face of B whose normal is its opposite, or an edge of each
 /// whose faces' normals bracket it.
 fn feature_of(
@@ -274,6 +274,12 @@ fn feature_of(
         if let Some(ec) = find_edge_corner(a, b, on_a, on_b) {
             return ContactFeature::CornerOfB(ec);
         }
+    }
+    if on_a.len() == 2
+        && on_b.len() == 2
+        && let Some(e) = edge_pair_of_pieces(a, b, on_a, on_b)
+    {
+        return ContactFeature::EdgeEdge(e);
     }
     if on_b.len() == 2 && on_a.len() > 2 {
         if let Some(ve) = find_vertex_edge(b, a, on_b, on_a) {
@@ -302,7 +308,9 @@ fn feature_of(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::testing::{random_block, random_rotation, random_unit};
+    use crate::geometry::testing::{
+        assert_same_overlap, random_block, random_rotation, random_unit,
+    };
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -380,6 +388,99 @@ mod tests {
         );
         eprintln!(
             "touching steps {touching_steps} ({closed} in closed form), skipped tests {skipped}"
+        );
+    }
+
+    /// Shallow contacts of a settled deposit's kind (depths up to 3e-3 of the radius) while B
+    /// turns: the features change, every closed form takes part, and the cached narrow phase
+    /// must still give at every step what the general method gives afresh.
+    #[test]
+    fn shallow_contacts_use_every_closed_form_and_equal_the_general_method() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let r = 1e-3;
+        let mut total = NarrowStats::default();
+        let mut touching_steps = 0;
+        let mut fresh = OverlapScratch::new();
+        for k in 0..60 {
+            let a = random_block(k, 47, r);
+            let b = random_block(k + 300, 47, r);
+            let u = random_unit(&mut rng);
+            let q0 = random_rotation(&mut rng);
+            let spin = random_unit(&mut rng) * 1e-3; // rad per step
+            // The contact distance along u at the start, by bisection on the general method.
+            let touches = |dist: f64, s: &mut OverlapScratch| {
+                let rel = Pose::new(q0, u * dist);
+                matches!(
+                    overlap_block_block(&a, &b, &rel, u, &mut [0, 0], s),
+                    SlabOutcome::Overlapping(_)
+                )
+            };
+            let (mut lo, mut hi) = (0.0, 4.0 * r);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if touches(mid, &mut fresh) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let mut cache = PairCache::new(u);
+            let mut scratch = OverlapScratch::new();
+            let mut stats = NarrowStats::default();
+            let odo_a = Odometer::default();
+            let mut odo_b = Odometer::default();
+            let (mut prev_pos, mut prev_q) = (u * hi, q0);
+            for step in 0..300 {
+                let s = step as f64 / 300.0;
+                let depth = 3e-3 * r * (std::f64::consts::PI * s).sin() - 2e-4 * r;
+                let pos = u * (hi - depth);
+                let q = glam::DQuat::from_scaled_axis(spin * step as f64) * q0;
+                odo_b.travel += (pos - prev_pos).length();
+                odo_b.turn += (q * prev_q.inverse()).to_axis_angle().1.abs();
+                (prev_pos, prev_q) = (pos, q);
+                let rel = Pose::new(q, pos);
+                let got = narrow_block_block(
+                    &a,
+                    &b,
+                    &rel,
+                    &odo_a,
+                    &odo_b,
+                    &mut cache,
+                    &mut scratch,
+                    &mut stats,
+                );
+                let reference = match overlap_block_block(&a, &b, &rel, u, &mut [0, 0], &mut fresh)
+                {
+                    SlabOutcome::Overlapping(o) => Some(o),
+                    _ => None,
+                };
+                match (got, reference) {
+                    (Some(x), Some(y)) => {
+                        touching_steps += 1;
+                        assert_same_overlap(&x, &y, 1e-8, &format!("pair {k} step {step}"));
+                    }
+                    (None, None) => {}
+                    (x, y) => panic!("pair {k} step {step}: cached {x:?} fresh {y:?}"),
+                }
+            }
+            total.overlaps += stats.overlaps;
+            total.vertex_face += stats.vertex_face;
+            total.edge_edge += stats.edge_edge;
+            total.vertex_edge += stats.vertex_edge;
+            total.edge_corner += stats.edge_corner;
+        }
+        eprintln!("{touching_steps} touching steps: {total:?}");
+        assert!(
+            total.vertex_face > 0
+                && total.edge_edge > 0
+                && total.vertex_edge > 0
+                && total.edge_corner > 0,
+            "every closed form takes part: {total:?}"
+        );
+        let closed = total.vertex_face + total.edge_edge + total.vertex_edge + total.edge_corner;
+        assert!(
+            closed < total.overlaps,
+            "the general method takes part: {total:?}"
         );
     }
 }

@@ -167,6 +167,32 @@ pub fn find_edge_edge(
     })
 }
 
+/// The edge-edge contact behind a general overlap whose boundary pieces lie on the faces
+/// `on_a` of A and `on_b` of B, if it is one: two faces of each that share an edge.
+pub fn edge_pair_of_pieces(
+    a: &Polyhedron,
+    b: &Polyhedron,
+    on_a: &[u32],
+    on_b: &[u32],
+) -> Option<EdgePair> {
+    let edge = |p: &Polyhedron, faces: &[u32]| -> Option<([u32; 2], [u32; 2])> {
+        let &[f1, f2] = faces else {
+            return None;
+        };
+        let (t1, t2) = (p.faces()[f1 as usize], p.faces()[f2 as usize]);
+        let mut shared = t1.into_iter().filter(|x| t2.contains(x));
+        Some(([shared.next()?, shared.next()?], [f1, f2]))
+    };
+    let (ea, fa) = edge(a, on_a)?;
+    let (eb, fb) = edge(b, on_b)?;
+    Some(EdgePair {
+        a: ea,
+        fa,
+        b: eb,
+        fb,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
