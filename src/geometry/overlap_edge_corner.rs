@@ -72,14 +72,17 @@ pub fn edge_across_corner(
     ec: &EdgeCorner,
 ) -> Option<Overlap> {
     let (fv, vv) = (f.vertices(), v.vertices());
-    let n = ec.faces.map(|g| f.normals()[g as usize]);
-    let h = ec.faces.map(|g| f.offsets()[g as usize]);
+    let [f1, f2] = ec.faces;
+    let n = [f.normals()[f1 as usize], f.normals()[f2 as usize]];
+    let h = [f.offsets()[f1 as usize], f.offsets()[f2 as usize]];
     let w = rel.apply(vv[ec.corner as usize]);
     // The corner outside the wedge.
     if !(n[0].dot(w) > h[0] || n[1].dot(w) > h[1]) {
         return None;
     }
-    let ng = ec.chain.map(|g| v.normals()[g as usize]);
+    let [g1, g2, g3] = ec.chain;
+    let vn = v.normals();
+    let ng = [vn[g1 as usize], vn[g2 as usize], vn[g3 as usize]];
     // c1 and c3, in V's frame for the triangle tests; l runs into one half-space and out of
     // the other, so that its part in C is the segment between them.
     let (e0, e1) = (fv[ec.edge[0] as usize], fv[ec.edge[1] as usize]);
@@ -92,17 +95,20 @@ pub fn edge_across_corner(
     for (ci, i) in c.iter_mut().zip([0, 2]) {
         let g = ec.chain[i] as usize;
         let (s, x) = on_segment(e0v, e1v, ng[i], v.offsets()[g])?;
-        if !in_triangle(v.faces()[g].map(|k| vv[k as usize]), ng[i], x) {
+        if !in_triangle(v.face_corners(g as u32), ng[i], x) {
             return None;
         }
         *ci = e0 + s * (e1 - e0);
     }
     // The edges of V from the corner, across both faces of F.
-    let tri = [0, 1].map(|j| {
-        let corners = f.faces()[ec.faces[j] as usize].map(|k| fv[k as usize]);
-        TriangleTest::new(corners, n[j])
-    });
-    let ends = ec.ends.map(|u| rel.apply(vv[u as usize]));
+    let tri = [
+        TriangleTest::new(f.face_corners(f1), n[0]),
+        TriangleTest::new(f.face_corners(f2), n[1]),
+    ];
+    let ends = [
+        rel.apply(vv[ec.ends[0] as usize]),
+        rel.apply(vv[ec.ends[1] as usize]),
+    ];
     let mut p = [[DVec3::ZERO; 2]; 2];
     for (pe, end) in p.iter_mut().zip(ends) {
         for j in 0..2 {
@@ -139,7 +145,10 @@ pub fn edge_across_corner(
     }
     let volume = vol6.abs() / 6.0;
     // The quadrilaterals on f_j: half the cross product of their diagonals.
-    let area_f = [(p11, p21), (p12, p22)].map(|(pa, pb)| 0.5 * (pb - c1).cross(c3 - pa));
+    let area_f = [
+        0.5 * (p21 - c1).cross(c3 - p11),
+        0.5 * (p22 - c1).cross(c3 - p12),
+    ];
     let svec = n[0] * area_f[0].dot(n[0]).abs() + n[1] * area_f[1].dot(n[1]).abs();
     let slen = svec.length();
     if volume.is_nan() || slen.is_nan() || volume <= 0.0 || slen <= 0.0 {

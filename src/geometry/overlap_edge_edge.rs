@@ -74,10 +74,15 @@ pub fn edge_through_edge(
         rel.apply(bv[e.b[0] as usize]),
         rel.apply(bv[e.b[1] as usize]),
     );
-    let nf = e.fa.map(|f| a.normals()[f as usize]);
-    let hf = e.fa.map(|f| a.offsets()[f as usize]);
-    let ng = e.fb.map(|g| rel.rot * b.normals()[g as usize]);
-    let hg = [0, 1].map(|j| b.offsets()[e.fb[j] as usize] + ng[j].dot(rel.pos));
+    // Written out, not `map`ped: the array maps were not inlined here.
+    let (fa, fb) = (e.fa.map(|f| f as usize), e.fb.map(|g| g as usize));
+    let nf = [a.normals()[fa[0]], a.normals()[fa[1]]];
+    let hf = [a.offsets()[fa[0]], a.offsets()[fa[1]]];
+    let ng = [rel.rot * b.normals()[fb[0]], rel.rot * b.normals()[fb[1]]];
+    let hg = [
+        b.offsets()[fb[0]] + ng[0].dot(rel.pos),
+        b.offsets()[fb[1]] + ng[1].dot(rel.pos),
+    ];
     if !positively_spanning([nf[0], nf[1], ng[0], ng[1]]) {
         return None;
     }
@@ -90,14 +95,14 @@ pub fn edge_through_edge(
         crossing(b0, b1, nf[1], hf[1])?,
     ];
     for i in 0..2 {
-        let tf = a.faces()[e.fa[i] as usize].map(|x| av[x as usize]);
+        let tf = a.face_corners(e.fa[i]);
         if !in_triangle(tf, nf[i], q[i]) {
             return None;
         }
         // In B's own frame: one point moved instead of three corners.
-        let g = e.fb[i] as usize;
-        let tg = b.faces()[g].map(|x| bv[x as usize]);
-        if !in_triangle(tg, b.normals()[g], rel.apply_inverse(p[i])) {
+        let g = e.fb[i];
+        let tg = b.face_corners(g);
+        if !in_triangle(tg, b.normals()[g as usize], rel.apply_inverse(p[i])) {
             return None;
         }
     }
@@ -109,7 +114,12 @@ pub fn edge_through_edge(
         return None;
     }
     let normal = s / area;
-    let h = [p[0], p[1], q[0], q[1]].map(|x| normal.dot(x));
+    let h = [
+        normal.dot(p[0]),
+        normal.dot(p[1]),
+        normal.dot(q[0]),
+        normal.dot(q[1]),
+    ];
     let depth = h.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x))
         - h.iter().fold(f64::INFINITY, |m, &x| m.min(x));
     Some(Overlap {

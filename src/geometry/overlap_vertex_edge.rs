@@ -82,18 +82,19 @@ pub fn vertex_in_edge(
     rel: &Pose,
     ve: &VertexEdge,
 ) -> Option<Overlap> {
-    let n = ve.faces.map(|g| f.normals()[g as usize]);
-    let h = ve.faces.map(|g| f.offsets()[g as usize]);
+    let [g1, g2] = ve.faces;
+    let n = [f.normals()[g1 as usize], f.normals()[g2 as usize]];
+    let h = [f.offsets()[g1 as usize], f.offsets()[g2 as usize]];
     let apex = rel.apply(v.vertices()[ve.vertex as usize]);
     let delta = [h[0] - n[0].dot(apex), h[1] - n[1].dot(apex)];
     if !(delta[0] > 0.0 && delta[1] > 0.0) {
         return None;
     }
     let fv = f.vertices();
-    let tri = [0, 1].map(|j| {
-        let corners = f.faces()[ve.faces[j] as usize].map(|i| fv[i as usize]);
-        TriangleTest::new(corners, n[j])
-    });
+    let tri = [
+        TriangleTest::new(f.face_corners(g1), n[0]),
+        TriangleTest::new(f.face_corners(g2), n[1]),
+    ];
     if !(0..2).any(|j| delta[j] <= ve.room[j] && tri[j].contains(apex + delta[j] * n[j])) {
         return None;
     }
@@ -110,13 +111,14 @@ pub fn vertex_in_edge(
     for (k, &u) in around.iter().enumerate() {
         let dir = rel.apply(vv[u as usize]) - apex;
         let a = [n[0].dot(dir), n[1].dot(dir)];
-        let t = [0, 1].map(|j| {
+        let reach = |j: usize| {
             if a[j] > 0.0 {
                 delta[j] / a[j]
             } else {
                 f64::INFINITY
             }
-        });
+        };
+        let t = [reach(0), reach(1)];
         let j = usize::from(t[1] < t[0]);
         if t[j].is_nan() || t[j] >= 1.0 {
             return None;
@@ -140,16 +142,14 @@ pub fn vertex_in_edge(
     // different faces of F: exactly two of them, inside the face and on the segment.
     let (e0, e1) = (fv[ve.edge[0] as usize], fv[ve.edge[1] as usize]);
     let (e0v, e1v) = (rel.apply_inverse(e0), rel.apply_inverse(e1));
-    let slot = |u: u32| around.iter().position(|&x| x == u);
-    let mut rays = [(0usize, 0usize); MAX_DEGREE];
+    // Face k around the apex is (apex, u_k, u_k+1) (the cyclic order of `Polyhedron`).
+    let deg = around.len();
+    let rays = |k: usize| (k, (k + 1) % deg);
     let mut crossing_of = [usize::MAX; MAX_DEGREE];
     let mut crossings = [DVec3::ZERO; 2];
     let mut found = 0;
     for (k, &face) in faces.iter().enumerate() {
-        let t = v.faces()[face as usize];
-        let i = t.iter().position(|&x| x == ve.vertex)?;
-        let (ia, ib) = (slot(t[(i + 1) % 3])?, slot(t[(i + 2) % 3])?);
-        rays[k] = (ia, ib);
+        let (ia, ib) = rays(k);
         if side[ia] == side[ib] {
             continue;
         }
@@ -161,8 +161,7 @@ pub fn vertex_in_edge(
         if !(0.0..=1.0).contains(&s) {
             return None;
         }
-        let corners = t.map(|x| vv[x as usize]);
-        if !in_triangle(corners, nv, e0v + s * (e1v - e0v)) {
+        if !in_triangle(v.face_corners(face), nv, e0v + s * (e1v - e0v)) {
             return None;
         }
         crossings[found] = e0 + s * (e1 - e0);
@@ -181,10 +180,10 @@ pub fn vertex_in_edge(
         area[j] += s;
         moment[j] += s * (r + x + y);
     };
-    for k in 0..faces.len() {
-        let (ia, ib) = rays[k];
+    for (k, &crossing) in crossing_of[..deg].iter().enumerate() {
+        let (ia, ib) = rays(k);
         let (pa, pb) = (exits[ia], exits[ib]);
-        match crossing_of[k] {
+        match crossing {
             usize::MAX => add(side[ia], pa, pb),
             c => {
                 add(side[ia], pa, crossings[c]);

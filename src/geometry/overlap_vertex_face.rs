@@ -85,7 +85,11 @@ impl TriangleTest {
     pub(crate) fn new(t: [DVec3; 3], n: DVec3) -> TriangleTest {
         TriangleTest {
             corners: t,
-            edge_normals: [0, 1, 2].map(|i| n.cross(t[(i + 1) % 3] - t[i])),
+            edge_normals: [
+                n.cross(t[1] - t[0]),
+                n.cross(t[2] - t[1]),
+                n.cross(t[0] - t[2]),
+            ],
         }
     }
 
@@ -111,8 +115,7 @@ pub fn vertex_in_face(
     if !(delta > 0.0 && delta <= vf.room) {
         return None;
     }
-    let fv = f.vertices();
-    let tri = TriangleTest::new(f.faces()[vf.face as usize].map(|i| fv[i as usize]), n);
+    let tri = TriangleTest::new(f.face_corners(vf.face), n);
     let q = apex + delta * n;
     if !tri.contains(q) {
         return None;
@@ -135,17 +138,17 @@ pub fn vertex_in_face(
             return None;
         }
     }
-    let crossing = |u: u32| around.iter().position(|&x| x == u).map(|i| crossings[i]);
-    // The base, fanned from q over V's faces around the vertex: each face (vertex, a, b)
-    // contributes the triangle (q, p_a, p_b); signed areas along n.
+    // The base, fanned from q over V's faces around the vertex: face k is (vertex, u_k,
+    // u_k+1) (the neighbours' cyclic order, `Polyhedron`) and contributes the triangle
+    // (q, p_k, p_k+1); signed areas along n.
     let (mut area, mut moment) = (0.0, DVec3::ZERO);
-    for &face in v.vertex_faces(vf.vertex) {
-        let t = v.faces()[face as usize];
-        let k = t.iter().position(|&x| x == vf.vertex)?;
-        let (pa, pb) = (crossing(t[(k + 1) % 3])?, crossing(t[(k + 2) % 3])?);
+    let base = &crossings[..around.len()];
+    let mut pa = base[base.len() - 1];
+    for &pb in base {
         let a = 0.5 * (pa - q).cross(pb - q).dot(n);
         area += a;
         moment += a * (q + pa + pb);
+        pa = pb;
     }
     // V's faces are counter-clockwise seen from outside V, here from below the plane, so
     // the signed area comes out negative; the centroid does not depend on the sign.

@@ -104,7 +104,13 @@ pub enum GeometryError {
 }
 
 /// A closed convex polyhedron with triangular faces.
+///
+/// Around every vertex `v`, the neighbours and the faces run counter-clockwise seen from
+/// outside, and face `k` of `v` is `(v, neighbors(v)[k], neighbors(v)[k + 1])` (indices
+/// cyclic), so that walks around a vertex need no search. Files written before this order
+/// was kept are put in it when read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct Polyhedron {
     vertices: Vec<DVec3>,
     faces: Vec<[u32; 3]>,
@@ -112,10 +118,11 @@ pub struct Polyhedron {
     normals: Vec<DVec3>,
     /// Plane offset per face: the face plane is `normal . x = offset`.
     offsets: Vec<f64>,
-    /// CSR adjacency: neighbours of vertex `v` are `adj[adj_start[v]..adj_start[v + 1]]`.
+    /// CSR adjacency: neighbours of vertex `v` are `adj[adj_start[v]..adj_start[v + 1]]`,
+    /// in cyclic order.
     adj_start: Vec<u32>,
     adj: Vec<u32>,
-    /// CSR incidence: faces around vertex `v`.
+    /// CSR incidence: faces around vertex `v`, in the neighbours' cyclic order.
     vf_start: Vec<u32>,
     vf: Vec<u32>,
     /// Largest distance of a vertex from the origin (m).
@@ -130,6 +137,20 @@ pub struct Polyhedron {
     equivalent_diameter: f64,
     /// Wadell sphericity, in (0, 1].
     sphericity: f64,
+}
+
+impl Serialize for Polyhedron {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        Polyhedron::serialize(self, s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Polyhedron {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Polyhedron, D::Error> {
+        Polyhedron::deserialize(d)?
+            .ordered_around_vertices()
+            .map_err(|e| serde::de::Error::custom(format!("polyhedron: {e}")))
+    }
 }
 
 impl Polyhedron {
@@ -232,7 +253,7 @@ impl Polyhedron {
         let (vf_start, vf) = csr(&vfs);
         let bounding_radius = vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
         let (principal_moments, principal_axes) = mass.principal();
-        Ok(Polyhedron {
+        Polyhedron {
             equivalent_diameter: mass.equivalent_diameter(),
             sphericity: mass.sphericity(),
             mass,
@@ -247,7 +268,68 @@ impl Polyhedron {
             vf_start,
             vf,
             bounding_radius,
-        })
+        }
+        .ordered_around_vertices()
+        .map_err(GeometryError::Degenerate)
+    }
+
+    /// The same body with each vertex's neighbours and faces in cyclic order (the type's
+    /// invariant), derived from the faces; an error names a vertex whose faces do not close
+    /// one fan around it.
+    fn ordered_around_vertices(mut self) -> Result<Polyhedron, String> {
+        let nv = self.vertices.len();
+        if self.adj_start.len() != nv + 1 || self.vf_start.len() != nv + 1 {
+            return Err(format!(
+                "adjacency for {} and incidence for {} vertices, but {nv} vertices",
+                self.adj_start.len().saturating_sub(1),
+                self.vf_start.len().saturating_sub(1)
+            ));
+        }
+        let mut fan = Vec::new();
+        for v in 0..nv {
+            let (a0, a1) = (self.adj_start[v] as usize, self.adj_start[v + 1] as usize);
+            let (f0, f1) = (self.vf_start[v] as usize, self.vf_start[v + 1] as usize);
+            let ranges_ok = a0 < a1 && a1 <= self.adj.len() && f0 < f1 && f1 <= self.vf.len();
+            if !ranges_ok || a1 - a0 != f1 - f0 {
+                return Err(format!(
+                    "vertex {v} has neighbours {a0}..{a1} and faces {f0}..{f1}: a vertex of a \
+                     closed mesh has as many of each, at least one"
+                ));
+            }
+            // Each face (v, a, b), counter-clockwise, links a to b.
+            fan.clear();
+            for &f in &self.vf[f0..f1] {
+                let t = self.faces.get(f as usize).copied().unwrap_or([u32::MAX; 3]);
+                let Some(i) = t.iter().position(|&x| x as usize == v) else {
+                    return Err(format!("face {f} listed at vertex {v} does not contain it"));
+                };
+                fan.push((t[(i + 1) % 3], t[(i + 2) % 3], f));
+            }
+            // Starting from the lowest neighbour, so that one body has one description.
+            let start = fan.iter().copied().min_by_key(|l| l.0).unwrap_or(fan[0]);
+            let mut at = start;
+            for k in 0..fan.len() {
+                self.adj[a0 + k] = at.0;
+                self.vf[f0 + k] = at.2;
+                let mut next = fan.iter().filter(|l| l.0 == at.1);
+                let (Some(&n), None) = (next.next(), next.next()) else {
+                    return Err(format!(
+                        "the faces at vertex {v} do not form one fan: not exactly one of \
+                         them continues from vertex {}",
+                        at.1
+                    ));
+                };
+                at = n;
+            }
+            if at != start || {
+                let mut seen: Vec<u32> = self.vf[f0..f1].to_vec();
+                seen.sort_unstable();
+                seen.windows(2).any(|w| w[0] == w[1])
+            } {
+                return Err(format!("the faces at vertex {v} do not close one fan"));
+            }
+        }
+        Ok(self)
     }
 
     /// Vertices (m).
@@ -260,6 +342,14 @@ impl Polyhedron {
     #[inline]
     pub fn faces(&self) -> &[[u32; 3]] {
         &self.faces
+    }
+
+    /// The corners of face `f` (m), counter-clockwise seen from outside.
+    #[inline]
+    pub fn face_corners(&self, f: u32) -> [DVec3; 3] {
+        let [i, j, k] = self.faces[f as usize];
+        let v = &self.vertices;
+        [v[i as usize], v[j as usize], v[k as usize]]
     }
 
     /// Unit outward face normals.
@@ -375,6 +465,43 @@ fn csr(lists: &[Vec<u32>]) -> (Vec<u32>, Vec<u32>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Around every vertex of a random hull, face k is (v, neighbour k, neighbour k + 1)
+    /// in its own counter-clockwise order; a file with the old, unordered lists is read back
+    /// into that order, and one whose faces do not close a fan is refused.
+    #[test]
+    fn neighbours_and_faces_run_around_each_vertex() {
+        let p = crate::geometry::testing::random_block(3, 47, 1e-3);
+        for v in 0..p.vertices().len() as u32 {
+            let (nb, vf) = (p.neighbors(v), p.vertex_faces(v));
+            assert_eq!(nb.len(), vf.len());
+            for k in 0..nb.len() {
+                let t = p.faces()[vf[k] as usize];
+                let i = t.iter().position(|&x| x == v).unwrap();
+                assert_eq!(
+                    (t[(i + 1) % 3], t[(i + 2) % 3]),
+                    (nb[k], nb[(k + 1) % nb.len()])
+                );
+            }
+        }
+        let mut scrambled = p.clone();
+        for v in 0..p.vertices().len() {
+            let (a0, a1) = (p.adj_start[v] as usize, p.adj_start[v + 1] as usize);
+            scrambled.adj[a0..a1].reverse();
+            let (f0, f1) = (p.vf_start[v] as usize, p.vf_start[v + 1] as usize);
+            scrambled.vf[f0..f1].rotate_left(1);
+        }
+        assert!(scrambled != p);
+        let back: Polyhedron =
+            serde_json::from_str(&serde_json::to_string(&scrambled).unwrap()).unwrap();
+        assert!(back == p, "read back in another order");
+        let mut broken = p.clone();
+        broken.vf.swap(0, p.vf.len() - 1);
+        let err = serde_json::from_str::<Polyhedron>(&serde_json::to_string(&broken).unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("does not contain it"), "{err}");
+    }
 
     #[test]
     fn hull_of_cube_corners_has_twelve_outward_triangles() {
