@@ -50,13 +50,9 @@ fn crossing(p0: DVec3, p1: DVec3, n: DVec3, h: f64) -> Option<DVec3> {
 /// Whether the four unit vectors positively span space: their one linear dependency
 /// `sum l_k n_k = 0` has coefficients all of one strict sign.
 fn positively_spanning(n: [DVec3; 4]) -> bool {
-    let det = |a: DVec3, b: DVec3, c: DVec3| a.dot(b.cross(c));
-    let l = [
-        det(n[1], n[2], n[3]),
-        -det(n[0], n[2], n[3]),
-        det(n[0], n[1], n[3]),
-        -det(n[0], n[1], n[2]),
-    ];
+    // The four 3x3 determinants from two cross products.
+    let (c01, c23) = (n[0].cross(n[1]), n[2].cross(n[3]));
+    let l = [n[1].dot(c23), -n[0].dot(c23), c01.dot(n[3]), -c01.dot(n[2])];
     l.iter().all(|&x| x > 0.0) || l.iter().all(|&x| x < 0.0)
 }
 
