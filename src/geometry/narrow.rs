@@ -309,10 +309,30 @@ fn feature_of(
 mod tests {
     use super::*;
     use crate::geometry::testing::{
-        assert_same_overlap, random_block, random_rotation, random_unit,
+        agrees_with_general, general_overlap, pushed_into_contact, random_block, random_rotation,
+        random_unit,
     };
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    /// B's odometer along a prescribed path, kept as the integrator keeps it.
+    #[derive(Default)]
+    struct Path {
+        odo: Odometer,
+        at: Option<(DVec3, glam::DQuat)>,
+    }
+
+    impl Path {
+        /// Moves B to `pos`, turned by `q`, and returns its pose.
+        fn to(&mut self, pos: DVec3, q: glam::DQuat) -> Pose {
+            if let Some((p0, q0)) = self.at {
+                self.odo.travel += (pos - p0).length();
+                self.odo.turn += (q * q0.inverse()).to_axis_angle().1.abs();
+            }
+            self.at = Some((pos, q));
+            Pose::new(q, pos)
+        }
+    }
 
     /// Moving pairs through approach, contact and separation: the cached narrow phase must
     /// give exactly what a fresh computation gives at every step.
@@ -332,29 +352,21 @@ mod tests {
             let mut fresh = OverlapScratch::new();
             let mut stats = NarrowStats::default();
             let odo_a = Odometer::default();
-            let mut odo_b = Odometer::default();
+            let mut path = Path::default();
             let steps = 400;
-            let mut prev_pos = DVec3::ZERO;
-            let mut prev_q = q0;
             for step in 0..steps {
                 // B approaches from 2.3 r to 1.8 r centre distance and back, turning.
                 let s = step as f64 / steps as f64;
                 let dist = r * (2.3 - 1.0 * (std::f64::consts::PI * s).sin());
                 let pos = u * dist;
                 let q = glam::DQuat::from_scaled_axis(spin * step as f64) * q0;
-                if step > 0 {
-                    odo_b.travel += (pos - prev_pos).length();
-                    odo_b.turn += (q * prev_q.inverse()).to_axis_angle().1.abs();
-                }
-                prev_pos = pos;
-                prev_q = q;
-                let rel = Pose::new(q, pos);
+                let rel = path.to(pos, q);
                 let got = narrow_block_block(
                     &a,
                     &b,
                     &rel,
                     &odo_a,
-                    &odo_b,
+                    &path.odo,
                     &mut cache,
                     &mut scratch,
                     &mut stats,
@@ -407,60 +419,35 @@ mod tests {
             let u = random_unit(&mut rng);
             let q0 = random_rotation(&mut rng);
             let spin = random_unit(&mut rng) * 1e-3; // rad per step
-            // The contact distance along u at the start, by bisection on the general method.
-            let touches = |dist: f64, s: &mut OverlapScratch| {
-                let rel = Pose::new(q0, u * dist);
-                matches!(
-                    overlap_block_block(&a, &b, &rel, u, &mut [0, 0], s),
-                    SlabOutcome::Overlapping(_)
-                )
-            };
-            let (mut lo, mut hi) = (0.0, 4.0 * r);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if touches(mid, &mut fresh) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
+            // Where they touch along u at the start.
+            let rot0 = glam::DMat3::from_quat(q0);
+            let hi = pushed_into_contact(&a, &b, rot0, u, 0.0, &mut fresh)
+                .pos
+                .dot(u);
             let mut cache = PairCache::new(u);
             let mut scratch = OverlapScratch::new();
             let mut stats = NarrowStats::default();
             let odo_a = Odometer::default();
-            let mut odo_b = Odometer::default();
-            let (mut prev_pos, mut prev_q) = (u * hi, q0);
+            let mut path = Path::default();
             for step in 0..300 {
                 let s = step as f64 / 300.0;
                 let depth = 3e-3 * r * (std::f64::consts::PI * s).sin() - 2e-4 * r;
                 let pos = u * (hi - depth);
                 let q = glam::DQuat::from_scaled_axis(spin * step as f64) * q0;
-                odo_b.travel += (pos - prev_pos).length();
-                odo_b.turn += (q * prev_q.inverse()).to_axis_angle().1.abs();
-                (prev_pos, prev_q) = (pos, q);
-                let rel = Pose::new(q, pos);
+                let rel = path.to(pos, q);
                 let got = narrow_block_block(
                     &a,
                     &b,
                     &rel,
                     &odo_a,
-                    &odo_b,
+                    &path.odo,
                     &mut cache,
                     &mut scratch,
                     &mut stats,
                 );
-                let reference = match overlap_block_block(&a, &b, &rel, u, &mut [0, 0], &mut fresh)
-                {
-                    SlabOutcome::Overlapping(o) => Some(o),
-                    _ => None,
-                };
-                match (got, reference) {
-                    (Some(x), Some(y)) => {
-                        touching_steps += 1;
-                        assert_same_overlap(&x, &y, 1e-8, &format!("pair {k} step {step}"));
-                    }
-                    (None, None) => {}
-                    (x, y) => panic!("pair {k} step {step}: cached {x:?} fresh {y:?}"),
+                let reference = general_overlap(&a, &b, &rel, u, &mut fresh);
+                if agrees_with_general(got, reference, false, &format!("pair {k} step {step}")) {
+                    touching_steps += 1;
                 }
             }
             total.overlaps += stats.overlaps;

@@ -223,7 +223,8 @@ mod tests {
     use super::*;
     use crate::geometry::overlap_block_block::{OverlapScratch, SlabOutcome, overlap_block_block};
     use crate::geometry::testing::{
-        assert_same_overlap, random_block, random_rotation, random_unit,
+        agrees_with_general, assert_same_overlap, general_overlap, pushed_into_contact,
+        random_block, random_rotation, random_unit,
     };
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -243,27 +244,9 @@ mod tests {
             let b = random_block(k + 3000, 47, r);
             let rot = glam::DMat3::from_quat(random_rotation(&mut rng));
             let u = random_unit(&mut rng);
-            let overlaps = |dist: f64, s: &mut OverlapScratch| {
-                let rel = Pose { rot, pos: u * dist };
-                matches!(
-                    overlap_block_block(&a, &b, &rel, u, &mut [0, 0], s),
-                    SlabOutcome::Overlapping(_)
-                )
-            };
-            let (mut lo, mut hi) = (0.0, 2.0 * (a.bounding_radius() + b.bounding_radius()));
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if overlaps(mid, &mut scratch) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
             let depth = r * 10f64.powf(rng.random_range(-5.0..-2.0));
-            let rel = Pose {
-                rot,
-                pos: u * (hi - depth),
-            };
+            let rel = pushed_into_contact(&a, &b, rot, u, depth, &mut scratch);
+            let touch = rel.pos + u * depth;
             let SlabOutcome::Overlapping(o) =
                 overlap_block_block(&a, &b, &rel, u, &mut [0, 0], &mut scratch)
             else {
@@ -305,20 +288,18 @@ mod tests {
             for scale in [-1.0, 0.3, 3.0, 10.0, 30.0, 100.0, 300.0] {
                 let rel = Pose {
                     rot,
-                    pos: u * (hi - scale * depth),
+                    pos: touch - u * (scale * depth),
                 };
-                let reference =
-                    match overlap_block_block(&a, &b, &rel, u, &mut [0, 0], &mut scratch) {
-                        SlabOutcome::Overlapping(o) => Some(o),
-                        _ => None,
-                    };
-                match (closed(&rel), reference) {
-                    (Some(x), Some(y)) => {
-                        scanned += 1;
-                        assert_same_overlap(&x, &y, 1e-8, &format!("pair {k} at {scale}"));
-                    }
-                    (Some(x), None) => panic!("pair {k} at {scale}: {x:?} where none is"),
-                    _ => refused += 1,
+                let reference = general_overlap(&a, &b, &rel, u, &mut scratch);
+                if agrees_with_general(
+                    closed(&rel),
+                    reference,
+                    true,
+                    &format!("pair {k} at {scale}"),
+                ) {
+                    scanned += 1;
+                } else {
+                    refused += 1;
                 }
             }
         }

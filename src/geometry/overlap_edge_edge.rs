@@ -204,7 +204,8 @@ mod tests {
     use super::*;
     use crate::geometry::overlap_block_block::{OverlapScratch, SlabOutcome, overlap_block_block};
     use crate::geometry::testing::{
-        assert_same_overlap, cuboid, random_block, random_rotation, random_unit,
+        assert_same_overlap, cuboid, pushed_into_contact, random_block, random_rotation,
+        random_unit,
     };
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -223,28 +224,8 @@ mod tests {
             let b = random_block(k + 500, 47, r);
             let rot = glam::DMat3::from_quat(random_rotation(&mut rng));
             let u = random_unit(&mut rng);
-            // The contact distance along u by bisection on the general method, then in.
-            let overlaps = |dist: f64, s: &mut OverlapScratch| {
-                let rel = Pose { rot, pos: u * dist };
-                matches!(
-                    overlap_block_block(&a, &b, &rel, u, &mut [0, 0], s),
-                    SlabOutcome::Overlapping(_)
-                )
-            };
-            let (mut lo, mut hi) = (0.0, 2.0 * (a.bounding_radius() + b.bounding_radius()));
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if overlaps(mid, &mut scratch) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
             let depth = r * 10f64.powf(rng.random_range(-6.0..-3.0));
-            let rel = Pose {
-                rot,
-                pos: u * (hi - depth),
-            };
+            let rel = pushed_into_contact(&a, &b, rot, u, depth, &mut scratch);
             let SlabOutcome::Overlapping(o) =
                 overlap_block_block(&a, &b, &rel, u, &mut [0, 0], &mut scratch)
             else {

@@ -250,7 +250,9 @@ pub fn find_vertex_edge(
 mod tests {
     use super::*;
     use crate::geometry::overlap_block_block::{OverlapScratch, SlabOutcome, overlap_block_block};
-    use crate::geometry::testing::{assert_same_overlap, random_block, random_rotation};
+    use crate::geometry::testing::{
+        agrees_with_general, assert_same_overlap, general_overlap, random_block, random_rotation,
+    };
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -322,18 +324,14 @@ mod tests {
                     rot,
                     pos: pos - (scale - 1.0) * depth * m,
                 };
-                let reference =
-                    match overlap_block_block(&a, &b, &rel, m, &mut [0, 0], &mut scratch) {
-                        SlabOutcome::Overlapping(o) => Some(o),
-                        _ => None,
-                    };
-                match (vertex_in_edge(&a, &b, &rel, &ve), reference) {
-                    (Some(x), Some(y)) => {
-                        scanned += 1;
-                        assert_same_overlap(&x, &y, 1e-8, &format!("pair {k} at {scale}"));
-                    }
-                    (Some(x), None) => panic!("pair {k} at {scale}: {x:?} where none is"),
-                    _ => refused += 1,
+                let (fast, reference) = (
+                    vertex_in_edge(&a, &b, &rel, &ve),
+                    general_overlap(&a, &b, &rel, m, &mut scratch),
+                );
+                if agrees_with_general(fast, reference, true, &format!("pair {k} at {scale}")) {
+                    scanned += 1;
+                } else {
+                    refused += 1;
                 }
             }
         }

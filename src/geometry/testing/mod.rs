@@ -298,6 +298,81 @@ pub fn sat_separation(a: &Polyhedron, b: &Polyhedron, rel: &super::Pose) -> f64 
     best
 }
 
+/// B, turned by `rot`, brought against A along the unit `u` until they just touch (60
+/// bisections on the general method), then pushed `depth` (m) further: B's pose in A's frame.
+pub fn pushed_into_contact(
+    a: &Polyhedron,
+    b: &Polyhedron,
+    rot: glam::DMat3,
+    u: DVec3,
+    depth: f64,
+    scratch: &mut super::overlap_block_block::OverlapScratch,
+) -> super::Pose {
+    use super::overlap_block_block::{SlabOutcome, overlap_block_block};
+    let mut overlaps = |dist: f64| {
+        let rel = super::Pose { rot, pos: u * dist };
+        matches!(
+            overlap_block_block(a, b, &rel, u, &mut [0, 0], scratch),
+            SlabOutcome::Overlapping(_)
+        )
+    };
+    let (mut lo, mut hi) = (0.0, 2.0 * (a.bounding_radius() + b.bounding_radius()));
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if overlaps(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    super::Pose {
+        rot,
+        pos: u * (hi - depth),
+    }
+}
+
+/// The general method's overlap of A and B (posed by `rel`), from a slab along `axis`.
+pub fn general_overlap(
+    a: &Polyhedron,
+    b: &Polyhedron,
+    rel: &super::Pose,
+    axis: DVec3,
+    scratch: &mut super::overlap_block_block::OverlapScratch,
+) -> Option<super::overlap_block_block::Overlap> {
+    use super::overlap_block_block::{SlabOutcome, overlap_block_block};
+    match overlap_block_block(a, b, rel, axis, &mut [0, 0], scratch) {
+        SlabOutcome::Overlapping(o) => Some(o),
+        _ => None,
+    }
+}
+
+/// Checks a fast answer `got` against the general method's `want` at one pose: equal to 1e-8
+/// when both overlap, and never an overlap where there is none. A closed form may refuse
+/// (`may_refuse`) where the general method finds one; the cached narrow phase may not.
+/// Returns whether `got` found an overlap.
+pub fn agrees_with_general(
+    got: Option<super::overlap_block_block::Overlap>,
+    want: Option<super::overlap_block_block::Overlap>,
+    may_refuse: bool,
+    what: &str,
+) -> bool {
+    match (got, want) {
+        (Some(x), Some(y)) => {
+            assert_same_overlap(&x, &y, 1e-8, what);
+            true
+        }
+        (Some(x), None) => panic!("{what}: {x:?} where the general method finds no overlap"),
+        (None, Some(y)) => {
+            assert!(
+                may_refuse,
+                "{what}: no overlap where the general method finds {y:?}"
+            );
+            false
+        }
+        (None, None) => false,
+    }
+}
+
 /// Asserts that overlap `got` is `want` to the relative tolerance `tol`: volume, area, depth,
 /// the normal, and the centroid relative to the lens size; `what` names the case.
 pub fn assert_same_overlap(
