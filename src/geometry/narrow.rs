@@ -7,11 +7,16 @@
 //! times accumulated rotation angle), so while the sum of both grains' bounds stays below the
 //! gap, the pair is provably still separated and costs a few flops (PERFORMANCE.md: "keep the
 //! separating plane per candidate pair and skip the test while the accumulated relative motion
-//! is below the margin"). A touching pair whose overlap is a vertex of one block through a face
-//! of the other (the commonest contact of a settled deposit) keeps that vertex and face and
-//! takes the exact closed form of [`overlap_vertex_face`](super::overlap_vertex_face) while its
-//! conditions hold; any other touching pair re-clips its overlap every step, with only the
-//! faces around last step's normal taking part.
+//! is below the margin"). A touching pair whose overlap is one of the four common contacts of
+//! near-spherical blocks keeps its features and takes that contact's exact closed form while
+//! its conditions hold: a vertex through a face
+//! ([`overlap_vertex_face`](super::overlap_vertex_face)), an edge across an edge
+//! ([`overlap_edge_edge`](super::overlap_edge_edge)), a vertex through an edge
+//! ([`overlap_vertex_edge`](super::overlap_vertex_edge)) or an edge across a corner
+//! ([`overlap_edge_corner`](super::overlap_edge_corner)); in a settled deposit that is 99 % of
+//! the overlaps. Any other touching pair re-clips its overlap every step, with only the faces
+//! around last step's normal taking part, and the features are identified again from the
+//! faces the clipped overlap lies on (or, after a refusal, after a back-off).
 
 use super::gjk::gjk_distance;
 use super::overlap_block_block::{Overlap, OverlapScratch, SlabOutcome, overlap_block_block};
@@ -166,7 +171,9 @@ pub fn narrow_block_block(
             ContactFeature::EdgeEdge(_) => stats.edge_edge += 1,
             ContactFeature::EdgeOfA(_) | ContactFeature::EdgeOfB(_) => stats.vertex_edge += 1,
             ContactFeature::CornerOfA(_) | ContactFeature::CornerOfB(_) => stats.edge_corner += 1,
-            _ => stats.vertex_face += 1,
+            ContactFeature::FaceOfA(_) | ContactFeature::FaceOfB(_) | ContactFeature::None => {
+                stats.vertex_face += 1
+            }
         }
         cache.axis = o.normal;
         cache.gap = 0.0;
@@ -255,9 +262,8 @@ fn closed_form(a: &Polyhedron, b: &Polyhedron, rel: &Pose, f: &ContactFeature) -
 
 /// The closed-form contact behind the general overlap `o`, if it is one: by the faces its
 /// boundary lies on (`pieces`, of A and of B), a vertex in an edge, an edge across an edge or
-/// an edge across a corner; else by its normal, a face
-/// of A whose normal is `o`'s, a face of B whose normal is its opposite, or an edge of each
-/// whose faces' normals bracket it.
+/// an edge across a corner; else by its normal, a face of A whose normal is `o`'s, a face of B
+/// whose normal is its opposite, or an edge of each whose faces' normals bracket it.
 fn feature_of(
     a: &Polyhedron,
     b: &Polyhedron,
