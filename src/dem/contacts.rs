@@ -96,7 +96,7 @@ pub(crate) struct Share([AtomicU64; 6]);
 
 impl Share {
     #[inline]
-    fn store(&self, f: DVec3, t: DVec3) {
+    pub fn store(&self, f: DVec3, t: DVec3) {
         for (c, x) in self.0.iter().zip([f.x, f.y, f.z, t.x, t.y, t.z]) {
             c.store(x.to_bits(), Relaxed);
         }
@@ -124,6 +124,8 @@ impl Clone for Share {
 pub(crate) struct PairScratch {
     pub overlap: OverlapScratch,
     pub stats: NarrowStats,
+    /// The touching pairs of the task's block ([`ContactList::compute_spheres`]).
+    pub touching: Vec<u32>,
 }
 
 /// The persistent grain-grain contact list.

@@ -22,6 +22,7 @@
 //! body 2 (its opposite on body 1). Everything in the world frame.
 
 use super::DemError;
+use super::lanes::{F, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -140,81 +141,141 @@ pub struct ContactForce {
 }
 
 impl ContactLaw {
-    /// The force of one contact over a step of `dt` (s), updating its history.
+    /// The force of one contact over a step of `dt` (s), updating its history: the `W = 1`
+    /// case of [`ContactLaw::evaluate_lanes`].
     #[inline]
     pub fn evaluate(&self, k: &ContactKinematics, dt: f64, h: &mut ContactHistory) -> ContactForce {
+        let kin = KinematicsLanes {
+            normal: k.normal.into(),
+            depth: F([k.depth]),
+            vrel: k.vrel.into(),
+            wrel: k.wrel.into(),
+            m_eff: F([k.m_eff]),
+            r_roll: F([k.r_roll]),
+        };
+        let mut hl = HistoryLanes {
+            shear: h.shear.into(),
+            roll: h.roll.into(),
+        };
+        let f = self.evaluate_lanes(&kin, dt, &mut hl);
+        h.shear = hl.shear.lane(0);
+        h.roll = hl.roll.lane(0);
+        ContactForce {
+            force: f.force.lane(0),
+            moment: f.moment.lane(0),
+            fn_: f.fn_.0[0],
+        }
+    }
+
+    /// The law for `W` contacts at once, lane by lane the same operations in the same order
+    /// ([`super::lanes`]), so each lane gives the bits of [`ContactLaw::evaluate`]. Branches on
+    /// a lane's values are selects: both sides are computed, and the division or square root
+    /// of a side not taken may be infinite or NaN without harm.
+    #[inline(always)]
+    pub(crate) fn evaluate_lanes<const W: usize>(
+        &self,
+        k: &KinematicsLanes<W>,
+        dt: f64,
+        h: &mut HistoryLanes<W>,
+    ) -> ForceLanes<W> {
         let n = k.normal;
+        let zero = F::splat(0.0);
         let vn = k.vrel.dot(n);
-        let mut fn_ = self.kn * k.depth;
+        let mut fn_ = F::splat(self.kn) * k.depth;
         if self.beta_n > 0.0 {
-            fn_ -= 2.0 * self.beta_n * (k.m_eff * self.kn).sqrt() * vn;
+            fn_ = fn_ - F::splat(2.0 * self.beta_n) * (k.m_eff * F::splat(self.kn)).sqrt() * vn;
         }
         if self.normal_damping == NormalDamping::NoTension {
-            fn_ = fn_.max(0.0);
+            fn_ = fn_.positive_part();
         }
         // Tangential spring: rotate the old displacement into the current plane.
-        let vt = k.vrel - vn * n;
-        let mut s = rotate_into_plane(h.shear, n);
-        s += vt * dt;
-        let mut ft = -self.ks * s;
+        let vt = k.vrel - n.scale(vn);
+        let mut s = rotate_into_plane(h.shear, n) + vt.scale(F::splat(dt));
+        let mut ft = s.scale(F::splat(-self.ks));
         let cs = if self.beta_s > 0.0 {
-            2.0 * self.beta_s * (k.m_eff * self.ks).sqrt()
+            F::splat(2.0 * self.beta_s) * (k.m_eff * F::splat(self.ks)).sqrt()
         } else {
-            0.0
+            zero
         };
-        if cs > 0.0 {
-            ft -= cs * vt;
+        if self.beta_s > 0.0 {
+            ft = cs.gt(zero).select3(ft - vt.scale(cs), ft);
         }
-        let cap = self.mu * fn_.max(0.0);
+        let cap = F::splat(self.mu) * fn_.positive_part();
         let ft2 = ft.length_squared();
-        if ft2 > cap * cap {
-            ft *= cap / ft2.sqrt();
-            // The spring displacement that, with the dashpot, gives the capped force.
-            s = if self.ks > 0.0 {
-                -(ft + cs * vt) / self.ks
-            } else {
-                DVec3::ZERO
-            };
-        }
-        h.shear = s;
-        let mut moment = DVec3::ZERO;
-        if let RollingModel::Linear { mu_r } = self.rolling
-            && k.r_roll > 0.0
-        {
-            let kr = self.ks * k.r_roll * k.r_roll;
-            let wb = k.wrel - k.wrel.dot(n) * n;
-            let mut m = rotate_into_plane(h.roll, n) - kr * wb * dt;
-            let mcap = mu_r * k.r_roll * fn_.max(0.0);
-            let m2 = m.length_squared();
-            if m2 > mcap * mcap {
-                m *= mcap / m2.sqrt();
+        let slip = ft2.gt(cap * cap);
+        let capped = ft.scale(cap / ft2.sqrt());
+        // The spring displacement that, with the dashpot, gives the capped force.
+        let s_slip = if self.ks > 0.0 {
+            let t = capped + vt.scale(cs);
+            let ks = F::splat(self.ks);
+            V3 {
+                x: -t.x / ks,
+                y: -t.y / ks,
+                z: -t.z / ks,
             }
-            h.roll = m;
-            moment = m;
+        } else {
+            V3::default()
+        };
+        ft = slip.select3(capped, ft);
+        s = slip.select3(s_slip, s);
+        h.shear = s;
+        let mut moment = V3::default();
+        if let RollingModel::Linear { mu_r } = self.rolling {
+            let has = k.r_roll.gt(zero);
+            let kr = F::splat(self.ks) * k.r_roll * k.r_roll;
+            let wb = k.wrel - n.scale(k.wrel.dot(n));
+            let m = rotate_into_plane(h.roll, n) - wb.scale(kr).scale(F::splat(dt));
+            let mcap = F::splat(mu_r) * k.r_roll * fn_.positive_part();
+            let m2 = m.length_squared();
+            let m = m2.gt(mcap * mcap).select3(m.scale(mcap / m2.sqrt()), m);
+            h.roll = has.select3(m, h.roll);
+            moment = has.select3(m, moment);
         }
-        ContactForce {
-            force: fn_ * n + ft,
+        ForceLanes {
+            force: n.scale(fn_) + ft,
             moment,
             fn_,
         }
     }
 }
 
-/// `v` with its component along the unit `n` removed and rescaled to its old length.
-#[inline]
-fn rotate_into_plane(v: DVec3, n: DVec3) -> DVec3 {
+/// [`ContactKinematics`] of `W` contacts.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct KinematicsLanes<const W: usize> {
+    pub normal: V3<W>,
+    pub depth: F<W>,
+    pub vrel: V3<W>,
+    pub wrel: V3<W>,
+    pub m_eff: F<W>,
+    pub r_roll: F<W>,
+}
+
+/// [`ContactHistory`] of `W` contacts.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct HistoryLanes<const W: usize> {
+    pub shear: V3<W>,
+    pub roll: V3<W>,
+}
+
+/// [`ContactForce`] of `W` contacts.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ForceLanes<const W: usize> {
+    pub force: V3<W>,
+    pub moment: V3<W>,
+    pub fn_: F<W>,
+}
+
+/// `v` with its component along the unit `n` removed and rescaled to its old length; zero
+/// where the projection is lost to rounding (no direction to rescale), `v` where `v` is zero.
+#[inline(always)]
+fn rotate_into_plane<const W: usize>(v: V3<W>, n: V3<W>) -> V3<W> {
     let l2 = v.length_squared();
-    if l2 == 0.0 {
-        return v;
-    }
-    let p = v - v.dot(n) * n;
+    let p = v - n.scale(v.dot(n));
     let p2 = p.length_squared();
-    // A projection lost to rounding has no direction to rescale.
-    if p2 > 1e-24 * l2 {
-        p * (l2 / p2).sqrt()
-    } else {
-        DVec3::ZERO
-    }
+    let kept = p2
+        .gt(F::splat(1e-24) * l2)
+        .select3(p.scale((l2 / p2).sqrt()), V3::default());
+    l2.eq(F::splat(0.0)).select3(v, kept)
 }
 
 #[cfg(test)]
@@ -240,12 +301,13 @@ mod tests {
         let u = n.any_orthonormal_vector();
         for tilt in [0.0, 1e-12, 1e-7, 3e-4, 9.9e-3, 1e-2, 0.03, 0.5] {
             let v = (u + tilt * n) * 2.5e-6;
-            let r = rotate_into_plane(v, n);
+            let r = rotate_into_plane(V3::<1>::from(v), n.into()).lane(0);
             assert!((r.length() - v.length()).abs() <= 4.0 * f64::EPSILON * v.length());
             assert!(r.dot(n).abs() <= 4.0 * f64::EPSILON * v.length());
         }
-        assert_eq!(rotate_into_plane(n, n), DVec3::ZERO);
-        assert_eq!(rotate_into_plane(DVec3::ZERO, n), DVec3::ZERO);
+        let rip = |v: DVec3| rotate_into_plane(V3::<1>::from(v), n.into()).lane(0);
+        assert_eq!(rip(n), DVec3::ZERO);
+        assert_eq!(rip(DVec3::ZERO), DVec3::ZERO);
     }
 
     #[test]
@@ -278,6 +340,89 @@ mod tests {
         let f = law.evaluate(&kin(1e-6, v), 1e-6, &mut h);
         assert!((f.force.x + 0.5 * 0.5).abs() < 1e-12, "{:?}", f.force);
         assert!((h.shear.x - 0.25 / 5e5).abs() < 1e-15);
+    }
+
+    /// Eight contacts at once give, lane by lane, the bits of eight scalar evaluations, for
+    /// every variant of the law, over steps that go through sticking, sliding, the rolling
+    /// cap, separation (`F_n < 0`) and zero history.
+    #[test]
+    fn eight_lanes_give_the_scalar_bits() {
+        use super::super::lanes::{F, V3};
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let unit = |rng: &mut rand_chacha::ChaCha8Rng| {
+            DVec3::new(rng.random(), rng.random(), rng.random()) * 2.0 - DVec3::ONE
+        };
+        let t1 = ContactLaw::table1();
+        let laws = [
+            t1,
+            ContactLaw {
+                normal_damping: NormalDamping::NoTension,
+                beta_n: 0.5,
+                ..t1
+            },
+            ContactLaw { beta_s: 0.3, ..t1 },
+            ContactLaw {
+                ks: 0.0,
+                rolling: RollingModel::Off,
+                ..t1
+            },
+        ];
+        let (mut slid, mut rolled_cap) = (0, 0);
+        for law in laws {
+            let mut scalar = [ContactHistory::default(); 8];
+            let mut lanes = HistoryLanes::<8>::default();
+            for step in 0..60 {
+                let mut kin = KinematicsLanes::<8> {
+                    normal: V3::default(),
+                    depth: F::splat(0.0),
+                    vrel: V3::default(),
+                    wrel: V3::default(),
+                    m_eff: F::splat(0.0),
+                    r_roll: F::splat(0.0),
+                };
+                let mut each = Vec::new();
+                for (l, hist) in scalar.iter_mut().enumerate() {
+                    let k = ContactKinematics {
+                        normal: unit(&mut rng).normalize(),
+                        depth: 1e-6 * rng.random::<f64>(),
+                        vrel: unit(&mut rng) * if l % 2 == 0 { 1e-3 } else { 0.3 },
+                        wrel: unit(&mut rng) * 500.0,
+                        m_eff: 1e-5 * (0.5 + rng.random::<f64>()),
+                        r_roll: if l == 7 { 0.0 } else { 5e-4 },
+                    };
+                    kin.normal.set(l, k.normal);
+                    kin.depth.0[l] = k.depth;
+                    kin.vrel.set(l, k.vrel);
+                    kin.wrel.set(l, k.wrel);
+                    kin.m_eff.0[l] = k.m_eff;
+                    kin.r_roll.0[l] = k.r_roll;
+                    if step % 20 == 0 && l == 3 {
+                        *hist = ContactHistory::default();
+                        lanes.shear.set(l, DVec3::ZERO);
+                        lanes.roll.set(l, DVec3::ZERO);
+                    }
+                    each.push(law.evaluate(&k, 1e-6, hist));
+                }
+                let f = law.evaluate_lanes(&kin, 1e-6, &mut lanes);
+                for (l, e) in each.iter().enumerate() {
+                    let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+                    assert_eq!(bits(f.force.lane(l)), bits(e.force), "{law:?} lane {l}");
+                    assert_eq!(bits(f.moment.lane(l)), bits(e.moment));
+                    assert_eq!(f.fn_.0[l].to_bits(), e.fn_.to_bits());
+                    assert_eq!(bits(lanes.shear.lane(l)), bits(scalar[l].shear));
+                    assert_eq!(bits(lanes.roll.lane(l)), bits(scalar[l].roll));
+                    let ft = e.force - e.fn_ * kin.normal.lane(l);
+                    slid += usize::from(e.fn_ > 0.0 && ft.length() > 0.999 * law.mu * e.fn_);
+                    rolled_cap +=
+                        usize::from(e.fn_ > 0.0 && e.moment.length() > 0.999 * 0.2 * 5e-4 * e.fn_);
+                }
+            }
+        }
+        assert!(
+            slid > 100 && rolled_cap > 100,
+            "{slid} sliding, {rolled_cap} rolling"
+        );
     }
 
     #[test]

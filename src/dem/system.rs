@@ -130,6 +130,10 @@ pub struct DemSystem {
     pub(super) sphere_r: Vec<f64>,
     /// Whether any grain is a block (only blocks need `rot`).
     pub(super) has_blocks: bool,
+    /// The pair pass of a system of spheres only: 0, the SIMD one at the widest lanes
+    /// ([`ContactList::compute_spheres`]); 2, 4 or 8, the SIMD one at that width; 1, the
+    /// general one. Other than 0 only to compare them in tests.
+    pub(super) sphere_lanes: usize,
     /// Body-to-world rotation matrices of the blocks (identity for spheres).
     pub(super) rot: Vec<DMat3>,
     /// Per-block partial sums of the force on each wall, `wall_partial[b * stride + w]` over
@@ -276,6 +280,7 @@ impl DemSystem {
             radii,
             sphere_r,
             has_blocks,
+            sphere_lanes: 0,
             rot: vec![DMat3::IDENTITY; n],
             wall_partial: vec![DVec3::ZERO; n.div_ceil(WALL_BLOCK) * stride],
             pair_scratch: Vec::new(),
@@ -443,7 +448,13 @@ impl DemSystem {
             law: &self.config.law,
             dt: dt_hist,
         };
-        self.contacts.compute(&inputs, &mut self.pair_scratch);
+        if self.has_blocks || self.sphere_lanes == 1 {
+            self.contacts.compute(&inputs, &mut self.pair_scratch);
+        } else {
+            let lanes = self.sphere_lanes;
+            self.contacts
+                .compute_spheres(&inputs, &mut self.pair_scratch, lanes);
+        }
         self.gather(dt_hist, kick);
     }
 

@@ -9,6 +9,7 @@ mod history;
 mod incline;
 mod restitution;
 mod rotation;
+mod sphere_kernel;
 mod walls;
 
 use super::*;

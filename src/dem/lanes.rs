@@ -1,0 +1,261 @@
+//! `W` contacts at once: lane-wise `f64` arithmetic for the contact law and the sphere pair
+//! kernel (SIMD over contacts).
+//!
+//! Each operation is a loop over `W` lanes of plain IEEE operations (add, subtract, multiply,
+//! divide, square root, compare, select), which the compiler turns into vector instructions
+//! of whatever width the enclosing function is compiled for (see
+//! [`super::sphere_pairs`]'s run-time choice of AVX-512, AVX2 or the x86-64 baseline). These
+//! operations are correctly rounded, and Rust never fuses a multiply and an add, so every
+//! lane gives the bits of the scalar computation written in the same order: `W = 1` *is* the
+//! scalar contact law, and results do not depend on the width or the instruction set.
+//!
+//! [`V3`] follows glam's operation order (`dot` is `(x x' + y y') + z z'`, `cross` as
+//! `DVec3::cross`), so that lane code and glam code agree bit for bit.
+
+use glam::DVec3;
+
+/// `W` lanes of `f64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct F<const W: usize>(pub [f64; W]);
+
+/// `W` lanes of truth values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct M<const W: usize>(pub [bool; W]);
+
+impl<const W: usize> F<W> {
+    #[inline(always)]
+    pub fn splat(a: f64) -> F<W> {
+        F([a; W])
+    }
+
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> F<W> {
+        F(std::array::from_fn(|i| f(self.0[i])))
+    }
+
+    #[inline(always)]
+    fn zip(self, o: F<W>, f: impl Fn(f64, f64) -> f64) -> F<W> {
+        F(std::array::from_fn(|i| f(self.0[i], o.0[i])))
+    }
+
+    #[inline(always)]
+    fn test(self, o: F<W>, f: impl Fn(f64, f64) -> bool) -> M<W> {
+        M(std::array::from_fn(|i| f(self.0[i], o.0[i])))
+    }
+
+    #[inline(always)]
+    pub fn sqrt(self) -> F<W> {
+        self.map(f64::sqrt)
+    }
+
+    /// `x` where `x > 0`, else `+0` (also for NaN): `max(x, 0)` with one answer for `-0`.
+    #[inline(always)]
+    pub fn positive_part(self) -> F<W> {
+        self.map(|x| if x > 0.0 { x } else { 0.0 })
+    }
+
+    #[inline(always)]
+    pub fn gt(self, o: F<W>) -> M<W> {
+        self.test(o, |a, b| a > b)
+    }
+
+    #[inline(always)]
+    pub fn eq(self, o: F<W>) -> M<W> {
+        self.test(o, |a, b| a == b)
+    }
+}
+
+impl<const W: usize> M<W> {
+    /// `a` in the lanes where true, `b` elsewhere.
+    #[inline(always)]
+    pub fn select(self, a: F<W>, b: F<W>) -> F<W> {
+        F(std::array::from_fn(
+            |i| if self.0[i] { a.0[i] } else { b.0[i] },
+        ))
+    }
+
+    /// [`M::select`] on each component.
+    #[inline(always)]
+    pub fn select3(self, a: V3<W>, b: V3<W>) -> V3<W> {
+        V3 {
+            x: self.select(a.x, b.x),
+            y: self.select(a.y, b.y),
+            z: self.select(a.z, b.z),
+        }
+    }
+}
+
+macro_rules! lane_operator {
+    ($op:ident, $f:ident, $sym:tt) => {
+        impl<const W: usize> std::ops::$op for F<W> {
+            type Output = F<W>;
+            #[inline(always)]
+            fn $f(self, o: F<W>) -> F<W> {
+                self.zip(o, |a, b| a $sym b)
+            }
+        }
+    };
+}
+
+lane_operator!(Add, add, +);
+lane_operator!(Sub, sub, -);
+lane_operator!(Mul, mul, *);
+lane_operator!(Div, div, /);
+
+impl<const W: usize> std::ops::Neg for F<W> {
+    type Output = F<W>;
+    #[inline(always)]
+    fn neg(self) -> F<W> {
+        self.map(|a| -a)
+    }
+}
+
+/// `W` lanes of 3-vectors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct V3<const W: usize> {
+    pub x: F<W>,
+    pub y: F<W>,
+    pub z: F<W>,
+}
+
+impl<const W: usize> V3<W> {
+    #[inline(always)]
+    pub fn splat(v: DVec3) -> V3<W> {
+        V3 {
+            x: F::splat(v.x),
+            y: F::splat(v.y),
+            z: F::splat(v.z),
+        }
+    }
+
+    /// Lane `i` as a glam vector.
+    #[inline(always)]
+    pub fn lane(&self, i: usize) -> DVec3 {
+        DVec3::new(self.x.0[i], self.y.0[i], self.z.0[i])
+    }
+
+    /// Sets lane `i`.
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, v: DVec3) {
+        self.x.0[i] = v.x;
+        self.y.0[i] = v.y;
+        self.z.0[i] = v.z;
+    }
+
+    #[inline(always)]
+    pub fn dot(self, o: V3<W>) -> F<W> {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    #[inline(always)]
+    pub fn length_squared(self) -> F<W> {
+        self.dot(self)
+    }
+
+    #[inline(always)]
+    pub fn cross(self, o: V3<W>) -> V3<W> {
+        V3 {
+            x: self.y * o.z - o.y * self.z,
+            y: self.z * o.x - o.z * self.x,
+            z: self.x * o.y - o.x * self.y,
+        }
+    }
+
+    /// Each component times `s`.
+    #[inline(always)]
+    pub fn scale(self, s: F<W>) -> V3<W> {
+        V3 {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+}
+
+impl<const W: usize> Default for V3<W> {
+    fn default() -> V3<W> {
+        V3::splat(DVec3::ZERO)
+    }
+}
+
+impl<const W: usize> std::ops::Add for V3<W> {
+    type Output = V3<W>;
+    #[inline(always)]
+    fn add(self, o: V3<W>) -> V3<W> {
+        V3 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+}
+
+impl<const W: usize> std::ops::Sub for V3<W> {
+    type Output = V3<W>;
+    #[inline(always)]
+    fn sub(self, o: V3<W>) -> V3<W> {
+        V3 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+}
+
+impl<const W: usize> std::ops::Neg for V3<W> {
+    type Output = V3<W>;
+    #[inline(always)]
+    fn neg(self) -> V3<W> {
+        V3 {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
+    }
+}
+
+impl From<DVec3> for V3<1> {
+    #[inline(always)]
+    fn from(v: DVec3) -> V3<1> {
+        V3::splat(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every lane gives glam's (scalar) bits, including the cross product's order.
+    #[test]
+    fn lanes_give_the_bits_of_glam() {
+        let a = [
+            DVec3::new(0.1, -0.7, 3.3),
+            DVec3::new(1e-9, 2.5, -4.0),
+            DVec3::new(-0.3, 0.3, 1.0 / 3.0),
+        ];
+        let b = [
+            DVec3::new(2.0 / 7.0, 5.5, -0.01),
+            DVec3::new(7.0, -1e5, 0.125),
+            DVec3::new(0.9, 1.1, -1.3),
+        ];
+        let (mut la, mut lb) = (V3::<3>::default(), V3::<3>::default());
+        for i in 0..3 {
+            la.set(i, a[i]);
+            lb.set(i, b[i]);
+        }
+        for i in 0..3 {
+            assert_eq!(la.cross(lb).lane(i), a[i].cross(b[i]));
+            assert_eq!(la.dot(lb).0[i], a[i].dot(b[i]));
+            assert_eq!((la - lb).lane(i), a[i] - b[i]);
+            assert_eq!(la.scale(lb.x).lane(i), b[i].x * a[i]);
+            assert_eq!(la.length_squared().sqrt().0[i], a[i].length());
+        }
+        let x = F([-0.0, 2.0, f64::NAN]);
+        assert_eq!(
+            x.positive_part().0.map(f64::to_bits),
+            [0, 2f64.to_bits(), 0]
+        );
+        let m = x.gt(F::splat(1.0));
+        assert_eq!(m.select(F::splat(1.0), F::splat(-1.0)).0, [-1.0, 1.0, -1.0]);
+    }
+}
