@@ -126,6 +126,8 @@ pub(crate) struct PairScratch {
     pub stats: NarrowStats,
     /// The touching pairs of the task's block ([`ContactList::compute_spheres`]).
     pub touching: Vec<u32>,
+    /// Their inputs, a column per scalar ([`ContactList::compute_spheres`]).
+    pub columns: super::sphere_pairs::Columns,
 }
 
 /// The persistent grain-grain contact list.
@@ -280,7 +282,8 @@ impl ContactList {
 }
 
 /// The geometry of one pair's contact, in the world frame: unit normal from `a` to `b`, depth,
-/// contact point.
+/// and the contact point relative to `a`'s centroid and to `b`'s (taken from the shape that
+/// found it, not through the world point, so that no digits are lost to the positions).
 #[inline]
 fn pair_geometry(
     slot: &mut PairSlot,
@@ -288,7 +291,7 @@ fn pair_geometry(
     xa: DVec3,
     xb: DVec3,
     sc: &mut PairScratch,
-) -> Option<(DVec3, f64, DVec3)> {
+) -> Option<(DVec3, f64, DVec3, DVec3)> {
     let (a, b) = (slot.a as usize, slot.b as usize);
     let st = inp.state;
     let reach = inp.radii[a] + inp.radii[b];
@@ -298,13 +301,14 @@ fn pair_geometry(
     }
     let (sra, srb) = (inp.sphere_r[a], inp.sphere_r[b]);
     if sra > 0.0 && srb > 0.0 {
-        return contact_sphere_sphere(sra, srb, d).map(|c| (c.normal, c.depth, xa + c.point));
+        return contact_sphere_sphere(sra, srb, d)
+            .map(|c| (c.normal, c.depth, c.point, c.point - d));
     }
     let sa = &inp.library.shapes()[st.shape[a] as usize];
     let sb = &inp.library.shapes()[st.shape[b] as usize];
     match (sa, sb) {
         (Shape::Sphere(ra), Shape::Sphere(rb)) => {
-            contact_sphere_sphere(*ra, *rb, d).map(|c| (c.normal, c.depth, xa + c.point))
+            contact_sphere_sphere(*ra, *rb, d).map(|c| (c.normal, c.depth, c.point, c.point - d))
         }
         (Shape::Block(pa), Shape::Block(pb)) => {
             let ra = inp.rot[a];
@@ -339,19 +343,22 @@ fn pair_geometry(
             )?;
             // The geometry keeps the overlap centroid inside the lens, down to vanishing
             // overlaps (geometry::overlap_block_block).
-            Some((ra * o.normal, o.depth, xa + ra * o.centroid))
+            let arm = ra * o.centroid;
+            Some((ra * o.normal, o.depth, arm, arm - d))
         }
         (Shape::Block(pa), Shape::Sphere(rb)) => {
             let ra = inp.rot[a];
             let c = ra.transpose() * d;
             let pc = contact_block_sphere(pa, *rb, c, &mut slot.hint)?;
-            Some((ra * pc.normal, pc.depth, xa + ra * pc.point))
+            let arm = ra * pc.point;
+            Some((ra * pc.normal, pc.depth, arm, arm - d))
         }
         (Shape::Sphere(ra_), Shape::Block(pb)) => {
             let rb = inp.rot[b];
             let c = rb.transpose() * (-d);
             let pc = contact_block_sphere(pb, *ra_, c, &mut slot.hint)?;
-            Some((-(rb * pc.normal), pc.depth, xb + rb * pc.point))
+            let arm = rb * pc.point;
+            Some((-(rb * pc.normal), pc.depth, arm + d, arm))
         }
     }
 }
@@ -370,7 +377,7 @@ fn pair_force(
     let st = inp.state;
     let xa = st.position[a];
     let xb = st.position[b] + inp.shifts.get(slot.image);
-    let Some((normal, depth, point)) = pair_geometry(slot, inp, xa, xb, sc) else {
+    let Some((normal, depth, ra, rb)) = pair_geometry(slot, inp, xa, xb, sc) else {
         if slot.live {
             slot.hist = ContactHistory::default();
             *out = PairOut::default();
@@ -381,7 +388,6 @@ fn pair_force(
         return;
     };
     slot.live = true;
-    let (ra, rb) = (point - xa, point - xb);
     let (wa, wb) = (st.angular_velocity[a], st.angular_velocity[b]);
     let vrel = (st.velocity[b] + wb.cross(rb)) - (st.velocity[a] + wa.cross(ra));
     let kin = ContactKinematics {

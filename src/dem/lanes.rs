@@ -66,6 +66,13 @@ impl<const W: usize> F<W> {
 }
 
 impl<const W: usize> M<W> {
+    /// Whether any lane is true: work that only some lanes need is skipped when none does
+    /// (and for `W = 1` that is the scalar code's branch).
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        self.0.iter().any(|&b| b)
+    }
+
     /// `a` in the lanes where true, `b` elsewhere.
     #[inline(always)]
     pub fn select(self, a: F<W>, b: F<W>) -> F<W> {
@@ -135,7 +142,7 @@ impl<const W: usize> V3<W> {
     }
 
     /// Sets lane `i`.
-    #[inline(always)]
+    #[cfg(test)]
     pub fn set(&mut self, i: usize, v: DVec3) {
         self.x.0[i] = v.x;
         self.y.0[i] = v.y;

@@ -169,8 +169,9 @@ impl ContactLaw {
 
     /// The law for `W` contacts at once, lane by lane the same operations in the same order
     /// ([`super::lanes`]), so each lane gives the bits of [`ContactLaw::evaluate`]. Branches on
-    /// a lane's values are selects: both sides are computed, and the division or square root
-    /// of a side not taken may be infinite or NaN without harm.
+    /// a lane's values are selects: both sides are computed where any lane needs the costly
+    /// one (the Coulomb and rolling caps), and a division or square root of a side not taken
+    /// may be infinite or NaN without harm.
     #[inline(always)]
     pub(crate) fn evaluate_lanes<const W: usize>(
         &self,
@@ -203,31 +204,38 @@ impl ContactLaw {
         let cap = F::splat(self.mu) * fn_.positive_part();
         let ft2 = ft.length_squared();
         let slip = ft2.gt(cap * cap);
-        let capped = ft.scale(cap / ft2.sqrt());
-        // The spring displacement that, with the dashpot, gives the capped force.
-        let s_slip = if self.ks > 0.0 {
-            let t = capped + vt.scale(cs);
-            let ks = F::splat(self.ks);
-            V3 {
-                x: -t.x / ks,
-                y: -t.y / ks,
-                z: -t.z / ks,
-            }
-        } else {
-            V3::default()
-        };
-        ft = slip.select3(capped, ft);
-        s = slip.select3(s_slip, s);
+        if slip.any() {
+            let capped = ft.scale(cap / ft2.sqrt());
+            // The spring displacement that, with the dashpot, gives the capped force.
+            let s_slip = if self.ks > 0.0 {
+                let t = capped + vt.scale(cs);
+                let ks = F::splat(self.ks);
+                V3 {
+                    x: -t.x / ks,
+                    y: -t.y / ks,
+                    z: -t.z / ks,
+                }
+            } else {
+                V3::default()
+            };
+            ft = slip.select3(capped, ft);
+            s = slip.select3(s_slip, s);
+        }
         h.shear = s;
         let mut moment = V3::default();
-        if let RollingModel::Linear { mu_r } = self.rolling {
-            let has = k.r_roll.gt(zero);
+        let has = k.r_roll.gt(zero);
+        if let RollingModel::Linear { mu_r } = self.rolling
+            && has.any()
+        {
             let kr = F::splat(self.ks) * k.r_roll * k.r_roll;
             let wb = k.wrel - n.scale(k.wrel.dot(n));
-            let m = rotate_into_plane(h.roll, n) - wb.scale(kr).scale(F::splat(dt));
+            let mut m = rotate_into_plane(h.roll, n) - wb.scale(kr).scale(F::splat(dt));
             let mcap = F::splat(mu_r) * k.r_roll * fn_.positive_part();
             let m2 = m.length_squared();
-            let m = m2.gt(mcap * mcap).select3(m.scale(mcap / m2.sqrt()), m);
+            let over = m2.gt(mcap * mcap);
+            if over.any() {
+                m = over.select3(m.scale(mcap / m2.sqrt()), m);
+            }
             h.roll = has.select3(m, h.roll);
             moment = has.select3(m, moment);
         }

@@ -2,13 +2,13 @@
 //!
 //! Each task takes a contiguous block of candidate pairs, as the general pass does, in two
 //! sweeps:
-//! 1. the distance test of every pair; the touching ones are listed, and a pair that came
+//! 1. the distance test of every pair; the touching ones are listed, their inputs (centre
+//!    offset, velocities, spins, history) copied into [`Columns`], and a pair that came
 //!    apart has its history, output and shares cleared (as in the general pass);
-//! 2. the touching pairs in groups of `W` ([`super::lanes`]): their grains' positions,
-//!    velocities and spins and their histories are gathered into lanes, the contact point
-//!    and relative velocity computed and the contact law evaluated for the `W` at once
-//!    ([`ContactLaw::evaluate_lanes`]), and the results scattered into the pairs' slots,
-//!    outputs and shares.
+//! 2. the touching pairs in groups of `W` ([`super::lanes`]): each input loaded as `W`
+//!    contiguous values, the contact point and relative velocity computed and the contact
+//!    law evaluated for the `W` at once ([`ContactLaw::evaluate_lanes`]), and the results
+//!    stored into the pairs' slots, outputs and shares.
 //!
 //! Every lane computes the operations of the general pass (`contact_sphere_sphere`, the
 //! relative velocity, [`ContactLaw::evaluate`], the shares' torques) in the same order, so
@@ -99,6 +99,54 @@ fn pairs_avx2(
     sphere_block::<4>(slots, outs, inp, shares, sc);
 }
 
+/// The inputs of a block's touching pairs, one column per scalar in blocks of 8 rows, so
+/// that a group of `W` pairs loads each input as `W` contiguous values: lanes assembled from
+/// scattered scalar stores just before a vector load would stall the load (a store-forwarding
+/// failure each).
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Columns(Vec<[[f64; ROWS]; COLUMNS]>);
+
+/// Rows per block of [`Columns`]: the widest lanes.
+const ROWS: usize = 8;
+
+/// The columns: the centre offset `d = x_b - x_a` (3), the velocities and spins of `a` and
+/// `b` (12), the shear and rolling history (6), the two radii, the effective mass and the
+/// rolling radius.
+const COLUMNS: usize = 25;
+
+impl Columns {
+    /// Room for `pairs` rows, allocating only to grow.
+    fn reserve(&mut self, pairs: usize) {
+        let blocks = pairs.div_ceil(ROWS);
+        if blocks > self.0.len() {
+            self.0.resize(blocks, [[0.0; ROWS]; COLUMNS]);
+        }
+    }
+
+    #[inline(always)]
+    fn put(&mut self, row: usize, values: [f64; COLUMNS]) {
+        let block = &mut self.0[row / ROWS];
+        for (c, v) in values.into_iter().enumerate() {
+            block[c][row % ROWS] = v;
+        }
+    }
+}
+
+/// Lanes `at ..` of column `c` of a block.
+#[inline(always)]
+fn lanes<const W: usize>(block: &[[f64; ROWS]; COLUMNS], c: usize, at: usize) -> F<W> {
+    F(std::array::from_fn(|l| block[c][at + l]))
+}
+
+#[inline(always)]
+fn lanes3<const W: usize>(block: &[[f64; ROWS]; COLUMNS], c: usize, at: usize) -> V3<W> {
+    V3 {
+        x: lanes(block, c, at),
+        y: lanes(block, c + 1, at),
+        z: lanes(block, c + 2, at),
+    }
+}
+
 /// The two sweeps of the module doc over one block of pairs, `W` lanes at a time.
 #[inline(always)]
 fn sphere_block<const W: usize>(
@@ -110,14 +158,48 @@ fn sphere_block<const W: usize>(
 ) {
     let st = inp.state;
     let r = inp.sphere_r;
-    let touching = &mut sc.touching;
+    let (touching, cols) = (&mut sc.touching, &mut sc.columns);
     touching.clear();
+    cols.reserve(slots.len());
     for (p, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
         let (a, b) = (slot.a as usize, slot.b as usize);
         let d = (st.position[b] + inp.shifts.get(slot.image)) - st.position[a];
         let dist2 = d.length_squared();
         let reach = r[a] + r[b];
         if dist2 < reach * reach && dist2 != 0.0 {
+            let (va, vb) = (st.velocity[a], st.velocity[b]);
+            let (wa, wb) = (st.angular_velocity[a], st.angular_velocity[b]);
+            let (sh, ro) = (slot.hist.shear, slot.hist.roll);
+            cols.put(
+                touching.len(),
+                [
+                    d.x,
+                    d.y,
+                    d.z,
+                    va.x,
+                    va.y,
+                    va.z,
+                    vb.x,
+                    vb.y,
+                    vb.z,
+                    wa.x,
+                    wa.y,
+                    wa.z,
+                    wb.x,
+                    wb.y,
+                    wb.z,
+                    sh.x,
+                    sh.y,
+                    sh.z,
+                    ro.x,
+                    ro.y,
+                    ro.z,
+                    r[a],
+                    r[b],
+                    slot.m_eff,
+                    slot.r_roll,
+                ],
+            );
             touching.push(p as u32);
         } else if slot.live {
             slot.hist = ContactHistory::default();
@@ -127,59 +209,61 @@ fn sphere_block<const W: usize>(
             slot.live = false;
         }
     }
-    for group in touching.chunks(W) {
-        // Short groups repeat their last pair; its lanes are computed and not stored.
-        let mut idx = [group[group.len() - 1] as usize; W];
-        idx[..group.len()]
-            .iter_mut()
-            .zip(group)
-            .for_each(|(i, &p)| *i = p as usize);
-        let mut xa = V3::<W>::default();
-        let mut xb = V3::<W>::default();
-        let mut va = V3::<W>::default();
-        let mut vb = V3::<W>::default();
-        let mut wa = V3::<W>::default();
-        let mut wb = V3::<W>::default();
-        let mut hist = HistoryLanes::<W>::default();
-        let (mut ra, mut rb) = (F::<W>::splat(0.0), F::<W>::splat(0.0));
-        let (mut m_eff, mut r_roll) = (F::<W>::splat(0.0), F::<W>::splat(0.0));
-        for (l, &p) in idx.iter().enumerate() {
-            let s = &slots[p];
-            let (a, b) = (s.a as usize, s.b as usize);
-            xa.set(l, st.position[a]);
-            xb.set(l, st.position[b] + inp.shifts.get(s.image));
-            va.set(l, st.velocity[a]);
-            vb.set(l, st.velocity[b]);
-            wa.set(l, st.angular_velocity[a]);
-            wb.set(l, st.angular_velocity[b]);
-            hist.shear.set(l, s.hist.shear);
-            hist.roll.set(l, s.hist.roll);
-            ra.0[l] = r[a];
-            rb.0[l] = r[b];
-            m_eff.0[l] = s.m_eff;
-            r_roll.0[l] = s.r_roll;
+    // The rows past the last pair hold old or zero inputs: their lanes are computed (may be
+    // NaN) and not stored.
+    for (bi, block) in cols.0[..touching.len().div_ceil(ROWS)].iter().enumerate() {
+        for at in (0..ROWS).step_by(W) {
+            let first = bi * ROWS + at;
+            if first >= touching.len() {
+                break;
+            }
+            let group = &touching[first..(first + W).min(touching.len())];
+            group_of_spheres::<W>(block, at, group, slots, outs, inp, shares);
         }
-        // contact_sphere_sphere, then the point relative to each centre as the general pass
-        // forms it (through the world point).
-        let d = xb - xa;
+    }
+}
+
+/// The `group.len() <= W` touching pairs of `group`, whose inputs are rows `at ..` of
+/// `block`.
+#[inline(always)]
+fn group_of_spheres<const W: usize>(
+    block: &[[f64; ROWS]; COLUMNS],
+    at: usize,
+    group: &[u32],
+    slots: &mut [PairSlot],
+    outs: &mut [PairOut],
+    inp: &PairInputs,
+    shares: &[Share],
+) {
+    {
+        let d = lanes3::<W>(block, 0, at);
+        let (va, vb) = (lanes3::<W>(block, 3, at), lanes3::<W>(block, 6, at));
+        let (wa, wb) = (lanes3::<W>(block, 9, at), lanes3::<W>(block, 12, at));
+        let mut hist = HistoryLanes {
+            shear: lanes3::<W>(block, 15, at),
+            roll: lanes3::<W>(block, 18, at),
+        };
+        let (ra, rb) = (lanes::<W>(block, 21, at), lanes::<W>(block, 22, at));
+        // contact_sphere_sphere, and the arms as the general pass forms them.
         let dist = d.length_squared().sqrt();
         let normal = d.scale(F::splat(1.0) / dist);
         let depth = (ra + rb) - dist;
-        let point = xa + normal.scale(ra - F::splat(0.5) * depth);
-        let (arm_a, arm_b) = (point - xa, point - xb);
+        let arm_a = normal.scale(ra - F::splat(0.5) * depth);
+        let arm_b = arm_a - d;
         let vrel = (vb + wb.cross(arm_b)) - (va + wa.cross(arm_a));
         let kin = KinematicsLanes {
             normal,
             depth,
             vrel,
             wrel: wb - wa,
-            m_eff,
-            r_roll,
+            m_eff: lanes::<W>(block, 23, at),
+            r_roll: lanes::<W>(block, 24, at),
         };
         let f = inp.law.evaluate_lanes(&kin, inp.dt, &mut hist);
         let ta = -arm_a.cross(f.force) - f.moment;
         let tb = arm_b.cross(f.force) + f.moment;
-        for (l, &p) in idx.iter().enumerate().take(group.len()) {
+        for (l, &p) in group.iter().enumerate() {
+            let p = p as usize;
             let s = &mut slots[p];
             s.live = true;
             s.hist = ContactHistory {
