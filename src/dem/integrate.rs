@@ -41,13 +41,56 @@ pub fn angular_velocity(q: DQuat, inertia: DVec3, l: DVec3) -> DVec3 {
 /// costs more than the work.
 pub const PARALLEL_MIN: usize = 1024;
 
+/// A grain's half-kick factors for a half step `h` (s): `h / m` (s/kg) and, for isotropic
+/// inertia (spheres), `h / I` (s/(kg m^2)), else 0. Computed once per time step instead of two
+/// divisions per grain and half kick; the products are the same bits.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Kick {
+    pub per_mass: f64,
+    pub per_inertia: f64,
+}
+
+impl Kick {
+    /// The factors of a grain of mass `m` and principal moments `i` for the half step `h`.
+    pub fn new(m: f64, i: DVec3, h: f64) -> Kick {
+        Kick {
+            per_mass: h / m,
+            per_inertia: if i.x == i.y && i.y == i.z {
+                h / i.x
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
+/// [`Kick`]s of every grain of `s` for the half step `h` (s), into `out`.
+pub fn kicks(s: &GrainState, h: f64, out: &mut Vec<Kick>) {
+    out.clear();
+    out.extend(
+        s.mass
+            .iter()
+            .zip(&s.inertia)
+            .map(|(&m, &i)| Kick::new(m, i, h)),
+    );
+}
+
 // One grain's state in, one out: bundling the arguments would only rename them.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn kick_one(v: &mut DVec3, w: &mut DVec3, f: DVec3, t: DVec3, m: f64, i: DVec3, q: DQuat, h: f64) {
-    *v += f * (h / m);
-    if i.x == i.y && i.y == i.z {
-        *w += t * (h / i.x);
+fn kick_one(
+    v: &mut DVec3,
+    w: &mut DVec3,
+    f: DVec3,
+    t: DVec3,
+    kick: Kick,
+    i: DVec3,
+    q: DQuat,
+    h: f64,
+) {
+    *v += f * kick.per_mass;
+    if kick.per_inertia > 0.0 {
+        *w += t * kick.per_inertia;
     } else {
         // `L += T h` at fixed orientation changes `w = R I^-1 R^T L` by `R I^-1 R^T T h`: two
         // rotations instead of the four of going through `L`.
@@ -82,74 +125,107 @@ fn drift_one(
 }
 
 /// The first half of a step, in one pass per grain: half kick by `h` (`v += F/m h`,
-/// `L += T h`) with the forces held in the state, then drift over `dt` (positions,
-/// orientations by the free rotation, odometers; the angular velocity follows the new
-/// orientation at the same angular momentum).
-pub fn kick_drift(s: &mut GrainState, h: f64, dt: f64) {
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn one(
-        x: &mut DVec3,
-        q: &mut DQuat,
-        v: &mut DVec3,
-        w: &mut DVec3,
-        odo: &mut Odometer,
-        f: DVec3,
-        t: DVec3,
-        m: f64,
-        i: DVec3,
-        h: f64,
-        dt: f64,
-    ) {
-        kick_one(v, w, f, t, m, i, *q, h);
-        drift_one(x, q, w, odo, *v, i, dt);
-    }
-    if s.len() < PARALLEL_MIN {
-        for k in 0..s.len() {
-            one(
-                &mut s.position[k],
-                &mut s.orientation[k],
-                &mut s.velocity[k],
-                &mut s.angular_velocity[k],
-                &mut s.odometer[k],
-                s.force[k],
-                s.torque[k],
-                s.mass[k],
-                s.inertia[k],
-                h,
-                dt,
-            );
+/// `L += T h`, with the factors `kicks` of [`kicks`] for `h`) with the forces held in the
+/// state, then drift over `dt` (positions, orientations by the free rotation, odometers; the
+/// angular velocity follows the new orientation at the same angular momentum). In parallel
+/// over one contiguous block of grains per thread.
+pub fn kick_drift(s: &mut GrainState, kicks: &[Kick], h: f64, dt: f64) {
+    let n = s.len();
+    assert_eq!(kicks.len(), n, "one kick per grain");
+    let GrainState {
+        position,
+        orientation,
+        velocity,
+        angular_velocity,
+        odometer,
+        force,
+        torque,
+        inertia,
+        ..
+    } = s;
+    let (force, torque, inertia) = (&force[..], &torque[..], &inertia[..]);
+    let block = |k0: usize,
+                 x: &mut [DVec3],
+                 q: &mut [DQuat],
+                 v: &mut [DVec3],
+                 w: &mut [DVec3],
+                 odo: &mut [Odometer]| {
+        let len = x.len();
+        let (f, t) = (&force[k0..k0 + len], &torque[k0..k0 + len]);
+        let (i, kick) = (&inertia[k0..k0 + len], &kicks[k0..k0 + len]);
+        assert!(q.len() == len && v.len() == len && w.len() == len && odo.len() == len);
+        for j in 0..len {
+            let g = Grain {
+                x: &mut x[j],
+                q: &mut q[j],
+                v: &mut v[j],
+                w: &mut w[j],
+                odo: &mut odo[j],
+            };
+            kick_drift_grain(g, f[j], t[j], kick[j], i[j], h, dt);
         }
+    };
+    if n < PARALLEL_MIN {
+        block(
+            0,
+            position,
+            orientation,
+            velocity,
+            angular_velocity,
+            odometer,
+        );
         return;
     }
-    (
-        s.position.par_iter_mut(),
-        s.orientation.par_iter_mut(),
-        s.velocity.par_iter_mut(),
-        s.angular_velocity.par_iter_mut(),
-        s.odometer.par_iter_mut(),
-        s.force.par_iter(),
-        s.torque.par_iter(),
-        s.mass.par_iter(),
-        s.inertia.par_iter(),
-    )
-        .into_par_iter()
-        .for_each(|(x, q, v, w, odo, f, t, m, i)| one(x, q, v, w, odo, *f, *t, *m, *i, h, dt));
+    let chunk = n.div_ceil(rayon::current_num_threads().max(1));
+    position
+        .par_chunks_mut(chunk)
+        .zip(orientation.par_chunks_mut(chunk))
+        .zip(velocity.par_chunks_mut(chunk))
+        .zip(angular_velocity.par_chunks_mut(chunk))
+        .zip(odometer.par_chunks_mut(chunk))
+        .enumerate()
+        .for_each(|(c, ((((x, q), v), w), odo))| block(c * chunk, x, q, v, w, odo));
 }
 
-/// Half kick of one grain, for loops that own the grain (the gather applies it as soon as the
-/// grain's force is summed).
+/// One grain's moving state, for loops that own the grain.
+pub(crate) struct Grain<'a> {
+    pub x: &'a mut DVec3,
+    pub q: &'a mut DQuat,
+    pub v: &'a mut DVec3,
+    pub w: &'a mut DVec3,
+    pub odo: &'a mut Odometer,
+}
+
+/// [`kick_drift`] of one grain with force `f` and torque `t`, principal moments `i`.
+#[inline]
+pub(crate) fn kick_drift_grain(
+    g: Grain,
+    f: DVec3,
+    t: DVec3,
+    kick: Kick,
+    i: DVec3,
+    h: f64,
+    dt: f64,
+) {
+    kick_one(g.v, g.w, f, t, kick, i, *g.q, h);
+    drift_one(g.x, g.q, g.w, g.odo, *g.v, i, dt);
+}
+
+/// Half kick of one grain of principal moments `i` and orientation `q`, for loops that own
+/// the grain (the gather applies it as soon as the grain's force is summed).
+#[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn kick_grain(
-    s: &GrainState,
-    k: usize,
     f: DVec3,
     t: DVec3,
     v: &mut DVec3,
     w: &mut DVec3,
+    kick: Kick,
+    i: DVec3,
+    q: DQuat,
     h: f64,
 ) {
-    kick_one(v, w, f, t, s.mass[k], s.inertia[k], s.orientation[k], h);
+    kick_one(v, w, f, t, kick, i, q, h);
 }
 
 /// Torque-free rotation of a body over `dt` (see the module doc). Returns the new unit

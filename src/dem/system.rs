@@ -2,7 +2,7 @@
 //! (the loop is in the [module doc](super)).
 
 use super::contacts::{ContactList, PairInputs, PairScratch};
-use super::integrate::{kick_drift, kick_grain};
+use super::integrate::{Kick, kick_drift, kick_grain, kicks};
 use super::timestep::CriticalStep;
 use super::wall::{GrainWall, WallContact, grain_wall};
 use super::{
@@ -141,6 +141,10 @@ pub struct DemSystem {
     pub(super) wall_partial: Vec<DVec3>,
     pub(super) pair_scratch: Vec<PairScratch>,
     pub(super) wall_scratch: Vec<WallScratch>,
+    /// Half-kick factors per grain, for the half step `kicks_for` (s); NaN: to recompute
+    /// (after a change of time step, or of masses through [`DemSystem::state_mut`]).
+    pub(super) kicks: Vec<Kick>,
+    pub(super) kicks_for: f64,
     pub(super) time: f64,
     pub(super) steps: u64,
     pub(super) primed: bool,
@@ -285,6 +289,8 @@ impl DemSystem {
             wall_partial: vec![DVec3::ZERO; n.div_ceil(WALL_BLOCK) * stride],
             pair_scratch: Vec::new(),
             wall_scratch: Vec::new(),
+            kicks: Vec::new(),
+            kicks_for: f64::NAN,
             time: 0.0,
             steps: 0,
             primed: false,
@@ -392,18 +398,24 @@ impl DemSystem {
 
     /// Advances one step of `dt` (velocity Verlet). The first half kick is fused with the
     /// drift, and the second is applied to each grain by the gather as soon as its force is
-    /// summed: three passes over the grains per step instead of five.
+    /// summed: three passes over the grains per step instead of five. (Fusing the next step's
+    /// first half kick and drift into the gather too was measured slower, session 10.)
     pub fn step(&mut self) {
         if !self.primed {
             self.compute_forces(0.0, None);
             self.primed = true;
         }
         let dt = self.config.dt;
-        kick_drift(&mut self.state, 0.5 * dt, dt);
+        let h = 0.5 * dt;
+        if self.kicks_for != h {
+            kicks(&self.state, h, &mut self.kicks);
+            self.kicks_for = h;
+        }
+        kick_drift(&mut self.state, &self.kicks, h, dt);
         self.time += dt;
         let t = self.time;
         self.walls.iter_mut().for_each(|w| w.advance(t, dt));
-        self.compute_forces(dt, Some(0.5 * dt));
+        self.compute_forces(dt, Some(h));
         self.steps += 1;
     }
 
@@ -556,6 +568,7 @@ impl DemSystem {
         let (radii, sphere_r) = (&self.radii, &self.sphere_r);
         let library = &self.library;
         let wall_law = self.config.wall_law.as_ref().unwrap_or(&self.config.law);
+        let kicks = &self.kicks;
         let g = self.config.gravity;
         let alpha = self.config.local_damping;
         let per_chunk = |c: usize,
@@ -568,40 +581,66 @@ impl DemSystem {
                          partial: &mut [DVec3],
                          scratch: &mut WallScratch| {
             partial.fill(DVec3::ZERO);
-            for j in 0..fs.len() {
-                let k = c * chunk + j;
+            // Everything per grain sliced to the chunk once, so that the loop needs no
+            // bounds checks.
+            let (len, k0) = (fs.len(), c * chunk);
+            let csr = &contacts.csr_start[k0..k0 + len + 1];
+            let (x, rad, sr) = (
+                &st.position[k0..][..len],
+                &radii[k0..][..len],
+                &sphere_r[k0..][..len],
+            );
+            let (q, inertia) = (&st.orientation[k0..][..len], &st.inertia[k0..][..len]);
+            let (mass, rt, near_of) = (
+                &st.mass[k0..][..len],
+                &rot[k0..][..len],
+                &wall_near[k0..][..len],
+            );
+            let (ext_f, ext_t) = (
+                &st.external_force[k0..][..len],
+                &st.external_torque[k0..][..len],
+            );
+            let kick_of = if kick.is_some() {
+                &kicks[k0..][..len]
+            } else {
+                &[][..]
+            };
+            assert!(ts.len() == len && vs.len() == len && ws.len() == len);
+            for j in 0..len {
+                let k = k0 + j;
                 let (mut fk, mut tk) = (DVec3::ZERO, DVec3::ZERO);
-                let (s, e) = (contacts.csr_start[k], contacts.csr_start[k + 1]);
-                for share in &contacts.shares[s as usize..e as usize] {
+                for share in &contacts.shares[csr[j] as usize..csr[j + 1] as usize] {
                     let (f, t) = share.load();
                     fk += f;
                     tk += t;
                 }
-                let grain = GrainWall {
-                    k,
-                    x: st.position[k],
-                    v: vs[j],
-                    w: ws[j],
-                    radius: radii[k],
-                    sphere_r: sphere_r[k],
-                    rot: &rot[k],
-                };
-                let block = &mut partial[(j / WALL_BLOCK) * stride..];
-                let mut near = wall_near[k];
-                while near != 0 {
-                    let w = near.trailing_zeros() as usize;
-                    near &= near - 1;
-                    let (wc, lv) = (&mut wcs[j * stride + w], &mut live[j * stride + w]);
-                    if grain_wall(
-                        &grain, &walls[w], st, library, wall_law, dt_hist, wc, lv, scratch,
-                    ) {
-                        fk += wc.force;
-                        tk += wc.torque;
-                        block[w] -= wc.force;
+                let mut near = near_of[j];
+                if near != 0 {
+                    let grain = GrainWall {
+                        k,
+                        x: x[j],
+                        v: vs[j],
+                        w: ws[j],
+                        radius: rad[j],
+                        sphere_r: sr[j],
+                        rot: &rt[j],
+                    };
+                    let block = &mut partial[(j / WALL_BLOCK) * stride..];
+                    while near != 0 {
+                        let w = near.trailing_zeros() as usize;
+                        near &= near - 1;
+                        let (wc, lv) = (&mut wcs[j * stride + w], &mut live[j * stride + w]);
+                        if grain_wall(
+                            &grain, &walls[w], st, library, wall_law, dt_hist, wc, lv, scratch,
+                        ) {
+                            fk += wc.force;
+                            tk += wc.torque;
+                            block[w] -= wc.force;
+                        }
                     }
                 }
-                fk += st.mass[k] * g + st.external_force[k];
-                tk += st.external_torque[k];
+                fk += mass[j] * g + ext_f[j];
+                tk += ext_t[j];
                 if alpha > 0.0 {
                     fk -= alpha * fk.abs() * signum0(vs[j]);
                     tk -= alpha * tk.abs() * signum0(ws[j]);
@@ -609,7 +648,9 @@ impl DemSystem {
                 fs[j] = fk;
                 ts[j] = tk;
                 if let Some(h) = kick {
-                    kick_grain(st, k, fk, tk, &mut vs[j], &mut ws[j], h);
+                    kick_grain(
+                        fk, tk, &mut vs[j], &mut ws[j], kick_of[j], inertia[j], q[j], h,
+                    );
                 }
             }
         };
@@ -660,6 +701,7 @@ impl DemSystem {
     /// Forces are re-evaluated at the next step only through its own loop, so a change of
     /// position takes effect one half-kick late; set positions before the first step.
     pub fn state_mut(&mut self) -> &mut GrainState {
+        self.kicks_for = f64::NAN;
         &mut self.state
     }
 
