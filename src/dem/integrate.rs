@@ -21,6 +21,7 @@
 //! rotation angle), as the narrow phase's skip test needs.
 
 use super::GrainState;
+use super::lanes::F;
 use crate::geometry::narrow::Odometer;
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
@@ -307,23 +308,27 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
     if x.abs() >= 1e-2 {
         return x.sin_cos();
     }
-    let x2 = x * x;
-    (x * sin_series(x2), cos_series(x2))
+    let x2 = F([x * x]);
+    (x * sin_series(x2).0[0], cos_series(x2).0[0])
 }
 
 /// `sin(x) / x` from `x^2`, below `|x| = 1e-2`, by Horner's rule on the Taylor series with the
-/// coefficients' reciprocals as constants (a division costs ten multiplications' time).
-#[inline]
-fn sin_series(x2: f64) -> f64 {
-    const C: [f64; 3] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0];
-    1.0 - x2 * C[0] * (1.0 - x2 * C[1] * (1.0 - x2 * C[2]))
+/// coefficients' reciprocals as constants (a division costs ten multiplications' time); in
+/// lanes, for [`super::sphere_motion`].
+#[inline(always)]
+pub(crate) fn sin_series<const W: usize>(x2: F<W>) -> F<W> {
+    let c = |v: f64| F::splat(v);
+    let one = c(1.0);
+    one - x2 * c(1.0 / 6.0) * (one - x2 * c(1.0 / 20.0) * (one - x2 * c(1.0 / 42.0)))
 }
 
 /// `cos(x)` from `x^2`, below `|x| = 1e-2`, as [`sin_series`].
-#[inline]
-fn cos_series(x2: f64) -> f64 {
-    const C: [f64; 3] = [1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0];
-    1.0 - 0.5 * x2 * (1.0 - x2 * C[0] * (1.0 - x2 * C[1] * (1.0 - x2 * C[2])))
+#[inline(always)]
+pub(crate) fn cos_series<const W: usize>(x2: F<W>) -> F<W> {
+    let c = |v: f64| F::splat(v);
+    let one = c(1.0);
+    let inner = one - x2 * c(1.0 / 30.0) * (one - x2 * c(1.0 / 56.0));
+    one - c(0.5) * x2 * (one - x2 * c(1.0 / 12.0) * inner)
 }
 
 /// The rotation by the vector `w dt` (rad), `angle = |w| dt`. Below a half angle of 1e-2 rad
@@ -336,10 +341,10 @@ fn rotation_by(w: DVec3, dt: f64, angle: f64) -> DQuat {
     if a >= 1e-2 {
         return DQuat::from_scaled_axis(w * dt);
     }
-    let a2 = a * a;
+    let a2 = F([a * a]);
     // sin(a) / angle = (1/2) sin(a) / a.
-    let s = 0.5 * dt * sin_series(a2);
-    let c = cos_series(a2);
+    let s = 0.5 * dt * sin_series(a2).0[0];
+    let c = cos_series(a2).0[0];
     let v = w * s;
     DQuat::from_xyzw(v.x, v.y, v.z, c)
 }

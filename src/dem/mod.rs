@@ -36,6 +36,7 @@ mod lanes;
 pub mod law;
 mod observe;
 mod shape;
+mod sphere_motion;
 mod sphere_pairs;
 mod state;
 mod system;

@@ -3,6 +3,7 @@
 
 use super::contacts::{ContactList, PairInputs, PairScratch};
 use super::integrate::{Kick, kick_drift, kick_grain, kicks};
+use super::sphere_motion::kick_drift_spheres;
 use super::timestep::CriticalStep;
 use super::wall::{GrainWall, WallContact, grain_wall};
 use super::{
@@ -130,9 +131,10 @@ pub struct DemSystem {
     pub(super) sphere_r: Vec<f64>,
     /// Whether any grain is a block (only blocks need `rot`).
     pub(super) has_blocks: bool,
-    /// The pair pass of a system of spheres only: 0, the SIMD one at the widest lanes
-    /// ([`ContactList::compute_spheres`]); 2, 4 or 8, the SIMD one at that width; 1, the
-    /// general one. Other than 0 only to compare them in tests.
+    /// The pair pass and the kick-drift of a system of spheres only: 0, the SIMD ones at the
+    /// widest lanes ([`ContactList::compute_spheres`], [`kick_drift_spheres`]); 2, 4 or 8,
+    /// the SIMD ones at that width; 1, the general ones. Other than 0 only to compare them in
+    /// tests.
     pub(super) sphere_lanes: usize,
     /// Body-to-world rotation matrices of the blocks (identity for spheres).
     pub(super) rot: Vec<DMat3>,
@@ -411,7 +413,11 @@ impl DemSystem {
             kicks(&self.state, h, &mut self.kicks);
             self.kicks_for = h;
         }
-        kick_drift(&mut self.state, &self.kicks, h, dt);
+        if self.has_blocks || self.sphere_lanes == 1 {
+            kick_drift(&mut self.state, &self.kicks, h, dt);
+        } else {
+            kick_drift_spheres(&mut self.state, &self.kicks, h, dt, self.sphere_lanes);
+        }
         self.time += dt;
         let t = self.time;
         self.walls.iter_mut().for_each(|w| w.advance(t, dt));

@@ -1,0 +1,241 @@
+//! The first half of a step ([`super::integrate::kick_drift`]) for a system of spheres only,
+//! `W` grains at a time ([`super::lanes`]).
+//!
+//! Each lane computes what the scalar code computes for an isotropic grain, in the same order:
+//! the half kick with the cached factors, the drift of the position and the path odometer,
+//! the rotation by `w dt` from the half-angle series (glam's quaternion product and the
+//! Newton renormalisation), so both give the same bits (tested). A group in which some lane
+//! leaves the series' range (half angle >= 1e-2 rad) or needs the exact renormalisation is
+//! done by the scalar code, grain by grain. The width is chosen at run time as for the pair
+//! pass ([`super::sphere_pairs`]).
+
+use super::GrainState;
+use super::integrate::{Grain, Kick, PARALLEL_MIN, cos_series, kick_drift_grain, sin_series};
+use super::lanes::{F, V3};
+use crate::geometry::narrow::Odometer;
+use glam::{DQuat, DVec3};
+use rayon::prelude::*;
+
+/// [`super::integrate::kick_drift`] for grains that are all isotropic (`per_inertia > 0` in
+/// every [`Kick`]; a group with a lane that is not is done by the scalar code), `lanes` at a
+/// time: 0 for the widest this processor runs fast, 2, 4 or 8 for that width in baseline
+/// code (for tests).
+pub(crate) fn kick_drift_spheres(
+    s: &mut GrainState,
+    kicks: &[Kick],
+    h: f64,
+    dt: f64,
+    lanes: usize,
+) {
+    let n = s.len();
+    assert_eq!(kicks.len(), n, "one kick per grain");
+    let GrainState {
+        position,
+        orientation,
+        velocity,
+        angular_velocity,
+        odometer,
+        force,
+        torque,
+        inertia,
+        ..
+    } = s;
+    let fixed = Fixed {
+        force,
+        torque,
+        inertia,
+        kicks,
+        h,
+        dt,
+        lanes,
+    };
+    if n < PARALLEL_MIN {
+        let m = Moving {
+            x: position,
+            q: orientation,
+            v: velocity,
+            w: angular_velocity,
+            odo: odometer,
+        };
+        return widest(0, m, &fixed);
+    }
+    let chunk = n.div_ceil(rayon::current_num_threads().max(1));
+    position
+        .par_chunks_mut(chunk)
+        .zip(orientation.par_chunks_mut(chunk))
+        .zip(velocity.par_chunks_mut(chunk))
+        .zip(angular_velocity.par_chunks_mut(chunk))
+        .zip(odometer.par_chunks_mut(chunk))
+        .enumerate()
+        .for_each(|(c, ((((x, q), v), w), odo))| {
+            widest(c * chunk, Moving { x, q, v, w, odo }, &fixed)
+        });
+}
+
+/// What the kick and drift read.
+struct Fixed<'a> {
+    force: &'a [DVec3],
+    torque: &'a [DVec3],
+    inertia: &'a [DVec3],
+    kicks: &'a [Kick],
+    h: f64,
+    dt: f64,
+    lanes: usize,
+}
+
+/// A block of grains' moving state, from grain `k0` on.
+struct Moving<'a> {
+    x: &'a mut [DVec3],
+    q: &'a mut [DQuat],
+    v: &'a mut [DVec3],
+    w: &'a mut [DVec3],
+    odo: &'a mut [Odometer],
+}
+
+/// The block at the widest lanes this processor has (or at `f.lanes`).
+fn widest(k0: usize, m: Moving, f: &Fixed) {
+    match f.lanes {
+        2 => return block::<2>(k0, m, f),
+        4 => return block::<4>(k0, m, f),
+        8 => return block::<8>(k0, m, f),
+        _ => {}
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, the only feature the function enables.
+            return unsafe { block_avx512(k0, m, f) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, the only feature the function enables.
+            return unsafe { block_avx2(k0, m, f) };
+        }
+    }
+    block::<2>(k0, m, f);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn block_avx512(k0: usize, m: Moving, f: &Fixed) {
+    block::<8>(k0, m, f);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn block_avx2(k0: usize, m: Moving, f: &Fixed) {
+    block::<4>(k0, m, f);
+}
+
+/// Lanes of `v[j ..]`.
+#[inline(always)]
+fn load3<const W: usize>(v: &[DVec3], j: usize) -> V3<W> {
+    let v: &[DVec3; W] = v[j..j + W].try_into().expect("W grains");
+    V3 {
+        x: F(std::array::from_fn(|l| v[l].x)),
+        y: F(std::array::from_fn(|l| v[l].y)),
+        z: F(std::array::from_fn(|l| v[l].z)),
+    }
+}
+
+#[inline(always)]
+fn store3<const W: usize>(v: &mut [DVec3], j: usize, lanes: V3<W>) {
+    for (l, out) in v[j..j + W].iter_mut().enumerate() {
+        *out = lanes.lane(l);
+    }
+}
+
+/// The grains of the block, `W` at a time; the remainder and the groups out of the lanes'
+/// range by the scalar code.
+#[inline(always)]
+fn block<const W: usize>(k0: usize, m: Moving, f: &Fixed) {
+    let len = m.x.len();
+    let force = &f.force[k0..][..len];
+    let torque = &f.torque[k0..][..len];
+    let inertia = &f.inertia[k0..][..len];
+    let kicks = &f.kicks[k0..][..len];
+    let scalar = |j: usize, m: &mut Moving| {
+        let g = Grain {
+            x: &mut m.x[j],
+            q: &mut m.q[j],
+            v: &mut m.v[j],
+            w: &mut m.w[j],
+            odo: &mut m.odo[j],
+        };
+        kick_drift_grain(g, force[j], torque[j], kicks[j], inertia[j], f.h, f.dt);
+    };
+    let mut m = m;
+    let groups = len / W * W;
+    for j in (0..groups).step_by(W) {
+        if !group::<W>(j, &mut m, force, torque, kicks, f.dt) {
+            for jj in j..j + W {
+                scalar(jj, &mut m);
+            }
+        }
+    }
+    for j in groups..len {
+        scalar(j, &mut m);
+    }
+}
+
+/// Grains `j .. j + W` of the block, unless some lane is out of range (then nothing is
+/// written and it says so).
+#[inline(always)]
+fn group<const W: usize>(
+    j: usize,
+    m: &mut Moving,
+    force: &[DVec3],
+    torque: &[DVec3],
+    kicks: &[Kick],
+    dt: f64,
+) -> bool {
+    let kick: &[Kick; W] = kicks[j..j + W].try_into().expect("W grains");
+    let per_mass = F::<W>(std::array::from_fn(|l| kick[l].per_mass));
+    let per_inertia = F::<W>(std::array::from_fn(|l| kick[l].per_inertia));
+    let dt_ = F::splat(dt);
+    let v = load3::<W>(m.v, j) + load3::<W>(force, j).scale(per_mass);
+    let w = load3::<W>(m.w, j) + load3::<W>(torque, j).scale(per_inertia);
+    // The rotation by w dt (integrate::rotation_by) and its product with q.
+    let angle = w.length_squared().sqrt() * dt_;
+    let a = F::splat(0.5) * angle;
+    let a2 = a * a;
+    let s = F::splat(0.5 * dt) * sin_series(a2);
+    let c = cos_series(a2);
+    let r = w.scale(s);
+    let q: &[DQuat; W] = m.q[j..j + W].try_into().expect("W grains");
+    let (x1, y1, z1, w1) = (
+        F::<W>(std::array::from_fn(|l| q[l].x)),
+        F::<W>(std::array::from_fn(|l| q[l].y)),
+        F::<W>(std::array::from_fn(|l| q[l].z)),
+        F::<W>(std::array::from_fn(|l| q[l].w)),
+    );
+    let (x0, y0, z0, w0) = (r.x, r.y, r.z, c);
+    let nq = [
+        w0 * x1 + x0 * w1 + y0 * z1 - z0 * y1,
+        w0 * y1 - x0 * z1 + y0 * w1 + z0 * x1,
+        w0 * z1 + x0 * y1 - y0 * x1 + z0 * w1,
+        w0 * w1 - x0 * x1 - y0 * y1 - z0 * z1,
+    ];
+    let e = nq[0] * nq[0] + nq[1] * nq[1] + nq[2] * nq[2] + nq[3] * nq[3] - F::splat(1.0);
+    let in_range = (0..W).all(|l| per_inertia.0[l] > 0.0 && a.0[l] < 1e-2 && e.0[l].abs() < 1e-8);
+    if !in_range {
+        return false;
+    }
+    let scale = F::splat(1.0) - F::splat(0.5) * e;
+    let x = load3::<W>(m.x, j) + v.scale(dt_);
+    let speed = v.length_squared().sqrt() * dt_;
+    store3(m.v, j, v);
+    store3(m.w, j, w);
+    store3(m.x, j, x);
+    for l in 0..W {
+        m.q[j + l] = DQuat::from_xyzw(
+            nq[0].0[l] * scale.0[l],
+            nq[1].0[l] * scale.0[l],
+            nq[2].0[l] * scale.0[l],
+            nq[3].0[l] * scale.0[l],
+        );
+        let o = &mut m.odo[j + l];
+        o.travel += speed.0[l];
+        o.turn += angle.0[l];
+    }
+    true
+}
