@@ -28,7 +28,8 @@ use crate::neighbor::CandidatePair;
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+use super::lanes::F;
+use std::cell::UnsafeCell;
 
 /// Identity of a grain-grain contact: ids `a < b` and the periodic shift `k` (box lengths per
 /// axis) such that the separation is `unwrapped(b) + k L - unwrapped(a)`.
@@ -89,33 +90,46 @@ pub(crate) struct PairOut {
     pub branch_b: DVec3,
 }
 
-/// One grain's share of one pair this step: the force (N) and torque about the centroid (N m)
-/// on that grain, as the bits of six `f64`s. Zero for a pair that does not touch.
+/// One grain's share of one pair this step: the force (N) in lanes 0-2 and the torque about
+/// the centroid (N m) in lanes 4-6 of one cache line (lanes 3 and 7 zero), so that the gather
+/// adds a share as one vector. Zero for a pair that does not touch.
+///
+/// Each share belongs to one (grain, pair) of the CSR table and is written by that pair only,
+/// from whichever task holds the pair, during the pair pass; it is read by the grain's gather
+/// only after the pass has joined. So no two threads ever touch a share at once, which
+/// [`Share::store`]'s contract states and its callers keep; nothing is accumulated across
+/// threads.
+#[repr(C, align(64))]
 #[derive(Debug, Default)]
-pub(crate) struct Share([AtomicU64; 6]);
+pub(crate) struct Share(UnsafeCell<[f64; 8]>);
+
+// SAFETY: a share is written only through `Share::store`, whose callers guarantee that no
+// other thread reads or writes that share during the call (the pass structure above).
+unsafe impl Sync for Share {}
 
 impl Share {
+    /// Sets the force and torque.
+    ///
+    /// # Safety
+    /// No other thread may read or write this share during the call: the caller is the pass
+    /// that owns the share's pair, and the share is read only once that pass has joined.
     #[inline]
-    pub fn store(&self, f: DVec3, t: DVec3) {
-        for (c, x) in self.0.iter().zip([f.x, f.y, f.z, t.x, t.y, t.z]) {
-            c.store(x.to_bits(), Relaxed);
-        }
+    pub unsafe fn store(&self, f: DVec3, t: DVec3) {
+        // SAFETY: exclusive during the call, by the contract.
+        unsafe { *self.0.get() = [f.x, f.y, f.z, 0.0, t.x, t.y, t.z, 0.0] };
     }
 
-    /// Force and torque.
+    /// The lanes: force in 0-2, torque in 4-6.
     #[inline]
-    pub fn load(&self) -> (DVec3, DVec3) {
-        let v = |i: usize| f64::from_bits(self.0[i].load(Relaxed));
-        (DVec3::new(v(0), v(1), v(2)), DVec3::new(v(3), v(4), v(5)))
+    pub fn lanes(&self) -> F<8> {
+        // SAFETY: no store runs on this share while it is read (see `store`).
+        F(unsafe { *self.0.get() })
     }
 }
 
 impl Clone for Share {
     fn clone(&self) -> Share {
-        let s = Share::default();
-        let (f, t) = self.load();
-        s.store(f, t);
-        s
+        Share(UnsafeCell::new(self.lanes().0))
     }
 }
 
@@ -381,8 +395,11 @@ fn pair_force(
         if slot.live {
             slot.hist = ContactHistory::default();
             *out = PairOut::default();
-            shares[slot.at_a as usize].store(DVec3::ZERO, DVec3::ZERO);
-            shares[slot.at_b as usize].store(DVec3::ZERO, DVec3::ZERO);
+            // SAFETY: these shares are this pair's, written by this task only (`Share`).
+            unsafe {
+                shares[slot.at_a as usize].store(DVec3::ZERO, DVec3::ZERO);
+                shares[slot.at_b as usize].store(DVec3::ZERO, DVec3::ZERO);
+            }
             slot.live = false;
         }
         return;
@@ -399,8 +416,11 @@ fn pair_force(
         r_roll: slot.r_roll,
     };
     let ContactForce { force, moment, fn_ } = inp.law.evaluate(&kin, inp.dt, &mut slot.hist);
-    shares[slot.at_a as usize].store(-force, -ra.cross(force) - moment);
-    shares[slot.at_b as usize].store(force, rb.cross(force) + moment);
+    // SAFETY: these shares are this pair's, written by this task only (`Share`).
+    unsafe {
+        shares[slot.at_a as usize].store(-force, -ra.cross(force) - moment);
+        shares[slot.at_b as usize].store(force, rb.cross(force) + moment);
+    }
     *out = PairOut {
         force,
         fn_,

@@ -18,6 +18,15 @@
 //! paths through the pair pass and the walls (no shape lookup, no rotation matrix); a pair or
 //! a (grain, wall) pair that stays apart costs a distance test and no write.
 //!
+//! # Systems of spheres only: SIMD over contacts and grains
+//! When every grain is a sphere, the pair pass evaluates the touching pairs `W` at a time
+//! (module `sphere_pairs`, with the contact law over lanes, of which [`ContactLaw::evaluate`]
+//! is the `W = 1` case) and the kick-drift moves `W` grains at a time (`sphere_motion`); `W`
+//! is 8 with AVX-512, 4 with AVX2, 2 otherwise, chosen at run time. The lanes compute the
+//! scalar code's operations in its order (no fused multiply-adds), so the results are the
+//! same bits as the general passes' at any width and with any of these instruction sets
+//! (tested).
+//!
 //! Units: SI (m, kg, s, N, N m). World frame for every vector stored per grain; body frames
 //! only inside the narrow phase and Euler's equations.
 //!

@@ -204,8 +204,11 @@ fn sphere_block<const W: usize>(
         } else if slot.live {
             slot.hist = ContactHistory::default();
             *out = PairOut::default();
-            shares[slot.at_a as usize].store(DVec3::ZERO, DVec3::ZERO);
-            shares[slot.at_b as usize].store(DVec3::ZERO, DVec3::ZERO);
+            // SAFETY: these shares are this pair's, written by this task only (`Share`).
+            unsafe {
+                shares[slot.at_a as usize].store(DVec3::ZERO, DVec3::ZERO);
+                shares[slot.at_b as usize].store(DVec3::ZERO, DVec3::ZERO);
+            }
             slot.live = false;
         }
     }
@@ -271,8 +274,11 @@ fn group_of_spheres<const W: usize>(
                 roll: hist.roll.lane(l),
             };
             let force = f.force.lane(l);
-            shares[s.at_a as usize].store(-force, ta.lane(l));
-            shares[s.at_b as usize].store(force, tb.lane(l));
+            // SAFETY: these shares are this pair's, written by this task only (`Share`).
+            unsafe {
+                shares[s.at_a as usize].store(-force, ta.lane(l));
+                shares[s.at_b as usize].store(force, tb.lane(l));
+            }
             outs[p] = PairOut {
                 force,
                 fn_: f.fn_.0[l],

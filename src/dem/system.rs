@@ -3,6 +3,7 @@
 
 use super::contacts::{ContactList, PairInputs, PairScratch};
 use super::integrate::{Kick, kick_drift, kick_grain, kicks};
+use super::lanes::F;
 use super::sphere_motion::kick_drift_spheres;
 use super::timestep::CriticalStep;
 use super::wall::{GrainWall, WallContact, grain_wall};
@@ -614,12 +615,14 @@ impl DemSystem {
             assert!(ts.len() == len && vs.len() == len && ws.len() == len);
             for j in 0..len {
                 let k = k0 + j;
-                let (mut fk, mut tk) = (DVec3::ZERO, DVec3::ZERO);
+                // Lane by lane the sums of the components, in CSR order.
+                let mut sum = F::<8>::splat(0.0);
                 for share in &contacts.shares[csr[j] as usize..csr[j + 1] as usize] {
-                    let (f, t) = share.load();
-                    fk += f;
-                    tk += t;
+                    sum = sum + share.lanes();
                 }
+                let s = sum.0;
+                let mut fk = DVec3::new(s[0], s[1], s[2]);
+                let mut tk = DVec3::new(s[4], s[5], s[6]);
                 let mut near = near_of[j];
                 if near != 0 {
                     let grain = GrainWall {
