@@ -13,10 +13,11 @@
 //! its two grains into that grain's entry of a CSR table built at rebuild (one entry per
 //! (grain, pair), written by that pair only), and each grain then sums its entries in CSR
 //! order. The sums are read sequentially, and their order is fixed: no accumulation across
-//! threads, no float atomics. The entries are written through relaxed atomic stores of the
-//! bits (plain stores on x86-64), the safe way to let a pair write a slot of another task's
-//! grains.
+//! threads, no float atomics. An entry ([`Share`]) is one cache line written through an
+//! `UnsafeCell` by its one pair, whichever task holds it, and read only after the pass: no
+//! two threads touch an entry at once.
 
+use super::lanes::F;
 use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::{GrainState, Shape, ShapeLibrary};
 use crate::domain::{Image, ImageShifts};
@@ -28,7 +29,6 @@ use crate::neighbor::CandidatePair;
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use super::lanes::F;
 use std::cell::UnsafeCell;
 
 /// Identity of a grain-grain contact: ids `a < b` and the periodic shift `k` (box lengths per
