@@ -123,11 +123,17 @@ impl Columns {
         }
     }
 
+    /// Row `row`: the vectors' components in columns 0-20, then the scalars.
     #[inline(always)]
-    fn put(&mut self, row: usize, values: [f64; COLUMNS]) {
-        let block = &mut self.0[row / ROWS];
-        for (c, v) in values.into_iter().enumerate() {
-            block[c][row % ROWS] = v;
+    fn put(&mut self, row: usize, vectors: [DVec3; 7], scalars: [f64; 4]) {
+        let (block, at) = (&mut self.0[row / ROWS], row % ROWS);
+        for (c, v) in vectors.into_iter().enumerate() {
+            block[3 * c][at] = v.x;
+            block[3 * c + 1][at] = v.y;
+            block[3 * c + 2][at] = v.z;
+        }
+        for (c, v) in scalars.into_iter().enumerate() {
+            block[21 + c][at] = v;
         }
     }
 }
@@ -172,33 +178,8 @@ fn sphere_block<const W: usize>(
             let (sh, ro) = (slot.hist.shear, slot.hist.roll);
             cols.put(
                 touching.len(),
-                [
-                    d.x,
-                    d.y,
-                    d.z,
-                    va.x,
-                    va.y,
-                    va.z,
-                    vb.x,
-                    vb.y,
-                    vb.z,
-                    wa.x,
-                    wa.y,
-                    wa.z,
-                    wb.x,
-                    wb.y,
-                    wb.z,
-                    sh.x,
-                    sh.y,
-                    sh.z,
-                    ro.x,
-                    ro.y,
-                    ro.z,
-                    r[a],
-                    r[b],
-                    slot.m_eff,
-                    slot.r_roll,
-                ],
+                [d, va, vb, wa, wb, sh, ro],
+                [r[a], r[b], slot.m_eff, slot.r_roll],
             );
             touching.push(p as u32);
         } else if slot.live {
@@ -238,54 +219,52 @@ fn group_of_spheres<const W: usize>(
     inp: &PairInputs,
     shares: &[Share],
 ) {
-    {
-        let d = lanes3::<W>(block, 0, at);
-        let (va, vb) = (lanes3::<W>(block, 3, at), lanes3::<W>(block, 6, at));
-        let (wa, wb) = (lanes3::<W>(block, 9, at), lanes3::<W>(block, 12, at));
-        let mut hist = HistoryLanes {
-            shear: lanes3::<W>(block, 15, at),
-            roll: lanes3::<W>(block, 18, at),
+    let d = lanes3::<W>(block, 0, at);
+    let (va, vb) = (lanes3::<W>(block, 3, at), lanes3::<W>(block, 6, at));
+    let (wa, wb) = (lanes3::<W>(block, 9, at), lanes3::<W>(block, 12, at));
+    let mut hist = HistoryLanes {
+        shear: lanes3::<W>(block, 15, at),
+        roll: lanes3::<W>(block, 18, at),
+    };
+    let (ra, rb) = (lanes::<W>(block, 21, at), lanes::<W>(block, 22, at));
+    // contact_sphere_sphere, and the arms as the general pass forms them.
+    let dist = d.length_squared().sqrt();
+    let normal = d.scale(F::splat(1.0) / dist);
+    let depth = (ra + rb) - dist;
+    let arm_a = normal.scale(ra - F::splat(0.5) * depth);
+    let arm_b = arm_a - d;
+    let vrel = (vb + wb.cross(arm_b)) - (va + wa.cross(arm_a));
+    let kin = KinematicsLanes {
+        normal,
+        depth,
+        vrel,
+        wrel: wb - wa,
+        m_eff: lanes::<W>(block, 23, at),
+        r_roll: lanes::<W>(block, 24, at),
+    };
+    let f = inp.law.evaluate_lanes(&kin, inp.dt, &mut hist);
+    let ta = -arm_a.cross(f.force) - f.moment;
+    let tb = arm_b.cross(f.force) + f.moment;
+    for (l, &p) in group.iter().enumerate() {
+        let p = p as usize;
+        let s = &mut slots[p];
+        s.live = true;
+        s.hist = ContactHistory {
+            shear: hist.shear.lane(l),
+            roll: hist.roll.lane(l),
         };
-        let (ra, rb) = (lanes::<W>(block, 21, at), lanes::<W>(block, 22, at));
-        // contact_sphere_sphere, and the arms as the general pass forms them.
-        let dist = d.length_squared().sqrt();
-        let normal = d.scale(F::splat(1.0) / dist);
-        let depth = (ra + rb) - dist;
-        let arm_a = normal.scale(ra - F::splat(0.5) * depth);
-        let arm_b = arm_a - d;
-        let vrel = (vb + wb.cross(arm_b)) - (va + wa.cross(arm_a));
-        let kin = KinematicsLanes {
-            normal,
-            depth,
-            vrel,
-            wrel: wb - wa,
-            m_eff: lanes::<W>(block, 23, at),
-            r_roll: lanes::<W>(block, 24, at),
-        };
-        let f = inp.law.evaluate_lanes(&kin, inp.dt, &mut hist);
-        let ta = -arm_a.cross(f.force) - f.moment;
-        let tb = arm_b.cross(f.force) + f.moment;
-        for (l, &p) in group.iter().enumerate() {
-            let p = p as usize;
-            let s = &mut slots[p];
-            s.live = true;
-            s.hist = ContactHistory {
-                shear: hist.shear.lane(l),
-                roll: hist.roll.lane(l),
-            };
-            let force = f.force.lane(l);
-            // SAFETY: these shares are this pair's, written by this task only (`Share`).
-            unsafe {
-                shares[s.at_a as usize].store(-force, ta.lane(l));
-                shares[s.at_b as usize].store(force, tb.lane(l));
-            }
-            outs[p] = PairOut {
-                force,
-                fn_: f.fn_.0[l],
-                depth: depth.0[l],
-                branch: arm_a.lane(l),
-                branch_b: arm_b.lane(l),
-            };
+        let force = f.force.lane(l);
+        // SAFETY: these shares are this pair's, written by this task only (`Share`).
+        unsafe {
+            shares[s.at_a as usize].store(-force, ta.lane(l));
+            shares[s.at_b as usize].store(force, tb.lane(l));
         }
+        outs[p] = PairOut {
+            force,
+            fn_: f.fn_.0[l],
+            depth: depth.0[l],
+            branch: arm_a.lane(l),
+            branch_b: arm_b.lane(l),
+        };
     }
 }
