@@ -131,6 +131,42 @@ fn drift_one(
 /// angular velocity follows the new orientation at the same angular momentum). In parallel
 /// over one contiguous block of grains per thread.
 pub fn kick_drift(s: &mut GrainState, kicks: &[Kick], h: f64, dt: f64) {
+    in_blocks(s, kicks, |mut b| {
+        for j in 0..b.x.len() {
+            kick_drift_one(&mut b, j, h, dt);
+        }
+    });
+}
+
+/// A contiguous block of grains: what the kick and drift change, and what they read.
+pub(crate) struct Block<'a> {
+    pub x: &'a mut [DVec3],
+    pub q: &'a mut [DQuat],
+    pub v: &'a mut [DVec3],
+    pub w: &'a mut [DVec3],
+    pub odo: &'a mut [Odometer],
+    pub force: &'a [DVec3],
+    pub torque: &'a [DVec3],
+    pub inertia: &'a [DVec3],
+    pub kicks: &'a [Kick],
+}
+
+/// [`kick_drift`] of grain `j` of a block.
+#[inline]
+pub(crate) fn kick_drift_one(b: &mut Block, j: usize, h: f64, dt: f64) {
+    let g = Grain {
+        x: &mut b.x[j],
+        q: &mut b.q[j],
+        v: &mut b.v[j],
+        w: &mut b.w[j],
+        odo: &mut b.odo[j],
+    };
+    kick_drift_grain(g, b.force[j], b.torque[j], b.kicks[j], b.inertia[j], h, dt);
+}
+
+/// `each` on one contiguous [`Block`] of the grains per thread, in parallel (on the calling
+/// thread below [`PARALLEL_MIN`] grains).
+pub(crate) fn in_blocks(s: &mut GrainState, kicks: &[Kick], each: impl Fn(Block) + Sync) {
     let n = s.len();
     assert_eq!(kicks.len(), n, "one kick per grain");
     let GrainState {
@@ -146,28 +182,27 @@ pub fn kick_drift(s: &mut GrainState, kicks: &[Kick], h: f64, dt: f64) {
     } = s;
     let (force, torque, inertia) = (&force[..], &torque[..], &inertia[..]);
     let block = |k0: usize,
-                 x: &mut [DVec3],
-                 q: &mut [DQuat],
-                 v: &mut [DVec3],
-                 w: &mut [DVec3],
-                 odo: &mut [Odometer]| {
+                 x: &'_ mut [DVec3],
+                 q: &'_ mut [DQuat],
+                 v: &'_ mut [DVec3],
+                 w: &'_ mut [DVec3],
+                 odo: &'_ mut [Odometer]| {
         let len = x.len();
-        let (f, t) = (&force[k0..k0 + len], &torque[k0..k0 + len]);
-        let (i, kick) = (&inertia[k0..k0 + len], &kicks[k0..k0 + len]);
         assert!(q.len() == len && v.len() == len && w.len() == len && odo.len() == len);
-        for j in 0..len {
-            let g = Grain {
-                x: &mut x[j],
-                q: &mut q[j],
-                v: &mut v[j],
-                w: &mut w[j],
-                odo: &mut odo[j],
-            };
-            kick_drift_grain(g, f[j], t[j], kick[j], i[j], h, dt);
-        }
+        each(Block {
+            x,
+            q,
+            v,
+            w,
+            odo,
+            force: &force[k0..][..len],
+            torque: &torque[k0..][..len],
+            inertia: &inertia[k0..][..len],
+            kicks: &kicks[k0..][..len],
+        });
     };
     if n < PARALLEL_MIN {
-        block(
+        return block(
             0,
             position,
             orientation,
@@ -175,7 +210,6 @@ pub fn kick_drift(s: &mut GrainState, kicks: &[Kick], h: f64, dt: f64) {
             angular_velocity,
             odometer,
         );
-        return;
     }
     let chunk = n.div_ceil(rayon::current_num_threads().max(1));
     position

@@ -10,11 +10,9 @@
 //! pass ([`super::sphere_pairs`]).
 
 use super::GrainState;
-use super::integrate::{Grain, Kick, PARALLEL_MIN, cos_series, kick_drift_grain, sin_series};
+use super::integrate::{Block, Kick, cos_series, in_blocks, kick_drift_one, sin_series};
 use super::lanes::{F, V3};
-use crate::geometry::narrow::Odometer;
 use glam::{DQuat, DVec3};
-use rayon::prelude::*;
 
 /// [`super::integrate::kick_drift`] for grains that are all isotropic (`per_inertia > 0` in
 /// every [`Kick`]; a group with a lane that is not is done by the scalar code), `lanes` at a
@@ -27,103 +25,40 @@ pub(crate) fn kick_drift_spheres(
     dt: f64,
     lanes: usize,
 ) {
-    let n = s.len();
-    assert_eq!(kicks.len(), n, "one kick per grain");
-    let GrainState {
-        position,
-        orientation,
-        velocity,
-        angular_velocity,
-        odometer,
-        force,
-        torque,
-        inertia,
-        ..
-    } = s;
-    let fixed = Fixed {
-        force,
-        torque,
-        inertia,
-        kicks,
-        h,
-        dt,
-        lanes,
-    };
-    if n < PARALLEL_MIN {
-        let m = Moving {
-            x: position,
-            q: orientation,
-            v: velocity,
-            w: angular_velocity,
-            odo: odometer,
-        };
-        return widest(0, m, &fixed);
-    }
-    let chunk = n.div_ceil(rayon::current_num_threads().max(1));
-    position
-        .par_chunks_mut(chunk)
-        .zip(orientation.par_chunks_mut(chunk))
-        .zip(velocity.par_chunks_mut(chunk))
-        .zip(angular_velocity.par_chunks_mut(chunk))
-        .zip(odometer.par_chunks_mut(chunk))
-        .enumerate()
-        .for_each(|(c, ((((x, q), v), w), odo))| {
-            widest(c * chunk, Moving { x, q, v, w, odo }, &fixed)
-        });
+    in_blocks(s, kicks, |b| match lanes {
+        2 => block::<2>(b, h, dt),
+        4 => block::<4>(b, h, dt),
+        8 => block::<8>(b, h, dt),
+        _ => widest(b, h, dt),
+    });
 }
 
-/// What the kick and drift read.
-struct Fixed<'a> {
-    force: &'a [DVec3],
-    torque: &'a [DVec3],
-    inertia: &'a [DVec3],
-    kicks: &'a [Kick],
-    h: f64,
-    dt: f64,
-    lanes: usize,
-}
-
-/// A block of grains' moving state, from grain `k0` on.
-struct Moving<'a> {
-    x: &'a mut [DVec3],
-    q: &'a mut [DQuat],
-    v: &'a mut [DVec3],
-    w: &'a mut [DVec3],
-    odo: &'a mut [Odometer],
-}
-
-/// The block at the widest lanes this processor has (or at `f.lanes`).
-fn widest(k0: usize, m: Moving, f: &Fixed) {
-    match f.lanes {
-        2 => return block::<2>(k0, m, f),
-        4 => return block::<4>(k0, m, f),
-        8 => return block::<8>(k0, m, f),
-        _ => {}
-    }
+/// The block at the widest lanes this processor has.
+fn widest(b: Block, h: f64, dt: f64) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor has AVX-512F, the only feature the function enables.
-            return unsafe { block_avx512(k0, m, f) };
+            return unsafe { block_avx512(b, h, dt) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, the only feature the function enables.
-            return unsafe { block_avx2(k0, m, f) };
+            return unsafe { block_avx2(b, h, dt) };
         }
     }
-    block::<2>(k0, m, f);
+    block::<2>(b, h, dt);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn block_avx512(k0: usize, m: Moving, f: &Fixed) {
-    block::<8>(k0, m, f);
+fn block_avx512(b: Block, h: f64, dt: f64) {
+    block::<8>(b, h, dt);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn block_avx2(k0: usize, m: Moving, f: &Fixed) {
-    block::<4>(k0, m, f);
+fn block_avx2(b: Block, h: f64, dt: f64) {
+    block::<4>(b, h, dt);
 }
 
 /// Lanes of `v[j ..]`.
@@ -147,53 +82,31 @@ fn store3<const W: usize>(v: &mut [DVec3], j: usize, lanes: V3<W>) {
 /// The grains of the block, `W` at a time; the remainder and the groups out of the lanes'
 /// range by the scalar code.
 #[inline(always)]
-fn block<const W: usize>(k0: usize, m: Moving, f: &Fixed) {
-    let len = m.x.len();
-    let force = &f.force[k0..][..len];
-    let torque = &f.torque[k0..][..len];
-    let inertia = &f.inertia[k0..][..len];
-    let kicks = &f.kicks[k0..][..len];
-    let scalar = |j: usize, m: &mut Moving| {
-        let g = Grain {
-            x: &mut m.x[j],
-            q: &mut m.q[j],
-            v: &mut m.v[j],
-            w: &mut m.w[j],
-            odo: &mut m.odo[j],
-        };
-        kick_drift_grain(g, force[j], torque[j], kicks[j], inertia[j], f.h, f.dt);
-    };
-    let mut m = m;
+fn block<const W: usize>(mut b: Block, h: f64, dt: f64) {
+    let len = b.x.len();
     let groups = len / W * W;
     for j in (0..groups).step_by(W) {
-        if !group::<W>(j, &mut m, force, torque, kicks, f.dt) {
+        if !group::<W>(j, &mut b, dt) {
             for jj in j..j + W {
-                scalar(jj, &mut m);
+                kick_drift_one(&mut b, jj, h, dt);
             }
         }
     }
     for j in groups..len {
-        scalar(j, &mut m);
+        kick_drift_one(&mut b, j, h, dt);
     }
 }
 
 /// Grains `j .. j + W` of the block, unless some lane is out of range (then nothing is
 /// written and it says so).
 #[inline(always)]
-fn group<const W: usize>(
-    j: usize,
-    m: &mut Moving,
-    force: &[DVec3],
-    torque: &[DVec3],
-    kicks: &[Kick],
-    dt: f64,
-) -> bool {
-    let kick: &[Kick; W] = kicks[j..j + W].try_into().expect("W grains");
+fn group<const W: usize>(j: usize, m: &mut Block, dt: f64) -> bool {
+    let kick: &[Kick; W] = m.kicks[j..j + W].try_into().expect("W grains");
     let per_mass = F::<W>(std::array::from_fn(|l| kick[l].per_mass));
     let per_inertia = F::<W>(std::array::from_fn(|l| kick[l].per_inertia));
     let dt_ = F::splat(dt);
-    let v = load3::<W>(m.v, j) + load3::<W>(force, j).scale(per_mass);
-    let w = load3::<W>(m.w, j) + load3::<W>(torque, j).scale(per_inertia);
+    let v = load3::<W>(m.v, j) + load3::<W>(m.force, j).scale(per_mass);
+    let w = load3::<W>(m.w, j) + load3::<W>(m.torque, j).scale(per_inertia);
     // The rotation by w dt (integrate::rotation_by) and its product with q.
     let angle = w.length_squared().sqrt() * dt_;
     let a = F::splat(0.5) * angle;
