@@ -77,6 +77,12 @@ impl DemSystem {
             self.wall_contacts[k as usize * stride + w as usize].hist = h;
             self.wall_live[k as usize * stride + w as usize] = true;
         }
+        if n == 0 && !saved.pairs.is_empty() {
+            return Err(DemError::State(format!(
+                "saved contact history has {} grain pairs, but the system has no grains",
+                saved.pairs.len()
+            )));
+        }
         let mut slots: Vec<PairSlot> = saved
             .pairs
             .iter()
@@ -106,6 +112,10 @@ impl DemSystem {
             ));
         }
         self.contacts.slots = slots;
+        // The restored slots have no grain indices or shares yet: the next force evaluation
+        // must rebuild (merging them by key) before any pair pass runs, which an empty
+        // record of travel forces.
+        self.travel_at_build.clear();
         Ok(())
     }
 }

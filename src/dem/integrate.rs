@@ -43,8 +43,9 @@ pub fn angular_velocity(q: DQuat, inertia: DVec3, l: DVec3) -> DVec3 {
 pub const PARALLEL_MIN: usize = 1024;
 
 /// A grain's half-kick factors for a half step `h` (s): `h / m` (s/kg) and, for isotropic
-/// inertia (spheres), `h / I` (s/(kg m^2)), else 0. Computed once per time step instead of two
-/// divisions per grain and half kick; the products are the same bits.
+/// inertia (spheres), `h / I` (s/(kg m^2)), else 0 (unused: the kick of an anisotropic grain
+/// goes through its body frame). Computed once per time step instead of two divisions per
+/// grain and half kick; the products are the same bits.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Kick {
     pub per_mass: f64,
@@ -90,7 +91,7 @@ fn kick_one(
     h: f64,
 ) {
     *v += f * kick.per_mass;
-    if kick.per_inertia > 0.0 {
+    if i.x == i.y && i.y == i.z {
         *w += t * kick.per_inertia;
     } else {
         // `L += T h` at fixed orientation changes `w = R I^-1 R^T L` by `R I^-1 R^T T h`: two
@@ -126,8 +127,8 @@ fn drift_one(
 }
 
 /// The first half of a step, in one pass per grain: half kick by `h` (`v += F/m h`,
-/// `L += T h`, with the factors `kicks` of [`kicks`] for `h`) with the forces held in the
-/// state, then drift over `dt` (positions, orientations by the free rotation, odometers; the
+/// `L += T h`, with the factors `kicks` that [`kicks`] made for this same `h`: others give a
+/// wrong kick) with the forces held in the state, then drift over `dt` (positions, orientations by the free rotation, odometers; the
 /// angular velocity follows the new orientation at the same angular momentum). In parallel
 /// over one contiguous block of grains per thread.
 pub fn kick_drift(s: &mut GrainState, kicks: &[Kick], h: f64, dt: f64) {

@@ -23,9 +23,10 @@
 //! (module `sphere_pairs`, with the contact law over lanes, of which [`ContactLaw::evaluate`]
 //! is the `W = 1` case) and the kick-drift moves `W` grains at a time (`sphere_motion`); `W`
 //! is 8 with AVX-512, 4 with AVX2, 2 otherwise, chosen at run time. The lanes compute the
-//! scalar code's operations in its order (no fused multiply-adds), so the results are the
-//! same bits as the general passes' at any width and with any of these instruction sets
-//! (tested).
+//! scalar code's operations in its order (no fused multiply-adds, every operation correctly
+//! rounded), so the results are the same bits as the general passes' at any width. The tests
+//! compare them at the width chosen at run time and at 2, 4 and 8 lanes of baseline code;
+//! the AVX2 build of the passes runs only where AVX-512 is missing.
 //!
 //! Units: SI (m, kg, s, N, N m). World frame for every vector stored per grain; body frames
 //! only inside the narrow phase and Euler's equations.

@@ -115,14 +115,6 @@ const ROWS: usize = 8;
 const COLUMNS: usize = 25;
 
 impl Columns {
-    /// Room for `pairs` rows, allocating only to grow.
-    fn reserve(&mut self, pairs: usize) {
-        let blocks = pairs.div_ceil(ROWS);
-        if blocks > self.0.len() {
-            self.0.resize(blocks, [[0.0; ROWS]; COLUMNS]);
-        }
-    }
-
     /// Row `row`: the vectors' components in columns 0-20, then the scalars.
     #[inline(always)]
     fn put(&mut self, row: usize, vectors: [DVec3; 7], scalars: [f64; 4]) {
@@ -166,13 +158,21 @@ fn sphere_block<const W: usize>(
     let r = inp.sphere_r;
     let (touching, cols) = (&mut sc.touching, &mut sc.columns);
     touching.clear();
-    cols.reserve(slots.len());
+    // A row for every candidate, allocated once: 200 bytes per candidate pair, beside the
+    // 248 of its slot. Growing the rows as pairs come to touch was measured 10 % slower (the
+    // check in the copy loop).
+    if cols.0.len() < slots.len().div_ceil(ROWS) {
+        cols.0
+            .resize(slots.len().div_ceil(ROWS), [[0.0; ROWS]; COLUMNS]);
+    }
     for (p, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
         let (a, b) = (slot.a as usize, slot.b as usize);
         let d = (st.position[b] + inp.shifts.get(slot.image)) - st.position[a];
         let dist2 = d.length_squared();
         let reach = r[a] + r[b];
-        if dist2 < reach * reach && dist2 != 0.0 {
+        // The general pass's test, written the same way so that a NaN position (a blown-up
+        // step) touches there and here alike.
+        if !(dist2 >= reach * reach || dist2 == 0.0) {
             let (va, vb) = (st.velocity[a], st.velocity[b]);
             let (wa, wb) = (st.angular_velocity[a], st.angular_velocity[b]);
             let (sh, ro) = (slot.hist.shear, slot.hist.roll);

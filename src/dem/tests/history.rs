@@ -134,3 +134,19 @@ fn rolling_resistance_decelerates_a_rolling_sphere() {
     let slip = sys.state().velocity[0].x - sys.state().angular_velocity[0].y * r;
     assert!(slip.abs() < 1e-3 * v2, "slip {slip}");
 }
+
+/// Saved pairs cannot be restored into a system without grains: a clear error, not a pair
+/// pass over pairs that name no grain.
+#[test]
+fn pair_history_is_refused_by_a_system_without_grains() {
+    let sys = loaded_pair(open_box(0.01), DVec3::ZERO, DVec3::ZERO, 1e-4, false);
+    let saved = sys.saved_contacts();
+    assert!(!saved.pairs.is_empty());
+    let empty = DemSystem::new(*sys.config(), sys.library().clone(), &[], vec![]);
+    let e = empty
+        .unwrap()
+        .restore_contacts(&saved)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no grains"), "{e}");
+}

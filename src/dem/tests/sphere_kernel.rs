@@ -32,9 +32,13 @@ fn sphere_bed(per_side: u64) -> DemSystem {
         let s = lib.add_sphere(r).unwrap();
         let x = DVec3::new(ix as f64 + 0.5, iy as f64 + 0.5, iz as f64 + 0.6) * pitch
             + random_unit(&mut rng) * 1e-5;
+        // Every 37th sphere spins so fast (half a rotation angle of 1.5e-2 rad per step) that
+        // the SIMD kick-drift hands its group to the scalar code (20,000 groups of the
+        // 100-sphere run, counted once).
+        let spin = if k % 37 == 5 { 1e5 } else { 300.0 };
         grains.push(GrainInit {
             velocity: random_unit(&mut rng) * rng.random::<f64>(),
-            angular_velocity: random_unit(&mut rng) * 300.0,
+            angular_velocity: random_unit(&mut rng) * spin,
             // Ids not in index order, to exercise the key orientation.
             ..GrainInit::at_rest(5000 - 3 * k, s, x, 2650.0)
         });
@@ -157,10 +161,12 @@ fn the_simd_pair_pass_gives_the_general_passes_bits() {
     }
 }
 
-/// 1,024 spheres, enough for the pair pass to split into tasks.
+/// 1,024 spheres, enough for the passes to split into tasks: the SIMD passes on one and on
+/// two threads give the general passes' bits.
 #[test]
 fn the_simd_pair_pass_gives_the_same_bits_on_one_and_two_threads() {
-    let one = run(16, 0, 1, 3000);
-    assert!(one.touching > 100_000, "{}", one.touching);
-    assert!(one == run(16, 0, 2, 3000));
+    let general = run(16, 1, 1, 3000);
+    assert!(general.touching > 100_000, "{}", general.touching);
+    assert!(run(16, 0, 1, 3000) == general, "one thread differs");
+    assert!(run(16, 0, 2, 3000) == general, "two threads differ");
 }
