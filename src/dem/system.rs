@@ -414,16 +414,21 @@ impl DemSystem {
             kicks(&self.state, h, &mut self.kicks);
             self.kicks_for = h;
         }
-        if self.has_blocks || self.sphere_lanes == 1 {
-            kick_drift(&mut self.state, &self.kicks, h, dt);
-        } else {
-            kick_drift_spheres(&mut self.state, &self.kicks, h, dt, self.sphere_lanes);
+        match self.simd_spheres() {
+            Some(lanes) => kick_drift_spheres(&mut self.state, &self.kicks, h, dt, lanes),
+            None => kick_drift(&mut self.state, &self.kicks, h, dt),
         }
         self.time += dt;
         let t = self.time;
         self.walls.iter_mut().for_each(|w| w.advance(t, dt));
         self.compute_forces(dt, Some(h));
         self.steps += 1;
+    }
+
+    /// The lanes of the SIMD sphere passes (see `sphere_lanes`), or `None` for the general
+    /// passes (a system with blocks, or a test asking for them).
+    fn simd_spheres(&self) -> Option<usize> {
+        (!self.has_blocks && self.sphere_lanes != 1).then_some(self.sphere_lanes)
     }
 
     /// Advances `n` steps.
@@ -467,12 +472,11 @@ impl DemSystem {
             law: &self.config.law,
             dt: dt_hist,
         };
-        if self.has_blocks || self.sphere_lanes == 1 {
-            self.contacts.compute(&inputs, &mut self.pair_scratch);
-        } else {
-            let lanes = self.sphere_lanes;
-            self.contacts
-                .compute_spheres(&inputs, &mut self.pair_scratch, lanes);
+        match self.simd_spheres() {
+            Some(lanes) => self
+                .contacts
+                .compute_spheres(&inputs, &mut self.pair_scratch, lanes),
+            None => self.contacts.compute(&inputs, &mut self.pair_scratch),
         }
         self.gather(dt_hist, kick);
     }
