@@ -138,10 +138,6 @@ impl Clone for Share {
 pub(crate) struct PairScratch {
     pub overlap: OverlapScratch,
     pub stats: NarrowStats,
-    /// The touching pairs of the task's block ([`ContactList::compute_spheres`]).
-    pub touching: Vec<u32>,
-    /// Their inputs, a column per scalar ([`ContactList::compute_spheres`]).
-    pub columns: super::sphere_pairs::Columns,
 }
 
 /// The persistent grain-grain contact list.
@@ -154,6 +150,13 @@ pub(crate) struct ContactList {
     pub csr: Vec<(u32, bool)>,
     /// `shares[e]`: what the pair of `csr[e]` does to its grain this step.
     pub shares: Vec<Share>,
+    /// The pairs as rows, for a system of spheres ([`super::sphere_pairs`]).
+    pub rows: Vec<super::sphere_pairs::PairRows>,
+    /// Whether the rows are in use: then they, not the slots, hold the history, and the
+    /// results are theirs, not `out`'s.
+    pub rows_live: bool,
+    /// Row of each pair (slot order) while the rows are in use.
+    pub row_of: Vec<u32>,
     spare: Vec<PairSlot>,
     cursor: Vec<u32>,
 }
@@ -176,7 +179,9 @@ impl ContactList {
     /// Replaces the candidate pairs with `pairs` (grid order), carrying the state of pairs
     /// that were already candidates. Allocation-free once buffers have grown.
     /// `sphere_r`: sphere radius per grain (m), 0 for a block.
+    /// The rows are given up (their history taken back into the slots first).
     pub fn rebuild(&mut self, pairs: &[CandidatePair], state: &GrainState, sphere_r: &[f64]) {
+        self.rows_to_slots();
         self.spare.clear();
         for p in pairs {
             let (mut a, mut b, mut image) = (p.i, p.j, p.image);

@@ -41,8 +41,9 @@ impl DemSystem {
             .contacts
             .slots
             .iter()
-            .filter(|s| !is_zero(&s.hist))
-            .map(|s| (s.key, s.hist))
+            .enumerate()
+            .map(|(p, s)| (s.key, self.contacts.history(p)))
+            .filter(|(_, h)| !is_zero(h))
             .collect();
         let stride = self.walls.len().max(1);
         let walls = self
@@ -112,6 +113,7 @@ impl DemSystem {
             ));
         }
         self.contacts.slots = slots;
+        self.contacts.rows_live = false;
         // The restored slots have no grain indices or shares yet: the next force evaluation
         // must rebuild (merging them by key) before any pair pass runs, which an empty
         // record of travel forces.

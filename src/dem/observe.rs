@@ -15,9 +15,11 @@ impl DemSystem {
         let l = &self.config.law;
         let wl = self.config.wall_law.as_ref().unwrap_or(l);
         let mut e = 0.0;
-        for (s, o) in self.contacts.slots.iter().zip(&self.contacts.out) {
+        for p in 0..self.contacts.slots.len() {
+            let o = self.contacts.output(p);
             if o.depth > 0.0 {
-                e += 0.5 * l.kn * o.depth * o.depth + 0.5 * l.ks * s.hist.shear.length_squared();
+                let shear = self.contacts.history(p).shear;
+                e += 0.5 * l.kn * o.depth * o.depth + 0.5 * l.ks * shear.length_squared();
             }
         }
         for wc in &self.wall_contacts {
@@ -35,7 +37,8 @@ impl DemSystem {
         self.contacts
             .slots
             .iter()
-            .zip(&self.contacts.out)
+            .enumerate()
+            .map(|(p, s)| (s, self.contacts.output(p)))
             .filter(|(_, o)| o.depth > 0.0)
             .map(|(s, o)| ContactView {
                 key: s.key,

@@ -1,270 +1,447 @@
-//! The pair pass of a system of spheres only: SIMD over contacts.
+//! The pair pass of a system of spheres only: SIMD over candidate pairs, stored as rows.
 //!
-//! Each task takes a contiguous block of candidate pairs, as the general pass does, in two
-//! sweeps:
-//! 1. the distance test of every pair; the touching ones are listed, their inputs (centre
-//!    offset, velocities, spins, history) copied into [`Columns`], and a pair that came
-//!    apart has its history, output and shares cleared (as in the general pass);
-//! 2. the touching pairs in groups of `W` ([`super::lanes`]): each input loaded as `W`
-//!    contiguous values, the contact point and relative velocity computed and the contact
-//!    law evaluated for the `W` at once ([`ContactLaw::evaluate_lanes`]), and the results
-//!    stored into the pairs' slots, outputs and shares.
+//! For such a system the candidate pairs also live in [`PairRows`], blocks of 8 pairs (in
+//! slot order) holding, one column per scalar: the grain indices, the pair's constants (the
+//! periodic shift of `b`, the radii, the effective mass and the rolling radius), its contact
+//! history, and its results of the last evaluation. While the rows are in use they hold the
+//! history, and the slots' copy is brought up to date only at a rebuild
+//! ([`ContactList::rebuild`]) or when the rows are given up ([`ContactList::use_rows`]).
+//!
+//! The pass takes `W` consecutive pairs at a time ([`super::lanes`]): the distance test of
+//! all `W`, then, unless none touches, their contact point, relative velocity and contact law
+//! at once ([`ContactLaw::evaluate_lanes`]), and the results stored as whole columns, zero
+//! where a pair does not touch. No list of touching pairs is made and nothing is copied:
+//! only the grains' positions, velocities and spins are loaded lane by lane. The grains then
+//! sum their pairs' forces from the rows, in the same (CSR) order as from the shares of the
+//! general pass ([`ContactList::pair_sums`]).
 //!
 //! Every lane computes the operations of the general pass (`contact_sphere_sphere`, the
 //! relative velocity, [`ContactLaw::evaluate`], the shares' torques) in the same order, so
-//! both passes give the same bits (tested), whatever `W`. `W` is chosen at run time from the
-//! instruction set: 8 lanes with AVX-512, 4 with AVX2, 2 otherwise (SSE2, the x86-64
-//! baseline); the law runs at that width, while the gathers and scatters stay scalar loads and
-//! stores.
+//! both passes give the same bits (tested), whatever `W`. The inputs of a pair that does not
+//! touch are zeroed before the law, so that its lane never asks for the Coulomb or the rolling
+//! cap. `W` is chosen at run time from the instruction set: 8 lanes with AVX-512, 4 with AVX2,
+//! 2 otherwise (SSE2, the x86-64 baseline).
 
-use super::contacts::{ContactList, PairInputs, PairOut, PairScratch, PairSlot, Share};
-use super::lanes::{F, V3};
-use super::law::{ContactHistory, HistoryLanes, KinematicsLanes};
+use super::GrainState;
+use super::contacts::{ContactList, PairInputs, PairOut, PairSlot, Share};
+use super::lanes::{F, M, V3};
+use super::law::{ContactHistory, ContactLaw, HistoryLanes, KinematicsLanes};
+use crate::domain::ImageShifts;
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// Pairs per block of [`PairRows`]: the widest lanes.
+pub(crate) const ROWS: usize = 8;
+
+/// Pairs per run of the row order ([`ContactList::use_rows`]).
+const REGION: usize = 256;
+
+/// Three columns: the components of a vector.
+type Col3 = [[f64; ROWS]; 3];
+
+/// Eight candidate pairs of spheres, one column per scalar (see the module doc). A row past
+/// the last pair has `a = b = 0` and a zero shift, so its distance is 0: it never touches.
+#[repr(C, align(64))]
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PairRows {
+    pub a: [u32; ROWS],
+    pub b: [u32; ROWS],
+    /// The pairs' shares ([`Share`]) of `a` and of `b`.
+    at_a: [u32; ROWS],
+    at_b: [u32; ROWS],
+    /// Rows that are pairs (8 but in the last block).
+    len: usize,
+    /// The rows' pairs (slot order), and whether each may hold non-zero history or results
+    /// (a pair that stays apart with this false costs its distance test only, no writes).
+    slot: [u32; ROWS],
+    live: [bool; ROWS],
+    /// Periodic shift of `b` (m).
+    shift: Col3,
+    /// Radii (m), effective mass (kg), rolling radius (m).
+    ra: [f64; ROWS],
+    rb: [f64; ROWS],
+    m_eff: [f64; ROWS],
+    r_roll: [f64; ROWS],
+    /// Shear displacement (m) and rolling moment (N m).
+    shear: Col3,
+    roll: Col3,
+    /// Force on `b` (N).
+    force: Col3,
+    /// Contact point from the centre of `a` and of `b` (m); signed normal force (N), depth (m).
+    arm_a: Col3,
+    arm_b: Col3,
+    fn_: [f64; ROWS],
+    depth: [f64; ROWS],
+}
+
+#[inline(always)]
+fn get3(c: &Col3, r: usize) -> DVec3 {
+    DVec3::new(c[0][r], c[1][r], c[2][r])
+}
+
+#[inline(always)]
+fn put3(c: &mut Col3, r: usize, v: DVec3) {
+    c[0][r] = v.x;
+    c[1][r] = v.y;
+    c[2][r] = v.z;
+}
+
 impl ContactList {
-    /// [`ContactList::compute`] for a system whose grains are all spheres (`inp.sphere_r`
-    /// positive for every grain), `lanes` at a time: 0 for the widest this processor runs
-    /// fast; 2, 4 or 8 for that width in baseline code (for tests: any width gives the same
-    /// bits).
-    pub fn compute_spheres(&mut self, inp: &PairInputs, scratch: &mut [PairScratch], lanes: usize) {
-        let n = self.slots.len();
+    /// Puts the candidate pairs into rows (`on`: the SIMD sphere pass runs next), or takes
+    /// their history back into the slots (`on` false: the general pass runs next). Nothing
+    /// happens when the rows already are as asked.
+    pub fn use_rows(
+        &mut self,
+        on: bool,
+        state: &GrainState,
+        sphere_r: &[f64],
+        shifts: &ImageShifts,
+    ) {
+        if on == self.rows_live {
+            return;
+        }
+        if !on {
+            self.rows_to_slots();
+            return;
+        }
+        // In each run of REGION pairs, those that touch now take the first rows and those
+        // apart the rest (each in slot order): contacts last for many steps, so most groups
+        // of lanes then stay all touching or all apart, and a group all apart costs its
+        // distance test only. Runs, not the whole list, so that a task's rows stay its slots
+        // (those of nearby grains): the shares it writes are mostly the ones its own gather
+        // reads, and the work spreads evenly over tasks. The order does not change a bit of
+        // the results, only which pairs share a group.
+        let x = &state.position;
+        let touches = |s: &PairSlot| {
+            let d = (x[s.b as usize] + shifts.get(s.image)) - x[s.a as usize];
+            let reach = sphere_r[s.a as usize] + sphere_r[s.b as usize];
+            d.length_squared() < reach * reach
+        };
+        self.row_of.clear();
+        for (run, slots) in self.slots.chunks(REGION).enumerate() {
+            let first = run * REGION;
+            let mut next = [first, first + slots.iter().filter(|s| touches(s)).count()];
+            for s in slots {
+                let group = usize::from(!touches(s));
+                self.row_of.push(next[group] as u32);
+                next[group] += 1;
+            }
+        }
+        self.rows.clear();
+        self.rows
+            .resize(self.slots.len().div_ceil(ROWS), PairRows::default());
+        for (p, s) in self.slots.iter().enumerate() {
+            let q = self.row_of[p] as usize;
+            let (rows, r) = (&mut self.rows[q / ROWS], q % ROWS);
+            rows.slot[r] = p as u32;
+            rows.a[r] = s.a;
+            rows.b[r] = s.b;
+            rows.at_a[r] = s.at_a;
+            rows.at_b[r] = s.at_b;
+            rows.len = rows.len.max(r + 1);
+            rows.live[r] = true;
+            put3(&mut rows.shift, r, shifts.get(s.image));
+            rows.ra[r] = sphere_r[s.a as usize];
+            rows.rb[r] = sphere_r[s.b as usize];
+            rows.m_eff[r] = s.m_eff;
+            rows.r_roll[r] = s.r_roll;
+            put3(&mut rows.shear, r, s.hist.shear);
+            put3(&mut rows.roll, r, s.hist.roll);
+        }
+        self.rows_live = true;
+    }
+
+    /// Row of pair `p` (slot order): its block and its place in the block.
+    #[inline]
+    fn row(&self, p: usize) -> (&PairRows, usize) {
+        let q = self.row_of[p] as usize;
+        (&self.rows[q / ROWS], q % ROWS)
+    }
+
+    /// Brings the slots' history up to date from the rows and gives the rows up.
+    pub(crate) fn rows_to_slots(&mut self) {
+        if !self.rows_live {
+            return;
+        }
+        for p in 0..self.slots.len() {
+            self.slots[p].hist = self.history(p);
+        }
+        self.rows_live = false;
+    }
+
+    /// The history of pair `p` (slot order).
+    pub fn history(&self, p: usize) -> ContactHistory {
+        if !self.rows_live {
+            return self.slots[p].hist;
+        }
+        let (rows, r) = self.row(p);
+        ContactHistory {
+            shear: get3(&rows.shear, r),
+            roll: get3(&rows.roll, r),
+        }
+    }
+
+    /// What pair `p` did at the last evaluation.
+    pub fn output(&self, p: usize) -> PairOut {
+        if !self.rows_live {
+            return self.out[p];
+        }
+        let (rows, r) = self.row(p);
+        PairOut {
+            force: get3(&rows.force, r),
+            fn_: rows.fn_[r],
+            depth: rows.depth[r],
+            branch: get3(&rows.arm_a, r),
+            branch_b: get3(&rows.arm_b, r),
+        }
+    }
+
+    /// [`ContactList::compute`] for a system whose grains are all spheres, from the rows
+    /// ([`ContactList::use_rows`] first), in `tasks` contiguous runs of blocks, `lanes` pairs
+    /// at a time: 0 for the widest this processor runs fast; 2, 4 or 8 for that width in
+    /// baseline code (for tests: any width gives the same bits).
+    pub fn compute_spheres(&mut self, inp: &PairInputs, tasks: usize, lanes: usize) {
+        assert!(self.rows_live, "the sphere pass runs on rows (use_rows)");
+        let n = self.rows.len();
         if n == 0 {
             return;
         }
         let shares = &self.shares[..];
-        let chunk = n.div_ceil(scratch.len()).max(1);
-        let run = |slots: &mut [PairSlot], outs: &mut [PairOut], sc: &mut PairScratch| match lanes {
-            2 => sphere_block::<2>(slots, outs, inp, shares, sc),
-            4 => sphere_block::<4>(slots, outs, inp, shares, sc),
-            8 => sphere_block::<8>(slots, outs, inp, shares, sc),
-            _ => pairs_of_spheres(slots, outs, inp, shares, sc),
+        let run = |rows: &mut [PairRows]| match lanes {
+            2 => sphere_blocks::<2>(rows, inp, shares),
+            4 => sphere_blocks::<4>(rows, inp, shares),
+            8 => sphere_blocks::<8>(rows, inp, shares),
+            _ => widest(rows, inp, shares),
         };
-        if scratch.len() == 1 {
-            run(&mut self.slots, &mut self.out, &mut scratch[0]);
+        if tasks <= 1 {
+            run(&mut self.rows);
             return;
         }
-        self.slots
-            .par_chunks_mut(chunk)
-            .zip(self.out.par_chunks_mut(chunk))
-            .zip(scratch.par_iter_mut())
-            .for_each(|((slots, outs), sc)| run(slots, outs, sc));
+        self.rows.par_chunks_mut(n.div_ceil(tasks)).for_each(run);
     }
 }
 
-/// One task's block of pairs at the widest lanes this processor has.
-fn pairs_of_spheres(
-    slots: &mut [PairSlot],
-    outs: &mut [PairOut],
-    inp: &PairInputs,
-    shares: &[Share],
-    sc: &mut PairScratch,
-) {
+/// The blocks at the widest lanes this processor has.
+fn widest(rows: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor has AVX-512F, the only feature the function enables.
-            return unsafe { pairs_avx512(slots, outs, inp, shares, sc) };
+            return unsafe { blocks_avx512(rows, inp, shares) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, the only feature the function enables.
-            return unsafe { pairs_avx2(slots, outs, inp, shares, sc) };
+            return unsafe { blocks_avx2(rows, inp, shares) };
         }
     }
-    sphere_block::<2>(slots, outs, inp, shares, sc);
+    sphere_blocks::<2>(rows, inp, shares);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn pairs_avx512(
-    slots: &mut [PairSlot],
-    outs: &mut [PairOut],
-    inp: &PairInputs,
-    shares: &[Share],
-    sc: &mut PairScratch,
-) {
-    sphere_block::<8>(slots, outs, inp, shares, sc);
+fn blocks_avx512(rows: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
+    sphere_blocks::<8>(rows, inp, shares);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn pairs_avx2(
-    slots: &mut [PairSlot],
-    outs: &mut [PairOut],
-    inp: &PairInputs,
-    shares: &[Share],
-    sc: &mut PairScratch,
-) {
-    sphere_block::<4>(slots, outs, inp, shares, sc);
+fn blocks_avx2(rows: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
+    sphere_blocks::<4>(rows, inp, shares);
 }
 
-/// The inputs of a block's touching pairs, one column per scalar in blocks of 8 rows, so
-/// that a group of `W` pairs loads each input as `W` contiguous values: lanes assembled from
-/// scattered scalar stores just before a vector load would stall the load (a store-forwarding
-/// failure each).
-#[derive(Debug, Default, Clone)]
-pub(crate) struct Columns(Vec<[[f64; ROWS]; COLUMNS]>);
+/// The grains' vectors, all of one length, for lane-wise loads.
+struct Grains<'a> {
+    x: &'a [DVec3],
+    v: &'a [DVec3],
+    w: &'a [DVec3],
+}
 
-/// Rows per block of [`Columns`]: the widest lanes.
-const ROWS: usize = 8;
-
-/// The columns: the centre offset `d = x_b - x_a` (3), the velocities and spins of `a` and
-/// `b` (12), the shear and rolling history (6), the two radii, the effective mass and the
-/// rolling radius.
-const COLUMNS: usize = 25;
-
-impl Columns {
-    /// Row `row`: the vectors' components in columns 0-20, then the scalars.
+impl Grains<'_> {
+    /// Whether every index of the block is a grain.
     #[inline(always)]
-    fn put(&mut self, row: usize, vectors: [DVec3; 7], scalars: [f64; 4]) {
-        let (block, at) = (&mut self.0[row / ROWS], row % ROWS);
-        for (c, v) in vectors.into_iter().enumerate() {
-            block[3 * c][at] = v.x;
-            block[3 * c + 1][at] = v.y;
-            block[3 * c + 2][at] = v.z;
-        }
-        for (c, v) in scalars.into_iter().enumerate() {
-            block[21 + c][at] = v;
+    fn holds(&self, rows: &PairRows) -> bool {
+        let n = self.x.len();
+        rows.a.iter().chain(&rows.b).all(|&i| (i as usize) < n)
+    }
+
+    /// Lanes of `of[idx[at ..]]`.
+    ///
+    /// # Safety
+    /// Every `idx[at + l]` is below the grains' length (checked per block by
+    /// [`Grains::holds`]), and `at + W <= ROWS`.
+    #[inline(always)]
+    unsafe fn load<const W: usize>(of: &[DVec3], idx: &[u32; ROWS], at: usize) -> V3<W> {
+        // SAFETY: in bounds by the contract.
+        let v = |l: usize| unsafe { *of.get_unchecked(*idx.get_unchecked(at + l) as usize) };
+        let vs: [DVec3; W] = std::array::from_fn(v);
+        V3 {
+            x: F(std::array::from_fn(|l| vs[l].x)),
+            y: F(std::array::from_fn(|l| vs[l].y)),
+            z: F(std::array::from_fn(|l| vs[l].z)),
         }
     }
 }
 
-/// Lanes `at ..` of column `c` of a block.
+/// Lanes `at ..` of a column.
 #[inline(always)]
-fn lanes<const W: usize>(block: &[[f64; ROWS]; COLUMNS], c: usize, at: usize) -> F<W> {
-    F(std::array::from_fn(|l| block[c][at + l]))
+fn col<const W: usize>(c: &[f64; ROWS], at: usize) -> F<W> {
+    F(std::array::from_fn(|l| c[at + l]))
 }
 
 #[inline(always)]
-fn lanes3<const W: usize>(block: &[[f64; ROWS]; COLUMNS], c: usize, at: usize) -> V3<W> {
+fn col3<const W: usize>(c: &Col3, at: usize) -> V3<W> {
     V3 {
-        x: lanes(block, c, at),
-        y: lanes(block, c + 1, at),
-        z: lanes(block, c + 2, at),
+        x: col(&c[0], at),
+        y: col(&c[1], at),
+        z: col(&c[2], at),
     }
 }
 
-/// The two sweeps of the module doc over one block of pairs, `W` lanes at a time.
+/// Stores `v` where `m`, zero elsewhere, into lanes `at ..` of a column.
 #[inline(always)]
-fn sphere_block<const W: usize>(
-    slots: &mut [PairSlot],
-    outs: &mut [PairOut],
-    inp: &PairInputs,
-    shares: &[Share],
-    sc: &mut PairScratch,
-) {
+fn set<const W: usize>(c: &mut [f64; ROWS], at: usize, m: M<W>, v: F<W>) {
+    let v = m.select(v, F::splat(0.0));
+    c[at..at + W].copy_from_slice(&v.0);
+}
+
+#[inline(always)]
+fn set3<const W: usize>(c: &mut Col3, at: usize, m: M<W>, v: V3<W>) {
+    set(&mut c[0], at, m, v.x);
+    set(&mut c[1], at, m, v.y);
+    set(&mut c[2], at, m, v.z);
+}
+
+/// Every pair of the blocks, `W` at a time.
+#[inline(always)]
+fn sphere_blocks<const W: usize>(blocks: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
     let st = inp.state;
-    let r = inp.sphere_r;
-    let (touching, cols) = (&mut sc.touching, &mut sc.columns);
-    touching.clear();
-    // A row for every candidate, allocated once: 200 bytes per candidate pair, beside the
-    // 248 of its slot. Growing the rows as pairs come to touch was measured 10 % slower (the
-    // check in the copy loop).
-    if cols.0.len() < slots.len().div_ceil(ROWS) {
-        cols.0
-            .resize(slots.len().div_ceil(ROWS), [[0.0; ROWS]; COLUMNS]);
-    }
-    for (p, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
-        let (a, b) = (slot.a as usize, slot.b as usize);
-        let d = (st.position[b] + inp.shifts.get(slot.image)) - st.position[a];
-        let dist2 = d.length_squared();
-        let reach = r[a] + r[b];
-        // The general pass's test, written the same way so that a NaN position (a blown-up
-        // step) touches there and here alike.
-        if !(dist2 >= reach * reach || dist2 == 0.0) {
-            let (va, vb) = (st.velocity[a], st.velocity[b]);
-            let (wa, wb) = (st.angular_velocity[a], st.angular_velocity[b]);
-            let (sh, ro) = (slot.hist.shear, slot.hist.roll);
-            cols.put(
-                touching.len(),
-                [d, va, vb, wa, wb, sh, ro],
-                [r[a], r[b], slot.m_eff, slot.r_roll],
-            );
-            touching.push(p as u32);
-        } else if slot.live {
-            slot.hist = ContactHistory::default();
-            *out = PairOut::default();
-            // SAFETY: these shares are this pair's, written by this task only (`Share`).
-            unsafe {
-                shares[slot.at_a as usize].store(DVec3::ZERO, DVec3::ZERO);
-                shares[slot.at_b as usize].store(DVec3::ZERO, DVec3::ZERO);
-            }
-            slot.live = false;
-        }
-    }
-    // The rows past the last pair hold old or zero inputs: their lanes are computed (may be
-    // NaN) and not stored.
-    for (bi, block) in cols.0[..touching.len().div_ceil(ROWS)].iter().enumerate() {
+    let g = Grains {
+        x: &st.position,
+        v: &st.velocity,
+        w: &st.angular_velocity,
+    };
+    assert!(g.v.len() == g.x.len() && g.w.len() == g.x.len());
+    for rows in blocks {
+        assert!(
+            g.holds(rows),
+            "a pair names a grain the system does not have"
+        );
         for at in (0..ROWS).step_by(W) {
-            let first = bi * ROWS + at;
-            if first >= touching.len() {
-                break;
-            }
-            let group = &touching[first..(first + W).min(touching.len())];
-            group_of_spheres::<W>(block, at, group, slots, outs, inp, shares);
+            // SAFETY: the block's indices were checked against the grains just above, and
+            // `at + W <= ROWS` (W divides ROWS).
+            unsafe { group::<W>(rows, at, &g, inp.law, inp.dt, shares) };
         }
     }
 }
 
-/// The `group.len() <= W` touching pairs of `group`, whose inputs are rows `at ..` of
-/// `block`.
+/// Pairs `at .. at + W` of a block.
+///
+/// # Safety
+/// As [`Grains::load`].
 #[inline(always)]
-fn group_of_spheres<const W: usize>(
-    block: &[[f64; ROWS]; COLUMNS],
+unsafe fn group<const W: usize>(
+    rows: &mut PairRows,
     at: usize,
-    group: &[u32],
-    slots: &mut [PairSlot],
-    outs: &mut [PairOut],
-    inp: &PairInputs,
+    g: &Grains,
+    law: &ContactLaw,
+    dt: f64,
     shares: &[Share],
 ) {
-    let d = lanes3::<W>(block, 0, at);
-    let (va, vb) = (lanes3::<W>(block, 3, at), lanes3::<W>(block, 6, at));
-    let (wa, wb) = (lanes3::<W>(block, 9, at), lanes3::<W>(block, 12, at));
-    let mut hist = HistoryLanes {
-        shear: lanes3::<W>(block, 15, at),
-        roll: lanes3::<W>(block, 18, at),
+    // SAFETY: by the contract.
+    let (xa, xb) = unsafe {
+        (
+            Grains::load::<W>(g.x, &rows.a, at),
+            Grains::load::<W>(g.x, &rows.b, at),
+        )
     };
-    let (ra, rb) = (lanes::<W>(block, 21, at), lanes::<W>(block, 22, at));
+    let d = (xb + col3(&rows.shift, at)) - xa;
+    let dist2 = d.length_squared();
+    let (ra, rb) = (col::<W>(&rows.ra, at), col::<W>(&rows.rb, at));
+    let reach = ra + rb;
+    // contact_sphere_sphere's test, written the same way so that a NaN position (a blown-up
+    // step) touches there and here alike.
+    let touch = M(std::array::from_fn(|l| {
+        !(dist2.0[l] >= reach.0[l] * reach.0[l] || dist2.0[l] == 0.0)
+    }));
+    let live = M::<W>(std::array::from_fn(|l| rows.live[at + l]));
+    if !touch.any() && !live.any() {
+        return;
+    }
+    rows.live[at..at + W].copy_from_slice(&touch.0);
+    if !touch.any() {
+        let zero = F::<W>::splat(0.0);
+        let z3 = V3::<W>::splat(DVec3::ZERO);
+        for c in [
+            &mut rows.shear,
+            &mut rows.roll,
+            &mut rows.force,
+            &mut rows.arm_a,
+            &mut rows.arm_b,
+        ] {
+            set3(c, at, touch, z3);
+        }
+        set(&mut rows.fn_, at, touch, zero);
+        set(&mut rows.depth, at, touch, zero);
+        for l in 0..W {
+            if at + l < rows.len {
+                // SAFETY: these shares are this pair's, written by this task only (`Share`).
+                unsafe {
+                    shares[rows.at_a[at + l] as usize].store(DVec3::ZERO, DVec3::ZERO);
+                    shares[rows.at_b[at + l] as usize].store(DVec3::ZERO, DVec3::ZERO);
+                }
+            }
+        }
+        return;
+    }
+    // SAFETY: by the contract.
+    let (va, vb, wa, wb) = unsafe {
+        (
+            Grains::load::<W>(g.v, &rows.a, at),
+            Grains::load::<W>(g.v, &rows.b, at),
+            Grains::load::<W>(g.w, &rows.a, at),
+            Grains::load::<W>(g.w, &rows.b, at),
+        )
+    };
+    let zero3 = V3::<W>::splat(DVec3::ZERO);
+    let mut hist = HistoryLanes {
+        shear: touch.select3(col3(&rows.shear, at), zero3),
+        roll: touch.select3(col3(&rows.roll, at), zero3),
+    };
     // contact_sphere_sphere, and the arms as the general pass forms them.
-    let dist = d.length_squared().sqrt();
+    let dist = dist2.sqrt();
     let normal = d.scale(F::splat(1.0) / dist);
-    let depth = (ra + rb) - dist;
+    let depth = reach - dist;
     let arm_a = normal.scale(ra - F::splat(0.5) * depth);
     let arm_b = arm_a - d;
     let vrel = (vb + wb.cross(arm_b)) - (va + wa.cross(arm_a));
+    // Zero motion in the lanes that do not touch: no cap is computed for them.
     let kin = KinematicsLanes {
         normal,
         depth,
-        vrel,
-        wrel: wb - wa,
-        m_eff: lanes::<W>(block, 23, at),
-        r_roll: lanes::<W>(block, 24, at),
+        vrel: touch.select3(vrel, zero3),
+        wrel: touch.select3(wb - wa, zero3),
+        m_eff: col(&rows.m_eff, at),
+        r_roll: col(&rows.r_roll, at),
     };
-    let f = inp.law.evaluate_lanes(&kin, inp.dt, &mut hist);
+    let f = law.evaluate_lanes(&kin, dt, &mut hist);
     let ta = -arm_a.cross(f.force) - f.moment;
     let tb = arm_b.cross(f.force) + f.moment;
-    for (l, &p) in group.iter().enumerate() {
-        let p = p as usize;
-        let s = &mut slots[p];
-        s.live = true;
-        s.hist = ContactHistory {
-            shear: hist.shear.lane(l),
-            roll: hist.roll.lane(l),
-        };
-        let force = f.force.lane(l);
-        // SAFETY: these shares are this pair's, written by this task only (`Share`).
-        unsafe {
-            shares[s.at_a as usize].store(-force, ta.lane(l));
-            shares[s.at_b as usize].store(force, tb.lane(l));
+    set3(&mut rows.shear, at, touch, hist.shear);
+    set3(&mut rows.roll, at, touch, hist.roll);
+    set3(&mut rows.force, at, touch, f.force);
+    let force = touch.select3(f.force, zero3);
+    let (ta, tb) = (touch.select3(ta, zero3), touch.select3(tb, zero3));
+    for l in 0..W {
+        if at + l < rows.len {
+            // SAFETY: these shares are this pair's, written by this task only (`Share`).
+            unsafe {
+                shares[rows.at_a[at + l] as usize].store(-force.lane(l), ta.lane(l));
+                shares[rows.at_b[at + l] as usize].store(force.lane(l), tb.lane(l));
+            }
         }
-        outs[p] = PairOut {
-            force,
-            fn_: f.fn_.0[l],
-            depth: depth.0[l],
-            branch: arm_a.lane(l),
-            branch_b: arm_b.lane(l),
-        };
     }
+    set3(&mut rows.arm_a, at, touch, arm_a);
+    set3(&mut rows.arm_b, at, touch, arm_b);
+    set(&mut rows.fn_, at, touch, f.fn_);
+    set(&mut rows.depth, at, touch, depth);
 }

@@ -371,7 +371,7 @@ impl DemSystem {
         for i in 0..n {
             let (mut sk, mut skr) = (0.0, 0.0);
             for &(p, is_b) in self.grain_pairs(i) {
-                let o = &self.contacts.out[p as usize];
+                let o = self.contacts.output(p as usize);
                 if o.depth > 0.0 {
                     let arm = if is_b { o.branch_b } else { o.branch }.length();
                     sk += kg;
@@ -462,6 +462,12 @@ impl DemSystem {
             }
         }
         self.broad_phase();
+        self.contacts.use_rows(
+            self.simd_spheres().is_some(),
+            &self.state,
+            &self.sphere_r,
+            &self.shifts,
+        );
         let inputs = PairInputs {
             state: &self.state,
             rot: &self.rot,
@@ -473,9 +479,7 @@ impl DemSystem {
             dt: dt_hist,
         };
         match self.simd_spheres() {
-            Some(lanes) => self
-                .contacts
-                .compute_spheres(&inputs, &mut self.pair_scratch, lanes),
+            Some(lanes) => self.contacts.compute_spheres(&inputs, tasks, lanes),
             None => self.contacts.compute(&inputs, &mut self.pair_scratch),
         }
         self.gather(dt_hist, kick);

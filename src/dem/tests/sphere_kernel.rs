@@ -71,18 +71,19 @@ struct Run {
     sliding: usize,
 }
 
-fn run(per_side: u64, lanes: usize, threads: usize, steps: u64) -> Run {
+/// `lanes`: the passes' lanes (`DemSystem::sphere_lanes`), taken in turn for 250 steps each.
+fn run(per_side: u64, lanes: &[usize], threads: usize, steps: u64) -> Run {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
         let mut sys = sphere_bed(per_side);
-        sys.sphere_lanes = lanes;
         let mut contacts = Vec::new();
         let (mut touching, mut sliding) = (0, 0);
         let mu = sys.config().law.mu;
-        for _ in 0..steps {
+        for k in 0..steps {
+            sys.sphere_lanes = lanes[(k / 250) as usize % lanes.len()];
             sys.step();
             for c in sys.contacts() {
                 touching += 1;
@@ -140,7 +141,7 @@ fn run(per_side: u64, lanes: usize, threads: usize, steps: u64) -> Run {
 #[test]
 fn the_simd_pair_pass_gives_the_general_passes_bits() {
     let steps = 10_000;
-    let general = run(5, 1, 1, steps);
+    let general = run(5, &[1], 1, steps);
     let touching = general.touching;
     eprintln!(
         "sphere kernel: {touching} contact-steps, {} at the Coulomb cap",
@@ -153,20 +154,25 @@ fn the_simd_pair_pass_gives_the_general_passes_bits() {
         general.sliding
     );
     for lanes in [0, 2, 4, 8] {
-        let simd = run(5, lanes, 1, steps);
+        let simd = run(5, &[lanes], 1, steps);
         assert!(
             simd == general,
             "{lanes} lanes differ from the general pass"
         );
     }
+    // Handing the pairs from the general pass to the rows and back, between rebuilds.
+    assert!(
+        run(5, &[0, 1, 8, 1], 1, steps) == general,
+        "switching passes changes the bits"
+    );
 }
 
 /// 1,024 spheres, enough for the passes to split into tasks: the SIMD passes on one and on
 /// two threads give the general passes' bits.
 #[test]
 fn the_simd_pair_pass_gives_the_same_bits_on_one_and_two_threads() {
-    let general = run(16, 1, 1, 3000);
+    let general = run(16, &[1], 1, 3000);
     assert!(general.touching > 100_000, "{}", general.touching);
-    assert!(run(16, 0, 1, 3000) == general, "one thread differs");
-    assert!(run(16, 0, 2, 3000) == general, "two threads differ");
+    assert!(run(16, &[0], 1, 3000) == general, "one thread differs");
+    assert!(run(16, &[0], 2, 3000) == general, "two threads differ");
 }
