@@ -208,13 +208,9 @@ impl ContactLaw {
             let capped = ft.scale(cap / ft2.sqrt());
             // The spring displacement that, with the dashpot, gives the capped force.
             let s_slip = if self.ks > 0.0 {
-                let t = capped + vt.scale(cs);
-                let ks = F::splat(self.ks);
-                V3 {
-                    x: -t.x / ks,
-                    y: -t.y / ks,
-                    z: -t.z / ks,
-                }
+                // One reciprocal per law, not three divisions per contact: the lanes share
+                // the divider, which the contact pass keeps busy.
+                (capped + vt.scale(cs)).scale(F::splat(-1.0 / self.ks))
             } else {
                 V3::default()
             };
