@@ -228,6 +228,51 @@ impl From<DVec3> for V3<1> {
     }
 }
 
+/// A computation written for any number of lanes ([`run_lanes`]). `run` must be
+/// `#[inline(always)]`, so that it is compiled inside the instruction-set wrappers below.
+pub(crate) trait LaneJob {
+    fn run<const W: usize>(self);
+}
+
+/// Runs `job` at `lanes` lanes: 0 for the widest this processor runs fast (8 with AVX-512, 4
+/// with AVX2, else 2: SSE2, the x86-64 baseline), chosen at run time; 2, 4 or 8 for that
+/// width in baseline code (for tests: every width gives the same bits).
+pub(crate) fn run_lanes(lanes: usize, job: impl LaneJob) {
+    match lanes {
+        2 => job.run::<2>(),
+        4 => job.run::<4>(),
+        8 => job.run::<8>(),
+        _ => widest(job),
+    }
+}
+
+fn widest(job: impl LaneJob) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, the only feature the function enables.
+            return unsafe { on_avx512(job) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, the only feature the function enables.
+            return unsafe { on_avx2(job) };
+        }
+    }
+    job.run::<2>();
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn on_avx512(job: impl LaneJob) {
+    job.run::<8>();
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn on_avx2(job: impl LaneJob) {
+    job.run::<4>();
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,7 +11,7 @@
 
 use super::GrainState;
 use super::integrate::{Block, Kick, cos_series, in_blocks, kick_drift_one, sin_series};
-use super::lanes::{F, V3};
+use super::lanes::{F, LaneJob, V3, run_lanes};
 use glam::{DQuat, DVec3};
 
 /// [`super::integrate::kick_drift`] for grains that are all isotropic (`per_inertia > 0` in
@@ -25,40 +25,21 @@ pub(crate) fn kick_drift_spheres(
     dt: f64,
     lanes: usize,
 ) {
-    in_blocks(s, kicks, |b| match lanes {
-        2 => block::<2>(b, h, dt),
-        4 => block::<4>(b, h, dt),
-        8 => block::<8>(b, h, dt),
-        _ => widest(b, h, dt),
-    });
+    in_blocks(s, kicks, |b| run_lanes(lanes, MotionJob { b, h, dt }));
 }
 
-/// The block at the widest lanes this processor has.
-fn widest(b: Block, h: f64, dt: f64) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, the only feature the function enables.
-            return unsafe { block_avx512(b, h, dt) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, the only feature the function enables.
-            return unsafe { block_avx2(b, h, dt) };
-        }
+/// The kick-drift of one block of grains.
+struct MotionJob<'a> {
+    b: Block<'a>,
+    h: f64,
+    dt: f64,
+}
+
+impl LaneJob for MotionJob<'_> {
+    #[inline(always)]
+    fn run<const W: usize>(self) {
+        block::<W>(self.b, self.h, self.dt);
     }
-    block::<2>(b, h, dt);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn block_avx512(b: Block, h: f64, dt: f64) {
-    block::<8>(b, h, dt);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn block_avx2(b: Block, h: f64, dt: f64) {
-    block::<4>(b, h, dt);
 }
 
 /// Lanes of `v[j ..]`.

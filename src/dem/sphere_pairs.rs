@@ -24,7 +24,7 @@
 
 use super::GrainState;
 use super::contacts::{ContactList, PairInputs, PairOut, PairSlot, Share};
-use super::lanes::{F, M, V3};
+use super::lanes::{F, LaneJob, M, V3, run_lanes};
 use super::law::{ContactHistory, ContactLaw, HistoryLanes, KinematicsLanes};
 use crate::domain::ImageShifts;
 use glam::DVec3;
@@ -207,12 +207,7 @@ impl ContactList {
             return;
         }
         let shares = &self.shares[..];
-        let run = |rows: &mut [PairRows]| match lanes {
-            2 => sphere_blocks::<2>(rows, inp, shares),
-            4 => sphere_blocks::<4>(rows, inp, shares),
-            8 => sphere_blocks::<8>(rows, inp, shares),
-            _ => widest(rows, inp, shares),
-        };
+        let run = |rows: &mut [PairRows]| run_lanes(lanes, PairJob { rows, inp, shares });
         if tasks <= 1 {
             run(&mut self.rows);
             return;
@@ -221,32 +216,18 @@ impl ContactList {
     }
 }
 
-/// The blocks at the widest lanes this processor has.
-fn widest(rows: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, the only feature the function enables.
-            return unsafe { blocks_avx512(rows, inp, shares) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, the only feature the function enables.
-            return unsafe { blocks_avx2(rows, inp, shares) };
-        }
+/// The pair pass over a task's blocks.
+struct PairJob<'a, 'b> {
+    rows: &'a mut [PairRows],
+    inp: &'a PairInputs<'b>,
+    shares: &'a [Share],
+}
+
+impl LaneJob for PairJob<'_, '_> {
+    #[inline(always)]
+    fn run<const W: usize>(self) {
+        sphere_blocks::<W>(self.rows, self.inp, self.shares);
     }
-    sphere_blocks::<2>(rows, inp, shares);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn blocks_avx512(rows: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
-    sphere_blocks::<8>(rows, inp, shares);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn blocks_avx2(rows: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
-    sphere_blocks::<4>(rows, inp, shares);
 }
 
 /// The grains' vectors, all of one length, for lane-wise loads.
