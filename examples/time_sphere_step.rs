@@ -7,7 +7,9 @@
 //!
 //! Builds [`quicksand::dem::testing::sphere_box`] (about 30 s), then on 1 and on 2 threads
 //! times `REPS` (default 30) runs of `STEPS` (default 200) steps each and prints the best and
-//! the median particle-steps per second (the best is the least disturbed by other load).
+//! the median particle-steps per second (the best is the least disturbed by other load), then
+//! times `REPS x STEPS` single steps and prints the median step (which leaves out the host's
+//! pauses and the broad-phase rebuilds).
 //!
 //! With `BED` (a file name), the settled bed is read from it if it exists, else written to it
 //! (grain state and contact history, JSON): then `valgrind --tool=callgrind` can count the
@@ -61,10 +63,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .collect()
         });
         rates.sort_by(f64::total_cmp);
+        // Single steps, timed one by one: the median step leaves out the host's pauses
+        // and the broad-phase rebuilds, which the runs' rates include.
+        let mut times: Vec<f64> = pool.install(|| {
+            (0..steps * reps as u64)
+                .map(|_| {
+                    let t = std::time::Instant::now();
+                    sys.step();
+                    t.elapsed().as_secs_f64()
+                })
+                .collect()
+        });
+        times.sort_by(f64::total_cmp);
+        let median_step = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
         println!(
-            "{threads} thread(s): best {:.3e}, median {:.3e} particle-steps/s",
+            "{threads} thread(s): best {:.3e}, median {:.3e} particle-steps/s; median single \
+             step {:.1} us ({:.3e} particle-steps/s)",
             rates.last().copied().unwrap_or(f64::NAN),
-            rates.get(reps / 2).copied().unwrap_or(f64::NAN)
+            rates.get(reps / 2).copied().unwrap_or(f64::NAN),
+            median_step * 1e6,
+            n / median_step
         );
     }
     Ok(())
