@@ -53,13 +53,6 @@ fn load3<const W: usize>(v: &[DVec3], j: usize) -> V3<W> {
     }
 }
 
-#[inline(always)]
-fn store3<const W: usize>(v: &mut [DVec3], j: usize, lanes: V3<W>) {
-    for (l, out) in v[j..j + W].iter_mut().enumerate() {
-        *out = lanes.lane(l);
-    }
-}
-
 /// The grains of the block, `W` at a time; the remainder and the groups out of the lanes'
 /// range by the scalar code.
 #[inline(always)]
@@ -81,6 +74,7 @@ fn block<const W: usize>(mut b: Block, h: f64, dt: f64) {
 /// Grains `j .. j + W` of the block, unless some lane is out of range (then nothing is
 /// written and it says so).
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane `l` indexes the results and six arrays
 fn group<const W: usize>(j: usize, m: &mut Block, dt: f64) -> bool {
     let kick: &[Kick; W] = m.kicks[j..j + W].try_into().expect("W grains");
     let per_mass = F::<W>(std::array::from_fn(|l| kick[l].per_mass));
@@ -117,19 +111,35 @@ fn group<const W: usize>(j: usize, m: &mut Block, dt: f64) -> bool {
     let scale = F::splat(1.0) - F::splat(0.5) * e;
     let x = load3::<W>(m.x, j) + v.scale(dt_);
     let speed = v.length_squared().sqrt() * dt_;
-    store3(m.v, j, v);
-    store3(m.w, j, w);
-    store3(m.x, j, x);
+    // The results first as whole lanes, then into the grains' arrays: stored straight from
+    // the lanes, the components of one grain, adjacent in memory, led the compiler to
+    // vectorize across them instead of across the grains.
+    let lanes = std::hint::black_box([
+        v.x.0,
+        v.y.0,
+        v.z.0,
+        w.x.0,
+        w.y.0,
+        w.z.0,
+        x.x.0,
+        x.y.0,
+        x.z.0,
+        (nq[0] * scale).0,
+        (nq[1] * scale).0,
+        (nq[2] * scale).0,
+        (nq[3] * scale).0,
+        speed.0,
+        angle.0,
+    ]);
     for l in 0..W {
-        m.q[j + l] = DQuat::from_xyzw(
-            nq[0].0[l] * scale.0[l],
-            nq[1].0[l] * scale.0[l],
-            nq[2].0[l] * scale.0[l],
-            nq[3].0[l] * scale.0[l],
-        );
+        let c = |k: usize| lanes[k][l];
+        m.v[j + l] = DVec3::new(c(0), c(1), c(2));
+        m.w[j + l] = DVec3::new(c(3), c(4), c(5));
+        m.x[j + l] = DVec3::new(c(6), c(7), c(8));
+        m.q[j + l] = DQuat::from_xyzw(c(9), c(10), c(11), c(12));
         let o = &mut m.odo[j + l];
-        o.travel += speed.0[l];
-        o.turn += angle.0[l];
+        o.travel += c(13);
+        o.turn += c(14);
     }
     true
 }
