@@ -1,26 +1,32 @@
 //! The pair pass of a system of spheres only: SIMD over candidate pairs, stored as rows.
 //!
-//! For such a system the candidate pairs also live in [`PairRows`], blocks of 8 pairs (in
-//! slot order) holding, one column per scalar: the grain indices, the pair's constants (the
+//! For such a system the candidate pairs also live in [`PairRows`], blocks of 8 pairs holding,
+//! one column per scalar: the grain indices and share positions, the pair's constants (the
 //! periodic shift of `b`, the radii, the effective mass and the rolling radius), its contact
-//! history, and its results of the last evaluation. While the rows are in use they hold the
-//! history, and the slots' copy is brought up to date only at a rebuild
+//! history, and its results of the last evaluation (for observers). While the rows are in use
+//! they hold the history, and the slots' copy is brought up to date only at a rebuild
 //! ([`ContactList::rebuild`]) or when the rows are given up ([`ContactList::use_rows`]).
 //!
-//! The pass takes `W` consecutive pairs at a time ([`super::lanes`]): the distance test of
-//! all `W`, then, unless none touches, their contact point, relative velocity and contact law
-//! at once ([`ContactLaw::evaluate_lanes`]), and the results stored as whole columns, zero
-//! where a pair does not touch. No list of touching pairs is made and nothing is copied:
-//! only the grains' positions, velocities and spins are loaded lane by lane. The grains then
-//! sum their pairs' forces from the rows, in the same (CSR) order as from the shares of the
-//! general pass ([`ContactList::pair_sums`]).
+//! The rows are in slot order within runs of 256 pairs, those touching when the rows are
+//! filled (at a rebuild) first in each run. Contacts last many steps, so groups of lanes stay
+//! all touching or all apart: a group all apart whose pairs hold nothing costs its distance
+//! test only. Runs rather than the whole list keep a task's rows those of its nearby grains,
+//! whose shares its own gather mostly reads, and spread the work evenly over tasks (touching
+//! first over the whole list was twice as slow on two threads). The order changes no bit.
+//!
+//! The pass takes `W` consecutive rows at a time ([`super::lanes`]): the distance test of all
+//! `W`, then, unless none touches or held anything, their contact point, relative velocity and
+//! contact law at once ([`ContactLaw::evaluate_lanes`]); the results are stored as whole
+//! columns, zero where a pair does not touch, and into the pairs' shares, which the gather
+//! sums as for the general pass. Nothing is copied into lanes but the grains' positions,
+//! velocities and spins.
 //!
 //! Every lane computes the operations of the general pass (`contact_sphere_sphere`, the
 //! relative velocity, [`ContactLaw::evaluate`], the shares' torques) in the same order, so
 //! both passes give the same bits (tested), whatever `W`. The inputs of a pair that does not
 //! touch are zeroed before the law, so that its lane never asks for the Coulomb or the rolling
-//! cap. `W` is chosen at run time from the instruction set: 8 lanes with AVX-512, 4 with AVX2,
-//! 2 otherwise (SSE2, the x86-64 baseline).
+//! cap. `W` is chosen at run time from the instruction set ([`run_lanes`]): 8 lanes with
+//! AVX-512, 4 with AVX2, 2 otherwise (SSE2, the x86-64 baseline).
 
 use super::GrainState;
 use super::contacts::{ContactList, PairInputs, PairOut, PairSlot, Share};
