@@ -6,7 +6,7 @@
 //! unwrapped positions), which survives a save and load of the grain state with its periodic
 //! counters; grain-wall history by grain index and wall index.
 
-use super::contacts::PairSlot;
+use super::contacts::{PairOut, PairSlot};
 use super::law::ContactHistory;
 use super::{ContactKey, DemError, DemSystem};
 use crate::domain::Image;
@@ -114,6 +114,11 @@ impl DemSystem {
         }
         self.contacts.slots = slots;
         self.contacts.rows_live = false;
+        // No pair has been evaluated: the observers see none touching.
+        self.contacts.out.clear();
+        self.contacts
+            .out
+            .resize(self.contacts.slots.len(), PairOut::default());
         // The restored slots have no grain indices or shares yet: the next force evaluation
         // must rebuild (merging them by key) before any pair pass runs, which an empty
         // record of travel forces.

@@ -3,8 +3,8 @@
 //!
 //! Each operation is a loop over `W` lanes of plain IEEE operations (add, subtract, multiply,
 //! divide, square root, compare, select), which the compiler turns into vector instructions
-//! of whatever width the enclosing function is compiled for (see
-//! [`super::sphere_pairs`]'s run-time choice of AVX-512, AVX2 or the x86-64 baseline). These
+//! of whatever width the enclosing function is compiled for (see [`run_lanes`]'s run-time
+//! choice of AVX-512, AVX2 or the x86-64 baseline). These
 //! operations are correctly rounded, and Rust never fuses a multiply and an add, so every
 //! lane gives the bits of the scalar computation written in the same order: `W = 1` *is* the
 //! scalar contact law, and results do not depend on the width or the instruction set.
@@ -250,11 +250,13 @@ fn widest(job: impl LaneJob) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, the only feature the function enables.
+            // SAFETY: the processor has AVX-512F, which the function enables (with the
+            // features it implies, AVX2 and FMA among them, which every AVX-512F processor has).
             return unsafe { on_avx512(job) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, the only feature the function enables.
+            // SAFETY: the processor has AVX2, which the function enables (with the features it
+            // implies, which every AVX2 processor has).
             return unsafe { on_avx2(job) };
         }
     }

@@ -7,7 +7,7 @@
 //! Newton renormalisation), so both give the same bits (tested). A group in which some lane
 //! leaves the series' range (half angle >= 1e-2 rad) or needs the exact renormalisation is
 //! done by the scalar code, grain by grain. The width is chosen at run time as for the pair
-//! pass ([`super::sphere_pairs`]).
+//! pass ([`super::lanes::run_lanes`]).
 
 use super::GrainState;
 use super::integrate::{Block, Kick, cos_series, in_blocks, kick_drift_one, sin_series};

@@ -46,20 +46,19 @@ const REGION: usize = 256;
 type Col3 = [[f64; ROWS]; 3];
 
 /// Eight candidate pairs of spheres, one column per scalar (see the module doc). A row past
-/// the last pair has `a = b = 0` and a zero shift, so its distance is 0: it never touches.
+/// the last pair (`len`) has `a = b = 0`; it is computed with its group and never stored.
 #[repr(C, align(64))]
 #[derive(Debug, Clone, Default)]
 pub(crate) struct PairRows {
-    pub a: [u32; ROWS],
-    pub b: [u32; ROWS],
+    a: [u32; ROWS],
+    b: [u32; ROWS],
     /// The pairs' shares ([`Share`]) of `a` and of `b`.
     at_a: [u32; ROWS],
     at_b: [u32; ROWS],
     /// Rows that are pairs (8 but in the last block).
     len: usize,
-    /// The rows' pairs (slot order), and whether each may hold non-zero history or results
-    /// (a pair that stays apart with this false costs its distance test only, no writes).
-    slot: [u32; ROWS],
+    /// Whether each row may hold non-zero history, results or shares (a pair that stays
+    /// apart with this false costs its distance test only, no writes).
     live: [bool; ROWS],
     /// Periodic shift of `b` (m).
     shift: Col3,
@@ -139,7 +138,6 @@ impl ContactList {
         for (p, s) in self.slots.iter().enumerate() {
             let q = self.row_of[p] as usize;
             let (rows, r) = (&mut self.rows[q / ROWS], q % ROWS);
-            rows.slot[r] = p as u32;
             rows.a[r] = s.a;
             rows.b[r] = s.b;
             rows.at_a[r] = s.at_a;
@@ -171,6 +169,9 @@ impl ContactList {
         }
         for p in 0..self.slots.len() {
             self.slots[p].hist = self.history(p);
+            // The slots' `live` and outputs are those of the last general pass: marked live,
+            // every pair is rewritten or cleared by the next one.
+            self.slots[p].live = true;
         }
         self.rows_live = false;
     }
@@ -302,6 +303,7 @@ fn set3<const W: usize>(c: &mut Col3, at: usize, m: M<W>, v: V3<W>) {
 #[inline(always)]
 fn sphere_blocks<const W: usize>(blocks: &mut [PairRows], inp: &PairInputs, shares: &[Share]) {
     let st = inp.state;
+    const { assert!(ROWS.is_multiple_of(W), "the groups tile the blocks") };
     let g = Grains {
         x: &st.position,
         v: &st.velocity,

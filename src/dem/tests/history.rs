@@ -150,3 +150,26 @@ fn pair_history_is_refused_by_a_system_without_grains() {
         .to_string();
     assert!(e.contains("no grains"), "{e}");
 }
+
+/// A system with restored history has evaluated no pair before its first step: its observers
+/// see no contact and no stored energy (they read the restored pairs, which have no results
+/// yet), and the first step finds the pair touching again.
+#[test]
+fn observers_of_a_restored_system_see_no_contact_before_its_first_step() {
+    let sys = loaded_pair(open_box(0.01), DVec3::ZERO, DVec3::ZERO, 1e-4, false);
+    let saved = sys.saved_contacts();
+    assert!(!saved.pairs.is_empty());
+    let mut fresh = DemSystem::from_state(
+        *sys.config(),
+        sys.library().clone(),
+        sys.state().clone(),
+        vec![],
+    )
+    .unwrap();
+    fresh.restore_contacts(&saved).unwrap();
+    assert_eq!(fresh.contacts().count(), 0);
+    assert_eq!(fresh.elastic_energy(), 0.0);
+    assert_eq!(fresh.coordination_number(), 0.0);
+    fresh.step();
+    assert_eq!(fresh.contacts().count(), 1);
+}

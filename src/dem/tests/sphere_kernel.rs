@@ -176,3 +176,60 @@ fn the_simd_pair_pass_gives_the_same_bits_on_one_and_two_threads() {
     assert!(run(16, &[0], 1, 3000) == general, "one thread differs");
     assert!(run(16, &[0], 2, 3000) == general, "two threads differ");
 }
+
+/// Two spheres that collide head-on, with a skin so wide that the pairs are never rebuilt:
+/// the final state, and the contact at every step.
+fn collision(lanes_at: impl Fn(u64) -> usize, steps: u64) -> (Vec<u64>, Vec<u64>) {
+    let mut lib = ShapeLibrary::new();
+    let s = lib.add_sphere(1e-3).unwrap();
+    let mut cfg = DemConfig::new(open_box(0.05), 1e-7);
+    cfg.skin = Some(2e-2);
+    let grain = |id, x: f64, v: f64| GrainInit {
+        velocity: DVec3::new(v, 0.1 * v, 0.0),
+        angular_velocity: DVec3::new(0.0, 0.0, 50.0 * v),
+        ..GrainInit::at_rest(id, s, DVec3::new(x, 0.0, 0.0), 2650.0)
+    };
+    let grains = [grain(0, -1.05e-3, 1.0), grain(1, 1.05e-3, -1.0)];
+    let mut sys = DemSystem::new(cfg, lib, &grains, vec![]).unwrap();
+    let mut touching = Vec::new();
+    for k in 0..steps {
+        sys.sphere_lanes = lanes_at(k);
+        sys.step();
+        for c in sys.contacts() {
+            touching.push(k);
+            touching.extend(c.force.to_array().map(f64::to_bits));
+        }
+    }
+    assert_eq!(sys.rebuilds(), 1, "the pair list must not be rebuilt");
+    let st = sys.state();
+    let bits = [&st.position, &st.velocity, &st.angular_velocity, &st.force]
+        .iter()
+        .flat_map(|v| v.iter().flat_map(|x| x.to_array().map(f64::to_bits)))
+        .collect();
+    (bits, touching)
+}
+
+/// A contact made and broken while the SIMD pass runs, followed by the general pass with no
+/// rebuild between: the general pass finds nothing of it left (no force, no history), and the
+/// run gives the bits of the general pass throughout.
+#[test]
+fn a_contact_made_and_broken_in_the_simd_pass_leaves_nothing_for_the_general_pass() {
+    let steps = 2000;
+    let (general, touching) = collision(|_| 1, steps);
+    let first = touching[0];
+    let last = touching.iter().step_by(4).copied().max().unwrap();
+    assert!(
+        first > 20 && last + 20 < steps,
+        "the collision must lie inside the run"
+    );
+    // The general pass before the contact (the pair apart, so not live there), the SIMD pass
+    // from before it starts to the last touching step, the general pass after.
+    let simd_during = |k: u64| {
+        if (first - 10..=last).contains(&k) {
+            0
+        } else {
+            1
+        }
+    };
+    assert!(collision(simd_during, steps) == (general, touching));
+}
