@@ -142,7 +142,7 @@ pub struct ContactForce {
 
 impl ContactLaw {
     /// The force of one contact over a step of `dt` (s), updating its history: the `W = 1`
-    /// case of [`ContactLaw::evaluate_lanes`].
+    /// case of `ContactLaw::evaluate_lanes` (the law over lanes, crate-internal).
     #[inline]
     pub fn evaluate(&self, k: &ContactKinematics, dt: f64, h: &mut ContactHistory) -> ContactForce {
         let kin = KinematicsLanes {

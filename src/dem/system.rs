@@ -95,7 +95,7 @@ impl GrainInit {
     }
 }
 
-/// Most walls a system may have (one bit each in [`DemSystem::wall_near`]).
+/// Most walls a system may have (the gather keeps one bit per wall and grain).
 pub const MAX_WALLS: usize = 64;
 
 /// Tasks per thread of the pair pass and the gather, for balance (1 measured no faster).

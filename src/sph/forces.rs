@@ -25,7 +25,7 @@
 //! positive and `0.2 (|A_i| + |A_j|)` otherwise, with `A = P/rs^2` (paper) or
 //! `A_i = P_i/(rs_i rs_j)` (volume). The viscous term, Eq. (8) after Morris et al. (1997), is
 //! `sum_j m_j (mu_i + mu_j) (r_ij . grad W) u_ij / (rs_i rs_j (|r_ij|^2 + 0.01 h^2))` in both,
-//! with the no-slip velocity of Eq. (14) for a dummy `j`; continuity uses what [`Point::v_cont`]
+//! with the no-slip velocity of Eq. (14) for a dummy `j`; continuity uses what `Point::v_cont`
 //! holds: the velocity (carried porosity: a dummy's is the wall's own) or the superficial flux
 //! `n u` (a porosity field: a dummy's is `n_w` times its Eq. 14 velocity; `integrator` module
 //! doc).
