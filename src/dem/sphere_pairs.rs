@@ -122,13 +122,16 @@ impl ContactList {
             let reach = sphere_r[s.a as usize] + sphere_r[s.b as usize];
             d.length_squared() < reach * reach
         };
+        // Each pair's group first (0 touching, 1 apart), then its row.
         self.row_of.clear();
-        for (run, slots) in self.slots.chunks(REGION).enumerate() {
+        self.row_of
+            .extend(self.slots.iter().map(|s| u32::from(!touches(s))));
+        for (run, groups) in self.row_of.chunks_mut(REGION).enumerate() {
             let first = run * REGION;
-            let mut next = [first, first + slots.iter().filter(|s| touches(s)).count()];
-            for s in slots {
-                let group = usize::from(!touches(s));
-                self.row_of.push(next[group] as u32);
+            let mut next = [first, first + groups.iter().filter(|&&g| g == 0).count()];
+            for g in groups {
+                let group = *g as usize;
+                *g = next[group] as u32;
                 next[group] += 1;
             }
         }
@@ -371,15 +374,7 @@ unsafe fn group<const W: usize>(
         }
         set(&mut rows.fn_, at, touch, zero);
         set(&mut rows.depth, at, touch, zero);
-        for l in 0..W {
-            if at + l < rows.len {
-                // SAFETY: these shares are this pair's, written by this task only (`Share`).
-                unsafe {
-                    shares[rows.at_a[at + l] as usize].store(DVec3::ZERO, DVec3::ZERO);
-                    shares[rows.at_b[at + l] as usize].store(DVec3::ZERO, DVec3::ZERO);
-                }
-            }
-        }
+        store_shares(rows, at, shares, z3, z3, z3);
         return;
     }
     // SAFETY: by the contract.
@@ -420,6 +415,24 @@ unsafe fn group<const W: usize>(
     set3(&mut rows.force, at, touch, f.force);
     let force = touch.select3(f.force, zero3);
     let (ta, tb) = (touch.select3(ta, zero3), touch.select3(tb, zero3));
+    store_shares(rows, at, shares, force, ta, tb);
+    set3(&mut rows.arm_a, at, touch, arm_a);
+    set3(&mut rows.arm_b, at, touch, arm_b);
+    set(&mut rows.fn_, at, touch, f.fn_);
+    set(&mut rows.depth, at, touch, depth);
+}
+
+/// The shares of the pairs `at .. at + W` of a block: `-force` and `ta` on `a`, `force` and
+/// `tb` on `b`; none for the rows past the last pair.
+#[inline(always)]
+fn store_shares<const W: usize>(
+    rows: &PairRows,
+    at: usize,
+    shares: &[Share],
+    force: V3<W>,
+    ta: V3<W>,
+    tb: V3<W>,
+) {
     for l in 0..W {
         if at + l < rows.len {
             // SAFETY: these shares are this pair's, written by this task only (`Share`).
@@ -429,8 +442,4 @@ unsafe fn group<const W: usize>(
             }
         }
     }
-    set3(&mut rows.arm_a, at, touch, arm_a);
-    set3(&mut rows.arm_b, at, touch, arm_b);
-    set(&mut rows.fn_, at, touch, f.fn_);
-    set(&mut rows.depth, at, touch, depth);
 }
