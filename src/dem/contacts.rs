@@ -17,128 +17,17 @@
 //! `UnsafeCell` by its one pair, whichever task holds it, and read only after the pass: no
 //! two threads touch an entry at once.
 
-use super::lanes::F;
-use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
-use super::{GrainState, Shape, ShapeLibrary};
-use crate::domain::{Image, ImageShifts};
+use super::law::{ContactForce, ContactHistory, ContactKinematics};
+use super::pairs::{ContactKey, PairInputs, PairOut, PairScratch, PairSlot, Share};
+use super::sphere_pairs::RowSet;
+use super::{GrainState, Shape};
+use crate::domain::ImageShifts;
 use crate::geometry::Pose;
 use crate::geometry::contact_sphere::{contact_block_sphere, contact_sphere_sphere};
-use crate::geometry::narrow::{NarrowStats, PairCache, narrow_block_block};
-use crate::geometry::overlap_block_block::OverlapScratch;
+use crate::geometry::narrow::{PairCache, narrow_block_block};
 use crate::neighbor::CandidatePair;
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use std::cell::UnsafeCell;
-
-/// Identity of a grain-grain contact: ids `a < b` and the periodic shift `k` (box lengths per
-/// axis) such that the separation is `unwrapped(b) + k L - unwrapped(a)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-pub struct ContactKey {
-    pub a: u64,
-    pub b: u64,
-    pub shift: [i32; 3],
-}
-
-/// One candidate pair: grain indices (`id[a] < id[b]`), the image of `b` seen from `a`, and its
-/// persistent state. `repr(C)`: what the distance test of a pair apart reads (indices, image,
-/// `live`) shares the first cache line with the history.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub(crate) struct PairSlot {
-    pub a: u32,
-    pub b: u32,
-    /// Positions of this pair's entries in the CSR table of `a` and of `b`.
-    #[serde(skip)]
-    pub at_a: u32,
-    #[serde(skip)]
-    pub at_b: u32,
-    pub image: Image,
-    /// Whether the pair's history or output may be non-zero; a pair that stays apart with
-    /// this false costs its distance test only, no writes.
-    #[serde(default = "yes")]
-    pub live: bool,
-    pub hint: u32,
-    /// Effective mass `m_a m_b / (m_a + m_b)` (kg) and rolling radius `r_a r_b / (r_a + r_b)`
-    /// of two spheres, else 0 (m): constants of the pair, set at each rebuild.
-    #[serde(skip)]
-    pub m_eff: f64,
-    #[serde(skip)]
-    pub r_roll: f64,
-    pub hist: ContactHistory,
-    pub key: ContactKey,
-    pub cache: PairCache,
-}
-
-fn yes() -> bool {
-    true
-}
-
-/// What one pair did this step, for observers (the forces on grains go through [`Share`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub(crate) struct PairOut {
-    /// Force on `b` (N); `a` gets the opposite.
-    pub force: DVec3,
-    /// Signed normal force (N).
-    pub fn_: f64,
-    /// Overlap depth (m), 0 when not touching.
-    pub depth: f64,
-    /// Contact point (world, relative to `a`'s centroid) (m).
-    pub branch: DVec3,
-    /// Contact point relative to `b`'s centroid (m); the lever arms are the two lengths
-    /// (taken where they are needed, not at every step).
-    pub branch_b: DVec3,
-}
-
-/// One grain's share of one pair this step: the force (N) in lanes 0-2 and the torque about
-/// the centroid (N m) in lanes 4-6 of one cache line (lanes 3 and 7 zero), so that the gather
-/// adds a share as one vector. Zero for a pair that does not touch.
-///
-/// Each share belongs to one (grain, pair) of the CSR table and is written by that pair only,
-/// from whichever task holds the pair, during the pair pass; it is read by the grain's gather
-/// only after the pass has joined. So no two threads ever touch a share at once, which
-/// [`Share::store`]'s contract states and its callers keep; nothing is accumulated across
-/// threads.
-#[repr(C, align(64))]
-#[derive(Debug, Default)]
-pub(crate) struct Share(UnsafeCell<[f64; 8]>);
-
-// SAFETY: a share is written only through `Share::store`, whose callers guarantee that no
-// other thread reads or writes that share during the call (the pass structure above).
-unsafe impl Sync for Share {}
-
-impl Share {
-    /// Sets the force and torque.
-    ///
-    /// # Safety
-    /// No other thread may read or write this share during the call: the caller is the pass
-    /// that owns the share's pair, and the share is read only once that pass has joined.
-    #[inline]
-    pub unsafe fn store(&self, f: DVec3, t: DVec3) {
-        // SAFETY: exclusive during the call, by the contract.
-        unsafe { *self.0.get() = [f.x, f.y, f.z, 0.0, t.x, t.y, t.z, 0.0] };
-    }
-
-    /// The lanes: force in 0-2, torque in 4-6.
-    #[inline]
-    pub fn lanes(&self) -> F<8> {
-        // SAFETY: no store runs on this share while it is read (see `store`).
-        F(unsafe { *self.0.get() })
-    }
-}
-
-impl Clone for Share {
-    fn clone(&self) -> Share {
-        Share(UnsafeCell::new(self.lanes().0))
-    }
-}
-
-/// Per-task scratch for the pair pass.
-#[derive(Debug, Default, Clone)]
-pub(crate) struct PairScratch {
-    pub overlap: OverlapScratch,
-    pub stats: NarrowStats,
-}
 
 /// The persistent grain-grain contact list.
 #[derive(Debug, Clone, Default)]
@@ -150,29 +39,11 @@ pub(crate) struct ContactList {
     pub csr: Vec<(u32, bool)>,
     /// `shares[e]`: what the pair of `csr[e]` does to its grain this step.
     pub shares: Vec<Share>,
-    /// The pairs as rows, for a system of spheres ([`super::sphere_pairs`]).
-    pub rows: Vec<super::sphere_pairs::PairRows>,
-    /// Whether the rows are in use: then they, not the slots, hold the history, and the
-    /// results are theirs, not `out`'s.
-    pub rows_live: bool,
-    /// Row of each pair (slot order) while the rows are in use.
-    pub row_of: Vec<u32>,
+    /// The pairs as rows, for a system of spheres ([`super::sphere_pairs`]); while they are
+    /// in use they, not the slots, hold the history, and the results are theirs, not `out`'s.
+    pub rows: RowSet,
     spare: Vec<PairSlot>,
     cursor: Vec<u32>,
-}
-
-/// Read-only inputs of the pair pass.
-pub(crate) struct PairInputs<'a> {
-    pub state: &'a GrainState,
-    pub rot: &'a [DMat3],
-    /// Bounding radius per grain (m).
-    pub radii: &'a [f64],
-    /// Sphere radius per grain (m), 0 for a block.
-    pub sphere_r: &'a [f64],
-    pub library: &'a ShapeLibrary,
-    pub shifts: &'a ImageShifts,
-    pub law: &'a ContactLaw,
-    pub dt: f64,
 }
 
 impl ContactList {
@@ -181,7 +52,7 @@ impl ContactList {
     /// `sphere_r`: sphere radius per grain (m), 0 for a block.
     /// The rows are given up (their history taken back into the slots first).
     pub fn rebuild(&mut self, pairs: &[CandidatePair], state: &GrainState, sphere_r: &[f64]) {
-        self.rows_to_slots();
+        self.rows.give_back(&mut self.slots);
         self.spare.clear();
         for p in pairs {
             let (mut a, mut b, mut image) = (p.i, p.j, p.image);
@@ -297,6 +168,61 @@ impl ContactList {
                     pair_force(slot, inp, sc, out, shares);
                 }
             });
+    }
+
+    /// Puts the candidate pairs into rows (`on`: the SIMD sphere pass runs next), or takes
+    /// their history back into the slots (`on` false: the general pass runs next). Nothing
+    /// happens when the rows already are as asked.
+    pub fn use_rows(
+        &mut self,
+        on: bool,
+        state: &GrainState,
+        sphere_r: &[f64],
+        shifts: &ImageShifts,
+    ) {
+        if on == self.rows.live() {
+            return;
+        }
+        if on {
+            self.rows.fill(&self.slots, state, sphere_r, shifts);
+        } else {
+            self.rows.give_back(&mut self.slots);
+        }
+    }
+
+    /// The pairs of grain `i` as `(pair, is_b)`, in CSR order (none before the first build).
+    pub fn grain_pairs(&self, i: usize) -> &[(u32, bool)] {
+        let cs = &self.csr_start;
+        if cs.len() <= i + 1 {
+            return &[];
+        }
+        &self.csr[cs[i] as usize..cs[i + 1] as usize]
+    }
+
+    /// The history of pair `p` (slot order).
+    pub fn history(&self, p: usize) -> ContactHistory {
+        if self.rows.live() {
+            self.rows.history(p)
+        } else {
+            self.slots[p].hist
+        }
+    }
+
+    /// What pair `p` did at the last evaluation.
+    pub fn output(&self, p: usize) -> PairOut {
+        if self.rows.live() {
+            self.rows.output(p)
+        } else {
+            self.out[p]
+        }
+    }
+
+    /// [`ContactList::compute`] for a system whose grains are all spheres, from the rows
+    /// ([`ContactList::use_rows`] first), in `tasks` contiguous runs of blocks, `lanes` pairs
+    /// at a time: 0 for the widest this processor runs fast; 2, 4 or 8 for that width in
+    /// baseline code (for tests: any width gives the same bits).
+    pub fn compute_spheres(&mut self, inp: &PairInputs, tasks: usize, lanes: usize) {
+        self.rows.compute(inp, &self.shares, tasks, lanes);
     }
 }
 

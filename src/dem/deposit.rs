@@ -244,8 +244,7 @@ impl DepositSpec {
         let start = self.initial_system()?;
         let z0 = start.state().position.iter().map(|x| x.z).collect();
         let mut sys = from.system(*start.config(), start.walls().to_vec())?;
-        sys.steps = from.report.steps;
-        sys.time = from.report.time;
+        sys.set_clock(from.report.time, from.report.steps)?;
         self.settle(sys, Some(z0), &mut progress)
     }
 

@@ -6,8 +6,8 @@
 //! unwrapped positions), which survives a save and load of the grain state with its periodic
 //! counters; grain-wall history by grain index and wall index.
 
-use super::contacts::{PairOut, PairSlot};
 use super::law::ContactHistory;
+use super::pairs::{PairOut, PairSlot};
 use super::{ContactKey, DemError, DemSystem};
 use crate::domain::Image;
 use crate::geometry::narrow::PairCache;
@@ -38,19 +38,21 @@ impl DemSystem {
     /// The contact history of the last force evaluation.
     pub fn saved_contacts(&self) -> SavedContacts {
         let pairs = self
+            .state
             .contacts
             .slots
             .iter()
             .enumerate()
-            .map(|(p, s)| (s.key, self.contacts.history(p)))
+            .map(|(p, s)| (s.key, self.state.contacts.history(p)))
             .filter(|(_, h)| !is_zero(h))
             .collect();
-        let stride = self.walls.len().max(1);
+        let stride = self.state.walls.len().max(1);
         let walls = self
+            .state
             .wall_contacts
             .iter()
             .enumerate()
-            .filter(|(i, wc)| i % stride < self.walls.len() && !is_zero(&wc.hist))
+            .filter(|(i, wc)| i % stride < self.state.walls.len() && !is_zero(&wc.hist))
             .map(|(i, wc)| ((i / stride) as u32, (i % stride) as u32, wc.hist))
             .collect();
         SavedContacts { pairs, walls }
@@ -60,13 +62,13 @@ impl DemSystem {
     /// build merges it by key into the candidate pairs; a saved pair that is no longer a
     /// candidate is dropped there).
     pub fn restore_contacts(&mut self, saved: &SavedContacts) -> Result<(), DemError> {
-        if self.primed {
+        if self.pipe.primed() {
             return Err(DemError::State(
                 "contact history can only be restored before the first step".into(),
             ));
         }
-        let n = self.state.len();
-        let nw = self.walls.len();
+        let n = self.state.grains.len();
+        let nw = self.state.walls.len();
         let stride = nw.max(1);
         for &(k, w, h) in &saved.walls {
             if k as usize >= n || w as usize >= nw {
@@ -75,8 +77,8 @@ impl DemSystem {
                      and {nw} walls"
                 )));
             }
-            self.wall_contacts[k as usize * stride + w as usize].hist = h;
-            self.wall_live[k as usize * stride + w as usize] = true;
+            self.state.wall_contacts[k as usize * stride + w as usize].hist = h;
+            self.state.wall_live[k as usize * stride + w as usize] = true;
         }
         if n == 0 && !saved.pairs.is_empty() {
             return Err(DemError::State(format!(
@@ -112,17 +114,18 @@ impl DemSystem {
                 "saved contact history names a contact twice".into(),
             ));
         }
-        self.contacts.slots = slots;
-        self.contacts.rows_live = false;
+        self.state.contacts.slots = slots;
+        self.state.contacts.rows.drop_rows();
         // No pair has been evaluated: the observers see none touching.
-        self.contacts.out.clear();
-        self.contacts
+        self.state.contacts.out.clear();
+        self.state
+            .contacts
             .out
-            .resize(self.contacts.slots.len(), PairOut::default());
+            .resize(self.state.contacts.slots.len(), PairOut::default());
         // The restored slots have no grain indices or shares yet: the next force evaluation
         // must rebuild (merging them by key) before any pair pass runs, which an empty
         // record of travel forces.
-        self.travel_at_build.clear();
+        self.pipe.force_rebuild();
         Ok(())
     }
 }

@@ -42,13 +42,17 @@
 //! atomics and no locks (an entry is written by its one pair, through relaxed stores of the
 //! bits), and no allocation in the step once buffers are warm.
 
+mod config;
 mod contacts;
 pub mod deposit;
+mod gather;
 mod history;
 pub mod integrate;
 mod lanes;
 pub mod law;
 mod observe;
+mod pairs;
+mod pipeline;
 mod shape;
 mod sphere_motion;
 mod sphere_pairs;
@@ -61,13 +65,15 @@ mod wall;
 #[cfg(test)]
 mod tests;
 
-pub use contacts::ContactKey;
+pub use config::{DemConfig, GrainInit, MAX_WALLS};
 pub use history::SavedContacts;
 pub use law::{ContactLaw, NormalDamping, RollingModel};
 pub use observe::ContactView;
+pub use pairs::ContactKey;
+pub use pipeline::Pipeline;
 pub use shape::{Shape, ShapeLibrary};
 pub use state::GrainState;
-pub use system::{DemConfig, DemSystem, GrainInit, MAX_WALLS};
+pub use system::{DemState, DemSystem};
 pub use timestep::CriticalStep;
 pub use wall::{Wall, WallMotion};
 

@@ -7,7 +7,7 @@ use glam::DVec3;
 impl DemSystem {
     /// Kinetic energy, translational and rotational (J).
     pub fn kinetic_energy(&self) -> f64 {
-        self.state.kinetic_energy()
+        self.state.grains.kinetic_energy()
     }
 
     /// Elastic energy stored in the normal and shear springs of all contacts (J).
@@ -15,14 +15,14 @@ impl DemSystem {
         let l = &self.config.law;
         let wl = self.config.wall_law.as_ref().unwrap_or(l);
         let mut e = 0.0;
-        for p in 0..self.contacts.slots.len() {
-            let o = self.contacts.output(p);
+        for p in 0..self.state.contacts.slots.len() {
+            let o = self.state.contacts.output(p);
             if o.depth > 0.0 {
-                let shear = self.contacts.history(p).shear;
+                let shear = self.state.contacts.history(p).shear;
                 e += 0.5 * l.kn * o.depth * o.depth + 0.5 * l.ks * shear.length_squared();
             }
         }
-        for wc in &self.wall_contacts {
+        for wc in &self.state.wall_contacts {
             if wc.depth > 0.0 {
                 e += 0.5 * wl.kn * wc.depth * wc.depth
                     + 0.5 * wl.ks * wc.hist.shear.length_squared();
@@ -34,11 +34,12 @@ impl DemSystem {
     /// Grain-grain contacts touching at the last force evaluation: key, indices, force on
     /// `b` (N), signed normal force (N), depth (m).
     pub fn contacts(&self) -> impl Iterator<Item = ContactView> + '_ {
-        self.contacts
+        self.state
+            .contacts
             .slots
             .iter()
             .enumerate()
-            .map(|(p, s)| (s, self.contacts.output(p)))
+            .map(|(p, s)| (s, self.state.contacts.output(p)))
             .filter(|(_, o)| o.depth > 0.0)
             .map(|(s, o)| ContactView {
                 key: s.key,
@@ -54,7 +55,7 @@ impl DemSystem {
     /// Mean coordination number: grain-grain contacts with a non-zero normal force, times
     /// two, over the number of grains (NOTES, "Conventions").
     pub fn coordination_number(&self) -> f64 {
-        let n = self.state.len();
+        let n = self.state.grains.len();
         if n == 0 {
             return 0.0;
         }

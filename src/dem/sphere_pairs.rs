@@ -5,7 +5,7 @@
 //! periodic shift of `b`, the radii, the effective mass and the rolling radius), its contact
 //! history, and its results of the last evaluation (for observers). While the rows are in use
 //! they hold the history, and the slots' copy is brought up to date only at a rebuild
-//! ([`ContactList::rebuild`]) or when the rows are given up ([`ContactList::use_rows`]).
+//! ([`super::contacts::ContactList::rebuild`]) or when the rows are given up ([`RowSet::give_back`]).
 //!
 //! The rows are in slot order within runs of 256 pairs, those touching when the rows are
 //! filled (at a rebuild) first in each run. Contacts last many steps, so groups of lanes stay
@@ -29,9 +29,9 @@
 //! AVX-512, 4 with AVX2, 2 otherwise (SSE2, the x86-64 baseline).
 
 use super::GrainState;
-use super::contacts::{ContactList, PairInputs, PairOut, PairSlot, Share};
 use super::lanes::{F, LaneJob, M, V3, run_lanes};
 use super::law::{ContactHistory, ContactLaw, HistoryLanes, KinematicsLanes};
+use super::pairs::{PairInputs, PairOut, PairSlot, Share};
 use crate::domain::ImageShifts;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -39,7 +39,7 @@ use rayon::prelude::*;
 /// Pairs per block of [`PairRows`]: the widest lanes.
 pub(crate) const ROWS: usize = 8;
 
-/// Pairs per run of the row order ([`ContactList::use_rows`]).
+/// Pairs per run of the row order ([`RowSet::fill`]).
 const REGION: usize = 256;
 
 /// Three columns: the components of a vector.
@@ -91,31 +91,37 @@ fn put3(c: &mut Col3, r: usize, v: DVec3) {
     c[2][r] = v.z;
 }
 
-impl ContactList {
-    /// Puts the candidate pairs into rows (`on`: the SIMD sphere pass runs next), or takes
-    /// their history back into the slots (`on` false: the general pass runs next). Nothing
-    /// happens when the rows already are as asked.
-    pub fn use_rows(
+/// The candidate pairs as rows, while a system of spheres uses them (module doc).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct RowSet {
+    rows: Vec<PairRows>,
+    /// Row of each pair (slot order).
+    row_of: Vec<u32>,
+    /// Whether the rows are in use: then they, not the slots, hold the history.
+    live: bool,
+}
+
+impl RowSet {
+    /// Whether the rows are in use.
+    pub fn live(&self) -> bool {
+        self.live
+    }
+
+    /// Puts `slots` into rows, which hold their history from now on. In each run of REGION
+    /// pairs, those that touch now take the first rows and those apart the rest (each in
+    /// slot order): contacts last for many steps, so most groups of lanes then stay all
+    /// touching or all apart, and a group all apart costs its distance test only. Runs, not
+    /// the whole list, so that a task's rows stay its slots (those of nearby grains): the
+    /// shares it writes are mostly the ones its own gather reads, and the work spreads evenly
+    /// over tasks. The order does not change a bit of the results, only which pairs share a
+    /// group.
+    pub fn fill(
         &mut self,
-        on: bool,
+        slots: &[PairSlot],
         state: &GrainState,
         sphere_r: &[f64],
         shifts: &ImageShifts,
     ) {
-        if on == self.rows_live {
-            return;
-        }
-        if !on {
-            self.rows_to_slots();
-            return;
-        }
-        // In each run of REGION pairs, those that touch now take the first rows and those
-        // apart the rest (each in slot order): contacts last for many steps, so most groups
-        // of lanes then stay all touching or all apart, and a group all apart costs its
-        // distance test only. Runs, not the whole list, so that a task's rows stay its slots
-        // (those of nearby grains): the shares it writes are mostly the ones its own gather
-        // reads, and the work spreads evenly over tasks. The order does not change a bit of
-        // the results, only which pairs share a group.
         let x = &state.position;
         let touches = |s: &PairSlot| {
             let d = (x[s.b as usize] + shifts.get(s.image)) - x[s.a as usize];
@@ -125,7 +131,7 @@ impl ContactList {
         // Each pair's group first (0 touching, 1 apart), then its row.
         self.row_of.clear();
         self.row_of
-            .extend(self.slots.iter().map(|s| u32::from(!touches(s))));
+            .extend(slots.iter().map(|s| u32::from(!touches(s))));
         for (run, groups) in self.row_of.chunks_mut(REGION).enumerate() {
             let first = run * REGION;
             let mut next = [first, first + groups.iter().filter(|&&g| g == 0).count()];
@@ -137,8 +143,8 @@ impl ContactList {
         }
         self.rows.clear();
         self.rows
-            .resize(self.slots.len().div_ceil(ROWS), PairRows::default());
-        for (p, s) in self.slots.iter().enumerate() {
+            .resize(slots.len().div_ceil(ROWS), PairRows::default());
+        for (p, s) in slots.iter().enumerate() {
             let q = self.row_of[p] as usize;
             let (rows, r) = (&mut self.rows[q / ROWS], q % ROWS);
             rows.a[r] = s.a;
@@ -155,7 +161,7 @@ impl ContactList {
             put3(&mut rows.shear, r, s.hist.shear);
             put3(&mut rows.roll, r, s.hist.roll);
         }
-        self.rows_live = true;
+        self.live = true;
     }
 
     /// Row of pair `p` (slot order): its block and its place in the block.
@@ -165,25 +171,28 @@ impl ContactList {
         (&self.rows[q / ROWS], q % ROWS)
     }
 
-    /// Brings the slots' history up to date from the rows and gives the rows up.
-    pub(crate) fn rows_to_slots(&mut self) {
-        if !self.rows_live {
+    /// Brings the slots' history up to date from the rows and gives the rows up (nothing when
+    /// they are not in use).
+    pub fn give_back(&mut self, slots: &mut [PairSlot]) {
+        if !self.live {
             return;
         }
-        for p in 0..self.slots.len() {
-            self.slots[p].hist = self.history(p);
+        for (p, slot) in slots.iter_mut().enumerate() {
+            slot.hist = self.history(p);
             // The slots' `live` and outputs are those of the last general pass: marked live,
             // every pair is rewritten or cleared by the next one.
-            self.slots[p].live = true;
+            slot.live = true;
         }
-        self.rows_live = false;
+        self.live = false;
     }
 
-    /// The history of pair `p` (slot order).
+    /// Gives the rows up without taking their history back (the slots' history was just set).
+    pub fn drop_rows(&mut self) {
+        self.live = false;
+    }
+
+    /// The history of pair `p` (slot order); the rows must be in use.
     pub fn history(&self, p: usize) -> ContactHistory {
-        if !self.rows_live {
-            return self.slots[p].hist;
-        }
         let (rows, r) = self.row(p);
         ContactHistory {
             shear: get3(&rows.shear, r),
@@ -191,11 +200,8 @@ impl ContactList {
         }
     }
 
-    /// What pair `p` did at the last evaluation.
+    /// What pair `p` did at the last evaluation; the rows must be in use.
     pub fn output(&self, p: usize) -> PairOut {
-        if !self.rows_live {
-            return self.out[p];
-        }
         let (rows, r) = self.row(p);
         PairOut {
             force: get3(&rows.force, r),
@@ -206,17 +212,14 @@ impl ContactList {
         }
     }
 
-    /// [`ContactList::compute`] for a system whose grains are all spheres, from the rows
-    /// ([`ContactList::use_rows`] first), in `tasks` contiguous runs of blocks, `lanes` pairs
-    /// at a time: 0 for the widest this processor runs fast; 2, 4 or 8 for that width in
-    /// baseline code (for tests: any width gives the same bits).
-    pub fn compute_spheres(&mut self, inp: &PairInputs, tasks: usize, lanes: usize) {
-        assert!(self.rows_live, "the sphere pass runs on rows (use_rows)");
+    /// The pair pass from the rows, in `tasks` contiguous runs of blocks, `lanes` pairs at a
+    /// time, into the pairs' `shares`.
+    pub fn compute(&mut self, inp: &PairInputs, shares: &[Share], tasks: usize, lanes: usize) {
+        assert!(self.live, "the sphere pass runs on rows (use_rows)");
         let n = self.rows.len();
         if n == 0 {
             return;
         }
-        let shares = &self.shares[..];
         let run = |rows: &mut [PairRows]| run_lanes(lanes, PairJob { rows, inp, shares });
         if tasks <= 1 {
             run(&mut self.rows);

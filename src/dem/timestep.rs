@@ -11,6 +11,7 @@
 //! times slower than the rotational estimate; smaller safety factors cover coordinations above
 //! the expected one.
 
+use super::DemSystem;
 use serde::{Deserialize, Serialize};
 
 /// The binding estimate of the critical step.
@@ -66,6 +67,62 @@ impl CriticalStep {
         } else {
             "translation"
         }
+    }
+}
+
+impl DemSystem {
+    fn stiffness_max(&self) -> f64 {
+        let mut k = self.config.law.kn.max(self.config.law.ks);
+        if let Some(l) = &self.config.wall_law {
+            k = k.max(l.kn.max(l.ks));
+        }
+        k
+    }
+
+    /// The critical step bound for the expected coordination, every lever arm at the
+    /// bounding radius.
+    pub fn critical_step_bound(&self) -> CriticalStep {
+        let z = self.config.expected_coordination;
+        let k = self.stiffness_max();
+        let g = &self.state.grains;
+        let mut c = CriticalStep::NONE;
+        for i in 0..g.len() {
+            let r = self.pipe.radii[i];
+            let imin = g.inertia[i].min_element();
+            c.include(g.id[i], g.mass[i], imin, z * k, z * k * r * r);
+        }
+        c
+    }
+
+    /// The critical step over the contacts of the last force evaluation (PFC's estimate).
+    pub fn critical_step(&self) -> CriticalStep {
+        let g = &self.state.grains;
+        let kg = self.config.law.kn.max(self.config.law.ks);
+        let kw = self.config.wall_law.map_or(kg, |l| l.kn.max(l.ks));
+        let nw = self.state.walls.len();
+        let stride = self.state.wall_stride();
+        let contacts = &self.state.contacts;
+        let mut c = CriticalStep::NONE;
+        for i in 0..g.len() {
+            let (mut sk, mut skr) = (0.0, 0.0);
+            for &(p, is_b) in contacts.grain_pairs(i) {
+                let o = contacts.output(p as usize);
+                if o.depth > 0.0 {
+                    let arm = if is_b { o.branch_b } else { o.branch }.length();
+                    sk += kg;
+                    skr += kg * arm * arm;
+                }
+            }
+            for wc in &self.state.wall_contacts[i * stride..][..nw] {
+                if wc.depth > 0.0 {
+                    sk += kw;
+                    skr += kw * wc.arm * wc.arm;
+                }
+            }
+            let imin = g.inertia[i].min_element();
+            c.include(g.id[i], g.mass[i], imin, sk, skr);
+        }
+        c
     }
 }
 

@@ -83,7 +83,7 @@ fn run(per_side: u64, lanes: &[usize], threads: usize, steps: u64) -> Run {
         let (mut touching, mut sliding) = (0, 0);
         let mu = sys.config().law.mu;
         for k in 0..steps {
-            sys.sphere_lanes = lanes[(k / 250) as usize % lanes.len()];
+            sys.pipe.sphere_lanes = lanes[(k / 250) as usize % lanes.len()];
             sys.step();
             for c in sys.contacts() {
                 touching += 1;
@@ -193,7 +193,7 @@ fn collision(lanes_at: impl Fn(u64) -> usize, steps: u64) -> (Vec<u64>, Vec<u64>
     let mut sys = DemSystem::new(cfg, lib, &grains, vec![]).unwrap();
     let mut touching = Vec::new();
     for k in 0..steps {
-        sys.sphere_lanes = lanes_at(k);
+        sys.pipe.sphere_lanes = lanes_at(k);
         sys.step();
         for c in sys.contacts() {
             touching.push(k);
