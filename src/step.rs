@@ -38,7 +38,6 @@ use crate::coupling::exchange::{
 };
 use crate::dem::{DemError, DemSystem};
 use crate::sph::{FluidState, Solver, SphError, SphParams, WallSet};
-use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
@@ -113,9 +112,30 @@ pub enum CouplingError {
 /// Wall-clock time spent in each stage since the simulation was built.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimes {
+    /// Eqs. 10, 19-26: porosity, interpolation, interaction forces, reaction.
     pub exchange: Duration,
+    /// The SPH step.
     pub sph: Duration,
+    /// The DEM sub-steps.
     pub dem: Duration,
+}
+
+/// A stage of the coupled step, for its timer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    Exchange,
+    Dem,
+    Sph,
+}
+
+impl StageTimes {
+    fn of(&mut self, stage: Stage) -> &mut Duration {
+        match stage {
+            Stage::Exchange => &mut self.exchange,
+            Stage::Dem => &mut self.dem,
+            Stage::Sph => &mut self.sph,
+        }
+    }
 }
 
 /// The coupled system.
@@ -129,12 +149,12 @@ pub struct Simulation {
     config: CoupledConfig,
     volume: Vec<f64>,
     diameter: Vec<f64>,
-    forces: Vec<DVec3>,
     last: Option<ExchangeStats>,
-    /// Particles floored by the last porosity pass, and whether that pass saw the present
-    /// grain positions and fluid positions (false after a mutable borrow of either).
+    /// Particles floored by the last porosity pass.
     floored: usize,
-    porosity_fresh: bool,
+    /// Whether the porosity field the fluid carries may not be that of the present grain
+    /// and fluid positions (before the first step, after a mutable borrow of either).
+    porosity_stale: bool,
     times: StageTimes,
     steps: u64,
 }
@@ -193,10 +213,9 @@ impl Simulation {
             config,
             volume,
             diameter,
-            forces: Vec::new(),
             last: None,
             floored: 0,
-            porosity_fresh: false,
+            porosity_stale: true,
             times: StageTimes::default(),
             steps: 0,
         };
@@ -227,7 +246,7 @@ impl Simulation {
 
     /// The fluid, mutable (e.g. to damp a start-up transient); keep its lengths.
     pub fn fluid_mut(&mut self) -> &mut FluidState {
-        self.porosity_fresh = false;
+        self.porosity_stale = true;
         &mut self.fluid
     }
 
@@ -248,7 +267,7 @@ impl Simulation {
 
     /// The grains, mutable.
     pub fn dem_mut(&mut self) -> &mut DemSystem {
-        self.porosity_fresh = false;
+        self.porosity_stale = true;
         &mut self.dem
     }
 
@@ -282,53 +301,73 @@ impl Simulation {
         &self.volume
     }
 
-    /// Advances one SPH step and its N DEM sub-steps. A refused step (a limit) leaves the state
-    /// as it was but for the derived porosity and reaction fields; an error from inside the
-    /// fluid step means the run diverged.
+    /// Advances one SPH step and its N DEM sub-steps (module doc: the loop, stage by stage).
+    /// A refused step (a limit) leaves the state as it was but for the derived porosity and
+    /// reaction fields; an error from inside the fluid step means the run diverged.
     pub fn step(&mut self) -> Result<(), CouplingError> {
-        let t0 = Instant::now();
-        // Held grains: Eq. 10 afresh at the fluid's present positions. Free grains: the pass
-        // that followed the last DEM sub-steps, carried along its gradient by the fluid step
-        // (unless something was changed since).
-        if self.config.grains == GrainMotion::Held || !self.porosity_fresh {
-            self.porosity_pass()?;
+        let free = self.config.grains == GrainMotion::Free;
+        // 0. Eq. 10 afresh when the field the fluid carries is not that of the present
+        //    positions: held grains (the fluid moved through a fixed field), the first step,
+        //    or a change made through `fluid_mut` / `dem_mut`.
+        if !free || self.porosity_stale {
+            self.timed(Stage::Exchange, Self::porosity_pass)?;
         }
-        let view = grains_view(&self.dem, &self.volume, &self.diameter);
-        // The reaction is a derived field, recomputed at every step: a refusal below leaves
-        // the state (positions, velocities, densities) as it was.
-        let stats = self
-            .exchange
-            .interaction(&mut self.fluid, &view, self.floored)?;
-        self.last = Some(stats);
+        // 1. Eqs. 20-21 at the grains, Eqs. 19, 22-25 per grain, Eq. 26 onto the fluid.
+        let stats = self.timed(Stage::Exchange, Self::interaction)?;
         self.check_relaxation(&stats)?;
-        let t1 = Instant::now();
-        if self.config.grains == GrainMotion::Free {
-            self.forces.clear();
-            self.forces
-                .extend(self.exchange.grains().iter().map(|g| g.force));
-            self.dem.set_external_forces(&self.forces)?;
-            self.dem.steps(self.config.substeps as u64);
-            let tp = Instant::now();
-            self.times.dem += tp - t1;
-            // The fluid's end-of-step pressure must see the grains where they now are
-            // (module doc, step 3).
-            self.porosity_pass()?;
-            self.times.exchange += tp.elapsed();
+        if free {
+            // 2. N DEM sub-steps with the interaction forces held.
+            self.timed(Stage::Dem, Self::dem_substeps)?;
+            // 3. Eq. 10 at the grains' new positions, which the fluid's end-of-step pressure
+            //    must see (module doc).
+            self.timed(Stage::Exchange, Self::porosity_pass)?;
         }
-        let t2 = Instant::now();
-        let dt = self.dt();
-        self.sph.step(&mut self.fluid, &mut self.walls, dt)?;
-        self.times.exchange += t1 - t0;
-        self.times.sph += t2.elapsed();
+        // 4. One SPH step with the reaction held.
+        self.timed(Stage::Sph, Self::sph_step)?;
         self.steps += 1;
         Ok(())
+    }
+
+    /// Runs one stage, adding its wall-clock time to `stage`'s.
+    fn timed<T>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> T) -> T {
+        let t0 = Instant::now();
+        let out = f(self);
+        *self.times.of(stage) += t0.elapsed();
+        out
     }
 
     /// Eq. 10 at the fluid particles from the grains' present positions.
     fn porosity_pass(&mut self) -> Result<(), CouplingError> {
         let view = grains_view(&self.dem, &self.volume, &self.diameter);
         self.floored = self.exchange.porosity_field(&mut self.fluid, &view)?;
-        self.porosity_fresh = true;
+        self.porosity_stale = false;
+        Ok(())
+    }
+
+    /// The interaction forces on the grains and their reaction on the fluid. The reaction is
+    /// a derived field, recomputed at every step: a refusal after it leaves the state
+    /// (positions, velocities, densities) as it was.
+    fn interaction(&mut self) -> Result<ExchangeStats, CouplingError> {
+        let view = grains_view(&self.dem, &self.volume, &self.diameter);
+        let stats = self
+            .exchange
+            .interaction(&mut self.fluid, &view, self.floored)?;
+        self.last = Some(stats);
+        Ok(stats)
+    }
+
+    /// N DEM sub-steps with the exchange's forces in the grains' external slots.
+    fn dem_substeps(&mut self) -> Result<(), CouplingError> {
+        let forces = self.exchange.grains().iter().map(|g| g.force);
+        self.dem.set_external_forces(forces)?;
+        self.dem.steps(self.config.substeps as u64);
+        Ok(())
+    }
+
+    /// One SPH step of `N dt_dem`.
+    fn sph_step(&mut self) -> Result<(), CouplingError> {
+        let dt = self.dt();
+        self.sph.step(&mut self.fluid, &mut self.walls, dt)?;
         Ok(())
     }
 

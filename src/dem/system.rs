@@ -209,12 +209,18 @@ impl DemSystem {
         &mut self.state.grains.external_force
     }
 
-    /// Replaces the external force slots with `forces` (N) so that they act over the whole of
-    /// the next step: the force of the last evaluation, which the first half kick uses, is
-    /// corrected by the change. A coupling that holds its forces over N steps then passes
-    /// exactly `F N dt` of impulse (exact without local damping, whose nonlinear term is
-    /// re-evaluated only at the next evaluation).
-    pub fn set_external_forces(&mut self, forces: &[DVec3]) -> Result<(), DemError> {
+    /// Replaces the external force slots with `forces` (N, one per grain, in grain order) so
+    /// that they act over the whole of the next step: the force of the last evaluation, which
+    /// the first half kick uses, is corrected by the change. A coupling that holds its forces
+    /// over N steps then passes exactly `F N dt` of impulse (exact without local damping,
+    /// whose nonlinear term is re-evaluated only at the next evaluation). The forces are
+    /// checked before any slot changes, so a refusal leaves the grains as they were.
+    pub fn set_external_forces<I>(&mut self, forces: I) -> Result<(), DemError>
+    where
+        I: IntoIterator<Item = DVec3>,
+        I::IntoIter: ExactSizeIterator + Clone,
+    {
+        let forces = forces.into_iter();
         let grains = &mut self.state.grains;
         if forces.len() != grains.len() {
             return Err(DemError::State(format!(
@@ -223,10 +229,10 @@ impl DemSystem {
                 grains.len()
             )));
         }
-        if let Some(k) = forces.iter().position(|f| !f.is_finite()) {
+        if let Some(f) = forces.clone().find(|f| !f.is_finite()) {
             return Err(DemError::Vector {
                 name: "external force",
-                value: forces[k].to_array(),
+                value: f.to_array(),
                 allowed: "every component must be finite",
             });
         }
@@ -238,9 +244,9 @@ impl DemSystem {
             .zip(forces)
         {
             if primed {
-                *total += *f - *slot;
+                *total += f - *slot;
             }
-            *slot = *f;
+            *slot = f;
         }
         Ok(())
     }

@@ -21,7 +21,7 @@ fn held_external_forces_pass_exactly_their_impulse() {
     let n = 7u64;
     let mut impulse = DVec3::ZERO;
     for f in forces {
-        sys.set_external_forces(&[f]).unwrap();
+        sys.set_external_forces([f]).unwrap();
         sys.steps(n);
         impulse += f * (n as f64 * dt);
     }
@@ -31,10 +31,13 @@ fn held_external_forces_pass_exactly_their_impulse() {
         "momentum {p} against impulse {impulse}"
     );
     // A wrong length or a non-finite force is refused by name.
-    let e = sys.set_external_forces(&[]).unwrap_err().to_string();
+    let e = sys
+        .set_external_forces(std::iter::empty())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("0 external forces for 1 grains"), "{e}");
     let e = sys
-        .set_external_forces(&[DVec3::new(f64::NAN, 0.0, 0.0)])
+        .set_external_forces([DVec3::new(f64::NAN, 0.0, 0.0)])
         .unwrap_err()
         .to_string();
     assert!(e.contains("external force"), "{e}");
