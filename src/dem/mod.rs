@@ -3,7 +3,16 @@
 //! their full principal inertia, touch through linear spring-dashpot contacts with Coulomb
 //! friction, and meet rigid planar walls (the shaking base) and periodic faces in x and y.
 //!
-//! # One step ([`DemSystem::step`], velocity Verlet / central difference as PFC)
+//! # State and pipeline
+//! A [`DemSystem`] is its parameters ([`DemConfig`]), its shapes ([`ShapeLibrary`]), its
+//! [`DemState`] (grains, walls, the contact history of grain-grain and grain-wall pairs, the
+//! clock: what a checkpoint must hold) and its [`Pipeline`] (candidate pairs, per-grain
+//! constants, rotation matrices, half-kick factors, per-task buffers: derivable from the state,
+//! and rebuilt from it at the first step of a fresh pipeline). The stages are files of their
+//! own: `pipeline` (kick-drift, broad phase, pair pass), `contacts` and `sphere_pairs` (the
+//! two pair passes over the types of `pairs`), `gather`, `timestep`.
+//!
+//! # One step ([`Pipeline::step`], velocity Verlet / central difference as PFC)
 //! 1. half kick of linear and angular momentum with the forces of time `t`, fused per grain
 //!    with the drift: positions by `v dt`, orientations by the splitting of [`integrate`];
 //! 2. walls to `t + dt`;
@@ -39,8 +48,9 @@
 //! Per-pair results depend only on that pair; each grain sums its CSR entries (its pairs,
 //! sorted by contact key at rebuild) in order, and the wall forces are summed over fixed
 //! blocks of grains, so the results are bit-identical for any thread count. No float
-//! atomics and no locks (an entry is written by its one pair, through relaxed stores of the
-//! bits), and no allocation in the step once buffers are warm.
+//! atomics and no locks (an entry is one cache line written by its one pair through an
+//! `UnsafeCell`, and read only after the pair pass has joined), and no allocation in the
+//! step once buffers are warm.
 
 mod config;
 mod contacts;
