@@ -21,8 +21,9 @@
 //! about `w^2 tau / 2` times the grains' share of its stiffness. In the saturated validation
 //! deposit (19 mm of grains) an acoustic mode of 7 kHz grew at 340 /s and faked a pore
 //! pressure build-up; `w^2 dt_sph / 2` is 1,160 /s there, so the lag accounts for it if the
-//! grains carry about 0.3 of the mode's stiffness (issue 5, `examples/static_deposit_probe.rs`;
-//! with the porosity after the sub-steps the mode no longer grows).
+//! grains carry about 0.3 of the mode's stiffness; with the porosity after the sub-steps the
+//! mode no longer grows (`tests/coupled_loop.rs`, `a_grain_laden_acoustic_wave_loses_energy`,
+//! fails with the porosity taken first).
 //! With the porosity at `t + dt_sph` the pressure and the grains are at the same time level.
 //! Held grains do not move: their porosity is computed afresh at the start of each step.
 //!

@@ -1,7 +1,7 @@
 //! The overlap of a convex block with a planar wall: the part of the block beyond the plane.
 //!
 //! Contact point: the centroid of that part; normal: the wall's; depth: the deepest vertex's
-//! distance beyond the plane (issue 2). The block's faces reaching beyond the plane are found
+//! distance beyond the plane. The block's faces reaching beyond the plane are found
 //! by the same vertex walk as for block pairs and clipped by the plane; with the divergence
 //! origin on the plane, the cap on the plane contributes nothing to either the volume or the
 //! first moment (its tetrahedra are flat), so it never needs building.

@@ -1,7 +1,7 @@
 //! The exact overlap of two convex blocks when an edge of one cuts across a corner of the
 //! other, through three of its faces around a vertex that stays outside: with the vertex in a
 //! face, the edge across an edge and the vertex in an edge, the last common contact of a
-//! settled deposit of near-spherical blocks (BENCHMARKS.md, session 9).
+//! settled deposit of near-spherical blocks (`docs/benchmarks-history.md`, the closed forms' counts).
 //!
 //! # When the closed form is exact
 //! Let `e = (e0, e1)` be an edge of body F between its faces `f1`, `f2` (outward unit normals

@@ -3,7 +3,7 @@
 //! ([`overlap_vertex_face`](super::overlap_vertex_face)) nor the edge across an edge
 //! ([`overlap_edge_edge`](super::overlap_edge_edge)) covers. In a settled deposit of blocks of
 //! sphericity 0.98 these are about two fifths of the overlaps left to the general clipping
-//! (BENCHMARKS.md, session 9).
+//! (`docs/benchmarks-history.md`, the closed forms' counts).
 //!
 //! # When the closed form is exact
 //! Let `e = (e0, e1)` be an edge of body F between its faces `f1`, `f2` (outward unit normals
