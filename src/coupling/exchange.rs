@@ -434,7 +434,15 @@ impl Exchange {
                 got: fluid.porosity.len(),
             });
         }
-        // Pass 2: at the grains.
+        self.at_grains(fluid, grains);
+        self.reaction(fluid);
+        Ok(self.stats(grains, floored, &fluid.porosity))
+    }
+
+    /// Pass 2: fluid velocity and porosity at each grain (Eqs. 20-21), its drag and
+    /// interaction force (Eqs. 19, 22-25), into `self.grains`; also the fluid's wrapped
+    /// positions and volumes `m / rs`, binned, which pass 3 reuses.
+    fn at_grains(&mut self, fluid: &FluidState, grains: &GrainsView<'_>) {
         let domain = self.domain;
         self.fx.clear();
         self.fx
@@ -498,8 +506,15 @@ impl Exchange {
                 }
             };
         });
-        // Pass 3: the reaction on the fluid.
+    }
+
+    /// Pass 3: the reaction on the fluid (Eq. 26 corrected) into `fluid.external_force`, zero
+    /// with one-way coupling; from pass 2's per-grain forces and Shepard sums.
+    fn reaction(&self, fluid: &mut FluidState) {
         let two_way = self.params.two_way;
+        let n = self.n_real;
+        let (fx, fvol, shifts, kernel, gx) =
+            (&self.fx, &self.fvol, &self.shifts, &self.kernel, &self.gx);
         let (ggrid, gres) = (&self.grain_grid, &self.grains);
         fluid
             .external_force
@@ -526,7 +541,6 @@ impl Exchange {
                 }
                 *f = -fvol[i] * sum;
             });
-        Ok(self.stats(grains, floored, &fluid.porosity))
     }
 
     fn stats(&self, grains: &GrainsView<'_>, floored: usize, porosity: &[f64]) -> ExchangeStats {

@@ -51,7 +51,17 @@ impl Polyhedron {
     }
 }
 
+/// The checks of the module doc, in order: values and faces, topology, then volume and
+/// convexity (each needs the ones before to be meaningful).
 fn validate(vertices: &[DVec3], faces: &[[u32; 3]]) -> Result<(), GeometryError> {
+    let size = check_values(vertices, faces)?;
+    check_topology(vertices.len(), faces)?;
+    check_shape(vertices, faces, size)
+}
+
+/// Finite vertices, enough of them, indices in range, no duplicate vertex, no face without
+/// area; returns the mesh's size (the largest distance from the vertex mean, m).
+fn check_values(vertices: &[DVec3], faces: &[[u32; 3]]) -> Result<f64, GeometryError> {
     for (index, p) in vertices.iter().enumerate() {
         if !p.is_finite() {
             return Err(GeometryError::NonFinite {
@@ -109,6 +119,12 @@ fn validate(vertices: &[DVec3], faces: &[[u32; 3]]) -> Result<(), GeometryError>
             });
         }
     }
+    Ok(size)
+}
+
+/// Every edge traversed once each way (a closed, consistently oriented surface), every vertex
+/// used, Euler characteristic 2 (one body).
+fn check_topology(nv: usize, faces: &[[u32; 3]]) -> Result<(), GeometryError> {
     // Directed edge -> the face traversing it.
     let mut edges: HashMap<(u32, u32), usize> = HashMap::with_capacity(3 * faces.len());
     for (face, f) in faces.iter().enumerate() {
@@ -149,6 +165,11 @@ fn validate(vertices: &[DVec3], faces: &[[u32; 3]]) -> Result<(), GeometryError>
     if euler != 2 {
         return Err(GeometryError::Topology { euler });
     }
+    Ok(())
+}
+
+/// A positive volume (not inside out, not flat) and no vertex above any face's plane.
+fn check_shape(vertices: &[DVec3], faces: &[[u32; 3]], size: f64) -> Result<(), GeometryError> {
     let mass = MassProperties::of_mesh(vertices, faces);
     let tiny = 1e-9 * size.powi(3);
     if mass.volume < -tiny {

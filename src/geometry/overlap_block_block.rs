@@ -262,6 +262,10 @@ impl Integrals {
 /// The overlap of A and B (posed by `rel` in A's frame) using the slab along the unit `axis`
 /// (A's frame, pointing from A toward B). `hints` are support-vertex hints for A and B,
 /// updated in place.
+///
+/// One function, longer than most: its steps (support planes, faces in the slab, clipping of
+/// each against the other body, the sums of the closed surface) share the clipped polygons and
+/// the running sums, and are read top to bottom as the module doc's algorithm.
 pub fn overlap_block_block(
     a: &Polyhedron,
     b: &Polyhedron,

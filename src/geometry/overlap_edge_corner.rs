@@ -65,6 +65,9 @@ fn on_segment(p0: DVec3, p1: DVec3, n: DVec3, h: f64) -> Option<(f64, DVec3)> {
 
 /// The overlap of F and V when it is the polytope `C` of the module doc, in F's frame with V
 /// posed by `rel`; `None` when a condition fails.
+///
+/// Kept whole: its body checks the module doc's exactness conditions in the doc's order, each
+/// beside the quantity it guards, so that the proof can be followed line by line.
 pub fn edge_across_corner(
     f: &Polyhedron,
     v: &Polyhedron,

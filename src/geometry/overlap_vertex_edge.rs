@@ -76,6 +76,9 @@ impl VertexEdge {
 
 /// The overlap of F and V when it is the cone of `ve.vertex` of V cut by the edge wedge of F,
 /// in F's frame with V posed by `rel`; `None` when a condition of the module doc fails.
+///
+/// Kept whole: its body checks the module doc's exactness conditions in the doc's order, each
+/// beside the quantity it guards, so that the proof can be followed line by line.
 pub fn vertex_in_edge(
     f: &Polyhedron,
     v: &Polyhedron,
