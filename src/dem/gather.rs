@@ -161,11 +161,14 @@ fn gather_chunk(inp: &GatherInputs, c: usize, out: GatherChunk) {
         scratch,
     } = out;
     let (st, stride) = (inp.st, inp.stride);
+    let (walls, library, wall_law) = (inp.walls, inp.library, inp.wall_law);
+    let (g, alpha, dt_hist, kick) = (inp.gravity, inp.alpha, inp.dt_hist, inp.kick);
     partial.fill(DVec3::ZERO);
     // Everything per grain sliced to the chunk once, so that the loop needs no bounds
     // checks.
     let (len, k0) = (fs.len(), c * inp.chunk);
     let csr = &inp.contacts.csr_start[k0..k0 + len + 1];
+    let shares = &inp.contacts.shares[..];
     let (x, rad, sr) = (
         &st.position[k0..][..len],
         &inp.radii[k0..][..len],
@@ -181,7 +184,7 @@ fn gather_chunk(inp: &GatherInputs, c: usize, out: GatherChunk) {
         &st.external_force[k0..][..len],
         &st.external_torque[k0..][..len],
     );
-    let kick_of = if inp.kick.is_some() {
+    let kick_of = if kick.is_some() {
         &inp.kicks[k0..][..len]
     } else {
         &[][..]
@@ -191,7 +194,7 @@ fn gather_chunk(inp: &GatherInputs, c: usize, out: GatherChunk) {
         let k = k0 + j;
         // Lane by lane the sums of the components, in CSR order.
         let mut sum = F::<8>::splat(0.0);
-        for share in &inp.contacts.shares[csr[j] as usize..csr[j + 1] as usize] {
+        for share in &shares[csr[j] as usize..csr[j + 1] as usize] {
             sum = sum + share.lanes();
         }
         let s = sum.0;
@@ -214,15 +217,7 @@ fn gather_chunk(inp: &GatherInputs, c: usize, out: GatherChunk) {
                 near &= near - 1;
                 let (wc, lv) = (&mut wcs[j * stride + w], &mut live[j * stride + w]);
                 if grain_wall(
-                    &grain,
-                    &inp.walls[w],
-                    st,
-                    inp.library,
-                    inp.wall_law,
-                    inp.dt_hist,
-                    wc,
-                    lv,
-                    scratch,
+                    &grain, &walls[w], st, library, wall_law, dt_hist, wc, lv, scratch,
                 ) {
                     fk += wc.force;
                     tk += wc.torque;
@@ -230,15 +225,15 @@ fn gather_chunk(inp: &GatherInputs, c: usize, out: GatherChunk) {
                 }
             }
         }
-        fk += mass[j] * inp.gravity + ext_f[j];
+        fk += mass[j] * g + ext_f[j];
         tk += ext_t[j];
-        if inp.alpha > 0.0 {
-            fk -= inp.alpha * fk.abs() * signum0(vs[j]);
-            tk -= inp.alpha * tk.abs() * signum0(ws[j]);
+        if alpha > 0.0 {
+            fk -= alpha * fk.abs() * signum0(vs[j]);
+            tk -= alpha * tk.abs() * signum0(ws[j]);
         }
         fs[j] = fk;
         ts[j] = tk;
-        if let Some(h) = inp.kick {
+        if let Some(h) = kick {
             kick_grain(
                 fk, tk, &mut vs[j], &mut ws[j], kick_of[j], inertia[j], q[j], h,
             );
