@@ -7,7 +7,8 @@
 //! 19 mm deep under 10 mm of free water).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use quicksand::dem::deposit::Deposit;
+use quicksand::io;
+use quicksand::scenario::deposit::Deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::{GrainMotion, Simulation};
 use std::path::Path;
@@ -15,9 +16,10 @@ use std::time::Duration;
 
 fn deposit() -> Option<Deposit> {
     match std::env::var("QUICKSAND_DEPOSIT") {
-        Ok(path) => Some(Deposit::load(Path::new(&path)).expect("a valid deposit file")),
+        Ok(path) => Some(io::deposit::load(Path::new(&path)).expect("a valid deposit file")),
         Err(_) => {
-            let d = Deposit::load(Path::new("fixtures/deposit_300_12mm.json")).expect("fixture");
+            let d =
+                io::deposit::load(Path::new("fixtures/deposit_300_12mm.json")).expect("fixture");
             Some(tiled(&d, 3, 3).expect("tiling"))
         }
     }

@@ -17,7 +17,8 @@
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use quicksand::dem::DemSystem;
-use quicksand::dem::deposit::Deposit;
+use quicksand::io;
+use quicksand::scenario::deposit::Deposit;
 use quicksand::validate::deposit::{base_wall, settled_config};
 use std::time::Duration;
 
@@ -69,7 +70,7 @@ fn tiled_system(d: &Deposit, nx: usize, ny: usize) -> Option<DemSystem> {
 /// The settled deposit (2,000 blocks) and its 3 x 3 tiling (18,000), or, without that file,
 /// the 300-block fixture tiled 2 x 3 (1,800) and 8 x 8 (19,200); each warmed up by 300 steps.
 fn block_systems() -> Option<Vec<(String, DemSystem)>> {
-    let (d, small, large) = match Deposit::load(std::path::Path::new(DEPOSIT)) {
+    let (d, small, large) = match io::deposit::load(std::path::Path::new(DEPOSIT)) {
         Ok(d) => (d, (1, 1), (3, 3)),
         Err(e) => {
             eprintln!(
@@ -78,7 +79,7 @@ fn block_systems() -> Option<Vec<(String, DemSystem)>> {
                  to fixtures/deposit_2000_24mm.json)"
             );
             (
-                Deposit::load(std::path::Path::new(FIXTURE)).ok()?,
+                io::deposit::load(std::path::Path::new(FIXTURE)).ok()?,
                 (2, 3),
                 (8, 8),
             )

@@ -12,7 +12,7 @@
 //! particle-step.
 
 use quicksand::dem::DemSystem;
-use quicksand::dem::deposit::Deposit;
+use quicksand::io;
 use quicksand::validate::deposit::{base_wall, settled_config};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let tiles: usize = args.get(2).map_or(Ok(1), |s| s.parse())?;
     let steps: u64 = args.get(3).map_or(Ok(20), |s| s.parse())?;
     let warmup: u64 = args.get(4).map_or(Ok(300), |s| s.parse())?;
-    let d = Deposit::load(std::path::Path::new(&file))?;
+    let d = io::deposit::load(std::path::Path::new(&file))?;
     let mut cfg = settled_config(&d);
     let (domain, state) = d.tiled(tiles, tiles)?;
     cfg.domain = domain;

@@ -18,7 +18,7 @@
 //! mode of issue 5 was found: `step` module doc). Diagnostic switches: `PROBE_CORRECTION=off|
 //! exact` (kernel correction), `PROBE_GRAVITY=s` (scales gravity; pass RESETTLE 0 with it),
 //! `PROBE_MU=mu` (viscosity, Pa s), `PROBE_BACKGROUND=off` (no hydrostatic background).
-use quicksand::dem::deposit::Deposit;
+use quicksand::io;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;
 use std::path::Path;
@@ -29,9 +29,9 @@ fn main() {
     let free_steps: u64 = a.get(3).map(|s| s.parse().unwrap()).unwrap_or(0);
     let resettle: u64 = a.get(4).map(|s| s.parse().unwrap()).unwrap_or(20000);
     let d = match a.get(5) {
-        Some(path) => Deposit::load(Path::new(path)).unwrap(),
+        Some(path) => io::deposit::load(Path::new(path)).unwrap(),
         None => tiled(
-            &Deposit::load(Path::new("fixtures/deposit_300_12mm.json")).unwrap(),
+            &io::deposit::load(Path::new("fixtures/deposit_300_12mm.json")).unwrap(),
             nx,
             nx,
         )

@@ -31,6 +31,7 @@
 //! | Sec. 2.4 | SPH step, then N DEM sub-steps with forces held | [`step::Simulation`] |
 //! | Sec. 3.1, Figs. 2-3 | sedimentation | [`scenario::sedimentation`], [`validate::sedimentation`] |
 //! | Sec. 3.2, Fig. 5 | flow through a porous block | [`scenario::porous_block`], [`validate::porous_block`] |
+//! | Sec. 4.1 | deposit preparation: loose lattice, settling, measurement | [`scenario::deposit`], [`validate::deposit`] |
 //! | Sec. 4 | a deposit under its pore fluid | [`scenario::saturated`], [`validate::static_deposit`] |
 //! | Eq. 32 (erratum) | Kozeny-Carman permeability | [`coupling::kozeny_carman_permeability`] |
 //!

@@ -6,7 +6,8 @@
 
 use glam::DVec3;
 use quicksand::dem::Shape;
-use quicksand::dem::deposit::Deposit;
+use quicksand::io;
+use quicksand::scenario::deposit::Deposit;
 use quicksand::validate::deposit::{base_wall, settled_config};
 use rand::{RngExt, SeedableRng};
 use std::path::Path;
@@ -17,16 +18,19 @@ const FIXTURE: &str = concat!(
 );
 
 fn fixture() -> Deposit {
-    Deposit::load(Path::new(FIXTURE)).expect("the committed fixture loads")
+    io::deposit::load(Path::new(FIXTURE)).expect("the committed fixture loads")
 }
 
 #[test]
 fn fixture_loads_and_saves_bit_exactly() {
     let text = std::fs::read_to_string(FIXTURE).unwrap();
-    let d = Deposit::from_json(&text).unwrap();
+    let d = io::deposit::from_json(&text).unwrap();
     // Writing the loaded deposit gives the file back byte for byte: every f64 survived.
-    assert_eq!(d.to_json().unwrap(), text);
-    assert_eq!(Deposit::from_json(&d.to_json().unwrap()).unwrap(), d);
+    assert_eq!(io::deposit::to_json(&d).unwrap(), text);
+    assert_eq!(
+        io::deposit::from_json(&io::deposit::to_json(&d).unwrap()).unwrap(),
+        d
+    );
     assert_eq!(d.state.len(), 300);
     assert_eq!(d.library.len(), 300);
 }

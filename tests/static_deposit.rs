@@ -18,7 +18,8 @@
 //! fluid's continuity followed particles through the porosity field (`sph::integrator` module
 //! doc) this fluid blew up about 2 ms after the start.
 
-use quicksand::dem::deposit::{Deposit, Resettled};
+use quicksand::io;
+use quicksand::scenario::deposit::{Deposit, Resettled};
 use quicksand::scenario::saturated::{Saturation, tiled};
 use quicksand::step::GrainMotion;
 use quicksand::validate::static_deposit::{StaticRun, run, table};
@@ -28,9 +29,9 @@ use std::path::Path;
 /// spec, box, grain ids and shapes; the re-settling moved the grains).
 fn tiled_fixture(name: &str, n: usize) -> Deposit {
     let path = |name: &str| format!("{}/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
-    let d = Deposit::load(Path::new(&path(name))).unwrap();
+    let d = io::deposit::load(Path::new(&path(name))).unwrap();
     let source = tiled(
-        &Deposit::load(Path::new(&path("deposit_300_12mm.json"))).unwrap(),
+        &io::deposit::load(Path::new(&path("deposit_300_12mm.json"))).unwrap(),
         n,
         n,
     )

@@ -2,7 +2,7 @@
 //! (for logs).
 
 use indicatif::{ProgressBar, ProgressStyle};
-use quicksand::dem::deposit::SettleProgress;
+use quicksand::scenario::deposit::SettleProgress;
 use std::time::{Duration, Instant};
 
 pub struct Settling {

@@ -4,7 +4,7 @@
 
 use super::CmdResult;
 use clap::Args;
-use quicksand::dem::deposit::Deposit;
+use quicksand::io::deposit;
 use quicksand::scenario::saturated::{Saturation, tiled};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,7 +49,7 @@ pub fn run(a: ResettleArgs) -> CmdResult {
     if a.steps == 0 {
         return Err("--steps 0 is not allowed: re-settling needs at least one DEM step".into());
     }
-    let d = Deposit::load(&a.input)?;
+    let d = deposit::load(&a.input)?;
     let d = if (nx, ny) == (1, 1) {
         d
     } else {
@@ -78,7 +78,7 @@ pub fn run(a: ResettleArgs) -> CmdResult {
     );
     let start = std::time::Instant::now();
     let r = sat.resettle(&d)?;
-    r.save(&a.output)?;
+    deposit::save(&r, &a.output)?;
     println!(
         "wrote {} after {:.0} s",
         a.output.display(),

@@ -2,7 +2,8 @@
 
 use super::CmdResult;
 use super::progress::Settling;
-use quicksand::dem::deposit::Deposit;
+use quicksand::io::{self, checkpoint};
+use quicksand::scenario::deposit::DepositSpec;
 use quicksand::validate::{self, CASES, Summary};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -44,7 +45,7 @@ fn deposit(
 ) -> Result<Summary, Box<dyn std::error::Error>> {
     use validate::deposit as case;
     if let Some(path) = from {
-        let d = Deposit::load(&path)?;
+        let d = io::deposit::load(&path)?;
         println!(
             "checking the saved deposit {} ({} grains)",
             path.display(),
@@ -54,7 +55,7 @@ fn deposit(
         s.write(out)?;
         return Ok(s);
     }
-    let spec = case::spec();
+    let spec = DepositSpec::paper();
     println!(
         "settling {} blocks in a {} x {} mm periodic box at {} g (dt {:e} s, local damping {}, \
          friction {}), until kinetic / released potential energy < {:e}",
@@ -69,7 +70,7 @@ fn deposit(
     );
     let from = match resume {
         Some(p) => {
-            let d = Deposit::load(&p)?;
+            let d = checkpoint::read(&p)?;
             println!(
                 "resuming from {} at step {} (t = {} s)",
                 p.display(),
@@ -135,7 +136,8 @@ fn static_deposit(
     // The committed 300-block fixture tiled 3 x 3 and re-settled under its fluid's buoyancy
     // (`quicksand resettle fixtures/deposit_300_12mm.json fixtures/deposit_2700_resettled.json
     // --tile 3x3 --steps 60000`, 30 minutes on one thread), so that the run starts coupled.
-    let d = Deposit::load(&from.unwrap_or_else(|| "fixtures/deposit_2700_resettled.json".into()))?;
+    let d =
+        io::deposit::load(&from.unwrap_or_else(|| "fixtures/deposit_2700_resettled.json".into()))?;
     println!(
         "static saturated deposit: {} grains, {:.1} x {:.1} mm, height {:.1} mm; 0.05 s at 30 g \
          (long: tens of minutes)",

@@ -43,12 +43,12 @@
 //! bits), and no allocation in the step once buffers are warm.
 
 mod contacts;
-pub mod deposit;
 mod history;
 pub mod integrate;
 mod lanes;
 pub mod law;
 mod observe;
+mod restart;
 mod shape;
 mod sphere_motion;
 mod sphere_pairs;

@@ -1,8 +1,12 @@
-//! The only place that knows file formats: CSV tables and PNG plots (later TOML scenarios,
-//! VTK and checkpoints).
+//! The only place that knows file formats: deposit files and settling checkpoints (JSON), the
+//! settings files of `quicksand deposit` (TOML), CSV tables and PNG plots. The physics modules
+//! hold plain (serde-serialisable) state and never touch a file or a path.
 
+pub mod checkpoint;
 pub mod csv;
+pub mod deposit;
 pub mod plot;
+pub mod settings;
 
 /// A file that could not be written, with its path.
 #[derive(Debug, thiserror::Error)]

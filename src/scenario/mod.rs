@@ -2,6 +2,7 @@
 //! line build their runs here, so a test and a `quicksand validate` case start from the same
 //! state.
 
+pub mod deposit;
 pub mod fill;
 pub mod porous_block;
 pub mod saturated;

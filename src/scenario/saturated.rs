@@ -10,9 +10,9 @@
 //! skeleton starts in equilibrium with its fluid.
 
 use crate::coupling::exchange::{ExchangeParams, MirrorPlane};
-use crate::dem::deposit::{Deposit, Resettled};
 use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
 use crate::domain::Domain;
+use crate::scenario::deposit::{Deposit, Resettled};
 use crate::scenario::fill::{
     fixed_base, fluid_at_pressure, hydrostatic, lattice_points, porosity_of,
 };
@@ -227,10 +227,11 @@ pub fn tiled(deposit: &Deposit, nx: usize, ny: usize) -> Result<Deposit, crate::
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::deposit::{from_json, load, to_json};
     use std::path::Path;
 
     fn fixture() -> Deposit {
-        Deposit::load(Path::new(concat!(
+        load(Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/fixtures/deposit_300_12mm.json"
         )))
@@ -248,12 +249,12 @@ mod tests {
     fn a_tiled_deposit_stores_its_shapes_by_reference() {
         let d = tiled(&fixture(), 2, 1).unwrap();
         assert_eq!((d.state.len(), d.library.len()), (600, 300));
-        let text = d.to_json().unwrap();
+        let text = to_json(&d).unwrap();
         assert!(text.contains("\"Generated\""), "shapes stored in full");
-        assert_eq!(Deposit::from_json(&text).unwrap(), d);
+        assert_eq!(from_json(&text).unwrap(), d);
         // More generated shapes than grains is refused by name.
         let bad = text.replacen("\"count\":300", "\"count\":601", 1);
-        let e = Deposit::from_json(&bad).unwrap_err().to_string();
+        let e = from_json(&bad).unwrap_err().to_string();
         assert!(
             e.contains("601 generated shapes") && e.contains("1 to 600"),
             "{e}"
@@ -282,7 +283,7 @@ mod tests {
         assert!(r.state.velocity.iter().all(|v| *v == DVec3::ZERO));
         assert!(r.state.angular_velocity.iter().all(|v| *v == DVec3::ZERO));
         assert!(!r.contacts.is_empty());
-        let back = Deposit::from_json(&r.to_json().unwrap()).unwrap();
+        let back = from_json(&to_json(&r).unwrap()).unwrap();
         assert_eq!(back, r);
         // As many steps or fewer: nothing to do. More: only the difference is taken.
         assert_eq!(with_steps(40).resettle(&back).unwrap(), r);

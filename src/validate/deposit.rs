@@ -1,4 +1,4 @@
-//! Validation case `deposit` (issue 3; paper Section 4.1): 2,000 blocks of d_eq uniform in
+//! Validation case `deposit` (paper Section 4.1, [`DepositSpec::paper`]): 2,000 blocks of d_eq uniform in
 //! 1.5-2.5 mm and sphericity 0.98 settled at 30 g in a 24 x 24 mm periodic box over a base wall
 //! at z = 0. The side is a multiple of the SPH spacing (4 mm) and at least 2 x 2h = 20 mm, so
 //! that the fluid can later fill the same box.
@@ -10,32 +10,13 @@
 //! coordination number, height, bulk porosity, steps, model and wall time.
 
 use super::{Check, Summary, ValidateError, io_err};
-use crate::dem::deposit::{Deposit, DepositSpec, SettleProgress};
-use crate::dem::{ContactLaw, DemConfig, Wall, WallMotion};
-use crate::geometry::Gradation;
+use crate::dem::{DemConfig, Wall, WallMotion};
+use crate::io::checkpoint::{self, Checkpoints};
+use crate::io::deposit;
+use crate::scenario::deposit::{Deposit, DepositSpec, SettleProgress};
 use glam::DVec3;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// The full-size deposit of the check.
-pub fn spec() -> DepositSpec {
-    DepositSpec {
-        side: [0.024, 0.024],
-        grains: 2000,
-        gradation: Gradation::uniform(1.5e-3, 2.5e-3).expect("valid gradation"),
-        sphericity: 0.98,
-        density: 2650.0,
-        seed: 2026,
-        g_level: 30.0,
-        // Table 1's law; its friction 0.5 steers the porosity.
-        law: ContactLaw::table1(),
-        local_damping: 0.3,
-        ke_ratio: 1e-8,
-        // The paper's DEM step; below the critical-step bound for 6 contacts per grain.
-        dt: 6e-7,
-        max_steps: 400_000,
-    }
-}
 
 /// Allowed deviation of the base load from the weight.
 pub const BASE_LOAD_TOLERANCE: f64 = 0.005;
@@ -123,14 +104,11 @@ pub fn base_wall() -> Result<Wall, ValidateError> {
     Ok(Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?)
 }
 
-/// Wall time between two checkpoints of a settling run (s).
-pub const CHECKPOINT_EVERY_S: f64 = 300.0;
-
 /// Settles `spec`, writes `progress.csv`, `deposit.json` and the summary into `out`, and
 /// returns the summary and the deposit. `progress` sees every check of the settling criterion.
-/// Every [`CHECKPOINT_EVERY_S`] of wall time the state so far goes to `checkpoint.json` (a
-/// deposit file, not yet settled; `progress.csv` is rewritten with it), so that a run stopped
-/// early leaves something to inspect.
+/// Every [`CHECKPOINT_EVERY_S`](checkpoint::CHECKPOINT_EVERY_S) of wall time the state so far
+/// goes to `checkpoint.json` (a deposit file, not yet settled; `progress.csv` is rewritten with
+/// it: [`checkpoint`]), so that a run stopped early leaves something to inspect.
 ///
 /// With `resume`, settling goes on from that checkpoint ([`DepositSpec::resume_with`]).
 pub fn run(
@@ -142,17 +120,10 @@ pub fn run(
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let t0 = std::time::Instant::now();
     let mut csv = String::from("steps,time_s,ke_ratio,base_load_ratio,contacts,wall_s\n");
-    let mut last_checkpoint = 0.0;
+    let mut checkpoints = Checkpoints::new(out);
     let each = |p: &SettleProgress| {
         let wall = t0.elapsed().as_secs_f64();
-        if wall - last_checkpoint >= CHECKPOINT_EVERY_S {
-            last_checkpoint = wall;
-            // Best effort: a failed checkpoint must not end the run.
-            let _ = spec
-                .snapshot(p.system, p.ke_ratio)
-                .save(&out.join("checkpoint.json"));
-            let _ = std::fs::write(out.join("progress.csv"), &csv);
-        }
+        checkpoints.offer(wall, || spec.snapshot(p.system, p.ke_ratio), &csv);
         let _ = writeln!(
             csv,
             "{},{:e},{:e},{:e},{},{:.3}",
@@ -170,12 +141,28 @@ pub fn run(
         None => spec.prepare_with(each)?,
     };
     let wall = t0.elapsed().as_secs_f64();
-    let path = out.join("progress.csv");
+    let path = out.join(checkpoint::LOG);
     std::fs::write(&path, csv).map_err(io_err(&path))?;
     let path = out.join("deposit.json");
-    d.save(&path)?;
+    deposit::save(&d, &path)?;
     let mut s = check(&d)?;
     s.figures.push(("settling wall time (s)".into(), wall));
     s.write(out).map_err(io_err(out))?;
     Ok((s, d))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::deposit::DepositSpec;
+
+    #[test]
+    #[ignore = "the full-size deposit check: 2,000 blocks settled at 30 g, hours on 2 cores"]
+    fn full_size_deposit_carries_its_weight_at_the_papers_porosity() {
+        let spec = DepositSpec::paper();
+        let out = std::env::temp_dir().join("quicksand_validate_deposit");
+        let (s, d) = super::run(&spec, &out, None, |_| {}).unwrap();
+        eprintln!("{}", s.text());
+        assert!(s.passed(), "{}", s.text());
+        assert_eq!(d.state.len(), 2000);
+    }
 }

@@ -9,10 +9,10 @@
 //! stress there, `sigma'_v(z)` = buoyant weight of the grains above `z` per unit area, plus a
 //! stated floor. Grains must not drift.
 
-use crate::dem::deposit::Deposit;
 use crate::io::IoError;
 use crate::io::csv::write_csv;
 use crate::io::plot::{Mark, Plot, Series, write_png};
+use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
 use crate::step::{CouplingError, GrainMotion, Simulation};
 use glam::DVec3;

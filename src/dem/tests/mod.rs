@@ -2,7 +2,6 @@
 //! ODEs, conservation laws). Slow full-length versions are `#[ignore]`d with the reason.
 
 mod collisions;
-mod deposit;
 mod determinism;
 mod external;
 mod history;

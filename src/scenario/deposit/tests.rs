@@ -1,11 +1,14 @@
-//! Deposit preparation on a small box: the base carries the weight, and a saved deposit loads
-//! back to the same system.
+//! Deposit preparation on a small box (the loose lattice, settling, resuming, tiling): the
+//! base carries the weight, and a saved deposit loads back to the same system.
 
-use super::*;
-use crate::dem::deposit::{Deposit, DepositSpec};
+use super::{Deposit, DepositSpec, measure};
+use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
 use crate::geometry::Gradation;
+use crate::io::deposit::{from_json, load, to_json};
+use glam::DVec3;
 
-pub(super) fn small_spec(grains: usize, side: f64) -> DepositSpec {
+/// A deposit of `grains` blocks in a periodic square box of side `side` (m), settled at 30 g.
+pub(crate) fn small_spec(grains: usize, side: f64) -> DepositSpec {
     DepositSpec {
         side: [side, side],
         grains,
@@ -35,7 +38,7 @@ fn loose_lattice_has_no_overlaps_and_a_deposit_round_trips_through_json() {
         "the loose placement must not overlap"
     );
     assert_eq!(sys.wall_forces()[0], DVec3::ZERO);
-    let report = crate::dem::deposit::measure(&sys, 1, f64::MAX);
+    let report = measure(&sys, 1, f64::MAX);
     let d = Deposit {
         spec: spec.clone(),
         domain: sys.config().domain,
@@ -45,9 +48,9 @@ fn loose_lattice_has_no_overlaps_and_a_deposit_round_trips_through_json() {
         contacts: Default::default(),
         resettled: None,
     };
-    let back = Deposit::from_json(&d.to_json().unwrap()).unwrap();
+    let back = from_json(&to_json(&d).unwrap()).unwrap();
     assert_eq!(back, d);
-    let e = Deposit::from_json("{}").unwrap_err().to_string();
+    let e = from_json("{}").unwrap_err().to_string();
     assert!(e.contains("missing field"), "{e}");
 }
 
@@ -70,8 +73,8 @@ fn small_deposit_settles_onto_its_base_and_round_trips() {
         r.base_load_ratio
     );
     assert!(r.coordination > 2.0, "{r:?}");
-    let text = d.to_json().unwrap();
-    let back = Deposit::from_json(&text).unwrap();
+    let text = to_json(&d).unwrap();
+    let back = from_json(&text).unwrap();
     assert_eq!(back, d);
     let mut cfg = DemConfig::new(d.domain, spec.dt);
     cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * spec.g_level);
@@ -82,48 +85,7 @@ fn small_deposit_settles_onto_its_base_and_round_trips() {
     let load = -sys.wall_forces()[0].z / w;
     eprintln!("reloaded: base load / weight after 200 steps {load:.4}");
     assert!((load - 1.0).abs() < 0.05, "{load}");
-    assert!(Deposit::from_json("{}").is_err());
-}
-
-#[test]
-fn deposit_files_regenerate_shapes_and_refuse_a_changed_generator() {
-    let spec = small_spec(12, 0.0095);
-    let mut sys = spec.initial_system().unwrap();
-    sys.steps(3);
-    let d = spec.snapshot(&sys, 0.5);
-    let text = d.to_json().unwrap();
-    // Shapes by reference: no vertex arrays in the file.
-    assert!(text.contains("\"Generated\"") && !text.contains("\"vertices\""));
-    let back = Deposit::from_json(&text).unwrap();
-    assert_eq!(back, d);
-    assert_eq!(back.to_json().unwrap(), text);
-    // Another seed regenerates other shapes: refused by the fingerprint.
-    let seed = format!("\"seed\":{}", spec.seed);
-    let tampered = text.replacen(&seed, "\"seed\":7", 1);
-    let e = Deposit::from_json(&tampered).unwrap_err().to_string();
-    assert!(e.contains("fingerprint"), "{e}");
-    // A library the spec does not generate is stored in full and loads back.
-    let mut other = d.clone();
-    other.library = ShapeLibrary::new();
-    for s in d.library.shapes() {
-        other.library.add_sphere(s.bounding_radius()).unwrap();
-    }
-    other.state.mass = other
-        .state
-        .shape
-        .iter()
-        .map(|&s| spec.density * other.library.shapes()[s as usize].volume())
-        .collect();
-    let t2 = other.to_json().unwrap();
-    assert!(t2.contains("\"Stored\""));
-    assert_eq!(Deposit::from_json(&t2).unwrap(), other);
-    // A mass that does not fit the shape is refused, naming the grain.
-    let mut bad = d.clone();
-    bad.state.mass[3] *= 1.01;
-    let e = Deposit::from_json(&bad.to_json().unwrap())
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("grain 3 has mass"), "{e}");
+    assert!(from_json("{}").is_err());
 }
 
 #[test]
@@ -133,7 +95,7 @@ fn a_tiled_deposit_repeats_every_contact_of_the_periodic_one() {
         env!("CARGO_MANIFEST_DIR"),
         "/fixtures/deposit_300_12mm.json"
     );
-    let d = Deposit::load(std::path::Path::new(path)).unwrap();
+    let d = load(std::path::Path::new(path)).unwrap();
     let mut cfg = DemConfig::new(d.domain, d.spec.dt);
     cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
     let base = || vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
@@ -215,17 +177,6 @@ fn a_tiled_deposit_repeats_every_contact_of_the_periodic_one() {
 }
 
 #[test]
-#[ignore = "the full-size deposit check: 2,000 blocks settled at 30 g, hours on 2 cores"]
-fn full_size_deposit_carries_its_weight_at_the_papers_porosity() {
-    let spec = crate::validate::deposit::spec();
-    let out = std::env::temp_dir().join("quicksand_validate_deposit");
-    let (s, d) = crate::validate::deposit::run(&spec, &out, None, |_| {}).unwrap();
-    eprintln!("{}", s.text());
-    assert!(s.passed(), "{}", s.text());
-    assert_eq!(d.state.len(), 2000);
-}
-
-#[test]
 fn a_settling_run_resumes_from_its_checkpoint() {
     let spec = DepositSpec {
         max_steps: 2000,
@@ -262,7 +213,7 @@ fn a_deposit_saved_with_its_contact_history_reloads_in_equilibrium() {
         env!("CARGO_MANIFEST_DIR"),
         "/fixtures/deposit_300_12mm.json"
     );
-    let d = Deposit::load(std::path::Path::new(path)).unwrap();
+    let d = load(std::path::Path::new(path)).unwrap();
     let mut cfg = DemConfig::new(d.domain, d.spec.dt);
     cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
     let base = || vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
@@ -274,7 +225,7 @@ fn a_deposit_saved_with_its_contact_history_reloads_in_equilibrium() {
         ..d.clone()
     };
     assert!(!saved.contacts.pairs.is_empty() && !saved.contacts.walls.is_empty());
-    let back = Deposit::from_json(&saved.to_json().unwrap()).unwrap();
+    let back = from_json(&to_json(&saved).unwrap()).unwrap();
     assert_eq!(back, saved);
     let mut with = back.system(cfg, base()).unwrap();
     let without = Deposit {
