@@ -1,7 +1,7 @@
 //! Narrow and broad phase costs for blocks of sphericity 0.98, 1.5-2.5 mm (issue 2).
 //!
 //! `cargo bench --bench narrow_phase`. Pairs come from the contact network of a rained bed
-//! of 2,000 grains (`geometry::testing::packing::dense_pair_set`): touching pairs at overlap
+//! of 2,000 grains (`benches/support/packing.rs`: `dense_pair_set`): touching pairs at overlap
 //! depths log-uniform in 1e-5..1e-3 d (median 1e-4 d, the order of a deposit at 30 g) and the
 //! bed's non-touching candidates within a 0.15 mm skin. Warm steps move B relative to A by an
 //! oscillation of 2e-8 m and 3e-4 rad amplitude over 200 steps (about 1e-5 of a grain size
@@ -9,15 +9,20 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DMat3, DQuat, DVec3};
+use packing::{PairSet, PlacedPair, dense_pair_set, sphere_bed};
 use quicksand::geometry::narrow::{NarrowStats, Odometer, PairCache, narrow_block_block};
 use quicksand::geometry::overlap_block_block::OverlapScratch;
-use quicksand::geometry::testing::packing::{PairSet, PlacedPair, dense_pair_set, sphere_bed};
 use quicksand::geometry::testing::random_unit;
 use quicksand::geometry::{BlockGenerator, Pose};
 use quicksand::neighbor::VerletPairs;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
+
+// Shared with examples/profile_overlap.rs: not every item is used by both.
+#[allow(dead_code)]
+#[path = "support/packing.rs"]
+mod packing;
 
 const D_MIN: f64 = 1.5e-3;
 const D_MAX: f64 = 2.5e-3;

@@ -3,10 +3,15 @@
 //! pair-step; under `valgrind --tool=callgrind`, runs with reps 0 and N give the instructions
 //! per pair-step exactly (their difference over N x pairs).
 
+use packing::{PairSet, dense_pair_set};
 use quicksand::geometry::BlockGenerator;
 use quicksand::geometry::narrow::{NarrowStats, Odometer, PairCache, narrow_block_block};
 use quicksand::geometry::overlap_block_block::OverlapScratch;
-use quicksand::geometry::testing::packing::{PairSet, dense_pair_set};
+
+// Shared with benches/narrow_phase.rs: not every item is used by both.
+#[allow(dead_code)]
+#[path = "../benches/support/packing.rs"]
+mod packing;
 
 /// One pass over the touching pairs with their caches; returns the faces clipped per body.
 fn pass(

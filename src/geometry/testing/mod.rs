@@ -1,8 +1,6 @@
 //! Shapes for tests and benchmarks: simple seeded blocks that do not depend on the grain
 //! generator, so geometry tests stand on their own.
 
-pub mod packing;
-
 use super::Polyhedron;
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};

@@ -1,14 +1,17 @@
-//! Beds for benchmarks and tests, built geometrically (no dynamics): spheres of the grains'
-//! equivalent diameters rain into a periodic box by position-based projection; block pairs
-//! are then placed on that bed's contact network ([`dense_pair_set`]). Until the DEM engine
-//! settles real deposits, this gives narrow-phase benchmarks the pair statistics of a settled
-//! bed: the bed's contacts and near misses, at stated overlap depths.
+//! Beds for the narrow-phase benchmark and profile, built geometrically (no dynamics): spheres
+//! of the grains' equivalent diameters rain into a periodic box by position-based projection;
+//! block pairs are then placed on that bed's contact network ([`dense_pair_set`]). This gives
+//! the narrow phase the pair statistics of a settled bed without settling one: the bed's
+//! contacts and near misses, at stated overlap depths (m). It stands on the box ([`Domain`])
+//! and the Verlet pair list of the library, so it lives beside its users
+//! (`benches/narrow_phase.rs`, `examples/profile_overlap.rs`, each through
+//! `#[path = ...] mod packing;`), not in `geometry`.
 
-use crate::domain::Domain;
-use crate::geometry::overlap_block_block::OverlapScratch;
-use crate::geometry::{Polyhedron, Pose};
-use crate::neighbor::VerletPairs;
 use glam::{DMat3, DVec3};
+use quicksand::domain::Domain;
+use quicksand::geometry::overlap_block_block::OverlapScratch;
+use quicksand::geometry::{Polyhedron, Pose};
+use quicksand::neighbor::VerletPairs;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -130,7 +133,7 @@ pub fn dense_pair_set(
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5bd1e995);
     let poses: Vec<Pose> = (0..n)
         .map(|i| Pose {
-            rot: DMat3::from_quat(super::random_rotation(&mut rng)),
+            rot: DMat3::from_quat(quicksand::geometry::testing::random_rotation(&mut rng)),
             pos: pos[i],
         })
         .collect();
@@ -161,16 +164,18 @@ pub fn dense_pair_set(
                     pos: rel.pos.normalize() * t,
                 };
                 let mut h = [0, 0];
-                let g = crate::geometry::gjk::gjk_distance(
+                let g = quicksand::geometry::gjk::gjk_distance(
                     &shapes[i], &shapes[j], &r, r.pos, &mut h, 1e-9,
                 );
                 if !g.intersecting {
                     return -g.distance;
                 }
-                match crate::geometry::overlap_block_block::overlap_block_block(
+                match quicksand::geometry::overlap_block_block::overlap_block_block(
                     &shapes[i], &shapes[j], &r, g.axis, &mut h, scratch,
                 ) {
-                    crate::geometry::overlap_block_block::SlabOutcome::Overlapping(o) => o.depth,
+                    quicksand::geometry::overlap_block_block::SlabOutcome::Overlapping(o) => {
+                        o.depth
+                    }
                     _ => 0.0,
                 }
             };
