@@ -5,7 +5,6 @@
 //! ```sh
 //! cargo run --release --example saturated_deposit
 //! ```
-use quicksand::dem::deposit::Deposit;
 use quicksand::scenario::saturated::Saturation;
 use quicksand::step::GrainMotion;
 use std::path::Path;
@@ -15,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{}/fixtures/deposit_1200_resettled.json",
         env!("CARGO_MANIFEST_DIR")
     );
-    let deposit = Deposit::load(Path::new(&path))?;
+    let deposit = quicksand::io::deposit::load(Path::new(&path))?;
     let mut saturation = Saturation::paper();
     // The fixture records its 60,000 re-settling steps: nothing is repeated.
     saturation.resettle_steps = 60_000;

@@ -18,7 +18,8 @@
 //!
 //! A module's imports are the `crate::X` and `quicksand::X` paths in its files (comments
 //! removed), which is how every file of this crate names another module. Tests count for the
-//! layers (a module's tests must not reach above it either) but may read fixture files.
+//! layers (a module's tests must not reach above it either), except that they may read their
+//! fixture files through `io`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -129,7 +130,19 @@ fn no_module_imports_its_own_layer_or_above() {
     let mut wrong = Vec::new();
     for (name, files) in modules() {
         let Some(own) = layer(&name) else { continue };
-        for (to, path) in imports(&files) {
+        let library: Vec<_> = files
+            .iter()
+            .map(|(p, t)| (p.clone(), library_code(p, t).to_string()))
+            .collect();
+        let tests: Vec<_> = files
+            .iter()
+            .map(|(p, t)| (p.clone(), t[library_code(p, t).len()..].to_string()))
+            .collect();
+        let found = imports(&library).into_iter().chain(
+            // Tests may read their fixtures through `io`, and nothing else above.
+            imports(&tests).into_iter().filter(|(to, _)| to != "io"),
+        );
+        for (to, path) in found {
             let theirs = layer(&to).unwrap();
             if to != name && theirs >= own {
                 wrong.push(format!(
@@ -146,10 +159,15 @@ fn no_module_imports_its_own_layer_or_above() {
     );
 }
 
-/// The library part of a file: none for a file of tests (in a `tests` folder), else the text
-/// before its `#[cfg(test)]` module. Tests may read fixtures and round-trip through a format.
+/// The library part of a file: none for a file of tests (in a `tests` folder, or named
+/// `tests.rs` or `*_tests.rs`), else the text before its `#[cfg(test)]` module. Tests may read
+/// fixtures and round-trip through a format.
 fn library_code<'a>(path: &Path, text: &'a str) -> &'a str {
-    if path.components().any(|c| c.as_os_str() == "tests") {
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    if stem == "tests"
+        || stem.ends_with("_tests")
+        || path.components().any(|c| c.as_os_str() == "tests")
+    {
         return "";
     }
     text.split("#[cfg(test)]").next().unwrap_or("")
@@ -188,4 +206,8 @@ fn the_layer_check_sees_an_upward_import() {
     let found = imports(&files);
     assert!(found.contains_key("validate") && found.contains_key("geometry"));
     assert!(!found.contains_key("io"), "comments are not imports");
+    let file = "use std::fs;\n#[cfg(test)]\nmod tests { use serde_json; }";
+    let lib = library_code(Path::new("src/dem/x.rs"), file);
+    assert!(lib.contains("std::fs") && !lib.contains("serde_json"));
+    assert_eq!(library_code(Path::new("src/dem/tests/x.rs"), file), "");
 }

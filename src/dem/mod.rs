@@ -54,7 +54,6 @@
 
 mod config;
 mod contacts;
-pub mod deposit;
 mod gather;
 mod history;
 pub mod integrate;
