@@ -147,9 +147,6 @@ pub enum DemError {
     /// A malformed saved state.
     #[error("inconsistent grain state: {0}")]
     State(String),
-    /// A deposit file that cannot be read or written.
-    #[error("deposit file {path}: {message}")]
-    File { path: String, message: String },
 }
 
 /// A finite, strictly positive parameter, or an error naming it.

@@ -9,7 +9,6 @@
 //! counts as its start.
 
 use super::deposit;
-use crate::dem::DemError;
 use crate::scenario::deposit::Deposit;
 use std::path::{Path, PathBuf};
 
@@ -53,6 +52,6 @@ impl Checkpoints {
 }
 
 /// Reads a checkpoint (a deposit file) to resume settling from.
-pub fn read(path: &Path) -> Result<Deposit, DemError> {
+pub fn read(path: &Path) -> Result<Deposit, super::DepositFileError> {
     deposit::load(path)
 }

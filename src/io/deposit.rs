@@ -10,6 +10,7 @@
 //! are stored in full. Loading checks the array lengths, the shape indices, and each grain's
 //! mass against its shape and the spec's density.
 
+use super::DepositFileError;
 use crate::dem::{DemError, GrainState, SavedContacts, Shape, ShapeLibrary};
 use crate::domain::Domain;
 use crate::scenario::deposit::{Deposit, DepositReport, DepositSpec, Resettled};
@@ -162,17 +163,17 @@ pub fn from_json(text: &str) -> Result<Deposit, DemError> {
 }
 
 /// Writes the deposit to `path` ([`to_json`]).
-pub fn save(deposit: &Deposit, path: &Path) -> Result<(), DemError> {
+pub fn save(deposit: &Deposit, path: &Path) -> Result<(), DepositFileError> {
     let text = to_json(deposit)?;
-    std::fs::write(path, text).map_err(|e| DemError::File {
+    std::fs::write(path, text).map_err(|e| DepositFileError::Access {
         path: path.display().to_string(),
         message: e.to_string(),
     })
 }
 
 /// Reads a deposit from `path` ([`from_json`]).
-pub fn load(path: &Path) -> Result<Deposit, DemError> {
-    let err = |message: String| DemError::File {
+pub fn load(path: &Path) -> Result<Deposit, DepositFileError> {
+    let err = |message: String| DepositFileError::Access {
         path: path.display().to_string(),
         message,
     };

@@ -16,6 +16,17 @@ pub struct IoError {
     pub reason: String,
 }
 
+/// A deposit file that cannot be read or written, or whose content is not a valid deposit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DepositFileError {
+    /// The file cannot be read or written.
+    #[error("deposit file {path}: {message}")]
+    Access { path: String, message: String },
+    /// The content is not a valid deposit.
+    #[error(transparent)]
+    Content(#[from] crate::dem::DemError),
+}
+
 impl IoError {
     pub(crate) fn new(path: &std::path::Path, reason: impl std::fmt::Display) -> IoError {
         IoError {

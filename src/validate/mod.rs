@@ -141,6 +141,8 @@ pub enum ValidateError {
     Coupling(#[from] crate::step::CouplingError),
     #[error(transparent)]
     Output(#[from] crate::io::IoError),
+    #[error(transparent)]
+    DepositFile(#[from] crate::io::DepositFileError),
     #[error("{path}: {source}")]
     Io {
         path: String,
