@@ -1,5 +1,5 @@
 //! One coupled step (an SPH step, the exchange, and its N = 2 DEM sub-steps) of a settled
-//! block deposit under its fluid at 30 g (the static saturated deposit of issue 5), on 1 and 2
+//! block deposit under its fluid at 30 g (the static saturated deposit), on 1 and 2
 //! threads, with the share of wall-clock time in SPH, exchange and DEM.
 //!
 //! The deposit is read from `QUICKSAND_DEPOSIT` (a deposit file written by `quicksand

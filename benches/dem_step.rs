@@ -1,4 +1,4 @@
-//! DEM stepping cost (issue 3): `cargo bench --bench dem_step`.
+//! DEM stepping cost: `cargo bench --bench dem_step`.
 //!
 //! * Blocks: the settled 2,000-block deposit `fixtures/deposit_2000_24mm.json` (24 x 24 mm
 //!   periodic, base wall; written by `quicksand validate deposit`), and the same deposit tiled

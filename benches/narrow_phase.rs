@@ -1,4 +1,4 @@
-//! Narrow and broad phase costs for blocks of sphericity 0.98, 1.5-2.5 mm (issue 2).
+//! Narrow and broad phase costs for blocks of sphericity 0.98, 1.5-2.5 mm.
 //!
 //! `cargo bench --bench narrow_phase`. Pairs come from the contact network of a rained bed
 //! of 2,000 grains (`benches/support/packing.rs`: `dense_pair_set`): touching pairs at overlap

@@ -1,4 +1,4 @@
-//! Robust wall-clock timing of issue 3's sphere benchmark system, for comparing code changes on
+//! Robust wall-clock timing of the sphere benchmark system, for comparing code changes on
 //! a noisy host (criterion's `cargo bench --bench dem_step -- spheres` is the recorded figure):
 //!
 //! ```sh

@@ -1,4 +1,4 @@
-//! Contact geometry of convex blocks against brute-force references (issue 2).
+//! Contact geometry of convex blocks against brute-force references.
 //!
 //! * Detection (GJK) against the separating-axis theorem on 10,000 random pairs, a tenth of
 //!   them placed within 1e-6 of touching.

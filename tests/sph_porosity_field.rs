@@ -1,4 +1,4 @@
-//! A porous column at rest under a fixed porosity *field* (issue 5: the fluid of a saturated
+//! A porous column at rest under a fixed porosity *field* (the fluid of a saturated
 //! deposit with its grains held), 30 g, c_s = 500 m/s, the paper's resolution.
 //!
 //! The porosity is a field of space re-evaluated at every particle's present position before

@@ -1,4 +1,4 @@
-//! Reduced static saturated deposit (issue 5; the full case is `quicksand validate
+//! Reduced static saturated deposit (the full case is `quicksand validate
 //! static-deposit`, 2,700 blocks for 0.05 s): the committed 300-block fixture tiled 2 x 2
 //! (1,200 blocks, 24 x 24 mm, the smallest periodic side the fluid's neighbour cutoff allows)
 //! and re-settled under its fluid's buoyancy, saturated at 30 g, fluid relaxed with the grains

@@ -148,7 +148,7 @@ fn static_deposit(
     );
     let start = std::time::Instant::now();
     // The tiled fixture needs 60,000 steps of buoyant re-settling to be at rest under its
-    // fluid (20,000 left the released grains speeding up; issue 5 notes).
+    // fluid (20,000 left the released grains speeding up).
     let saturation = Saturation {
         resettle_steps: 60_000,
         ..Saturation::paper()

@@ -23,7 +23,7 @@ fn box_walls(side: f64) -> Result<Vec<Wall>, DemError> {
     .collect()
 }
 
-/// Issue 3's sphere benchmark: 1,024 spheres of diameters uniform in 1.5-2.5 mm (2650
+/// The sphere benchmark system: 1,024 spheres of diameters uniform in 1.5-2.5 mm (2650
 /// kg/m^3), dropped from a loose lattice into a 28.8 x 28.8 mm box with five walls, settled for
 /// `settle` seconds at 30 g with local damping 0.3 at the step 6e-7 s, then stepped 500 steps
 /// with Table 1's law (linear springs, tangential history, rolling resistance 0.2) and no local

@@ -88,7 +88,7 @@ impl Saturation {
     /// [`Deposit::resettled`] records the same gravity and damping) is taken `steps` further
     /// only if it had fewer, so that a re-settled file saves the work. A dry deposit settled
     /// under `g` is not at rest under `g` less buoyancy: its contacts carry the dry weight, and
-    /// released under its fluid the grains creep (issue 5 notes: 20,000 steps were too few for
+    /// released under its fluid the grains creep (20,000 steps were too few for
     /// the committed fixture, 60,000 enough).
     pub fn resettle(&self, deposit: &Deposit) -> Result<Deposit, CouplingError> {
         let gravity = self.buoyant_gravity(deposit);
@@ -207,7 +207,7 @@ impl Saturation {
 /// [`Saturation::build`] rebuilds). [`Deposit::tiled_contacts`] would carry the history over;
 /// it is not used here because with it the tiled fixture moved more when released under its
 /// fluid after the same re-settling (grain speeds 3.7e-3 against 2e-4 m/s 0.4 ms after release,
-/// 2 x 2 tiles, 20,000 re-settling steps; issue 5 notes).
+/// 2 x 2 tiles, 20,000 re-settling steps).
 pub fn tiled(deposit: &Deposit, nx: usize, ny: usize) -> Result<Deposit, crate::dem::DemError> {
     let (domain, state) = deposit.tiled(nx, ny)?;
     let mut spec = deposit.spec.clone();

@@ -208,7 +208,7 @@ pub fn write(rows: &[PorousResult], out: &Path) -> Result<(), IoError> {
     std::fs::write(out.join("summary.txt"), table(rows)).map_err(|e| IoError::new(out, e))
 }
 
-/// The case's checks (issue 5): Ergun within 10 %, steady flow, Eq. 10 within 2 %.
+/// The case's checks: Ergun within 10 %, steady flow, Eq. 10 within 2 %.
 pub fn summary(rows: &[PorousResult]) -> super::Summary {
     let mut s = super::Summary {
         case: "porous-block".into(),

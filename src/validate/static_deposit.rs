@@ -335,7 +335,7 @@ pub fn write(r: &StaticResult, out: &Path) -> Result<(), IoError> {
     std::fs::write(out.join("summary.txt"), table(r)).map_err(|e| IoError::new(out, e))
 }
 
-/// The case's checks (issue 5).
+/// The case's checks.
 pub fn summary(r: &StaticResult) -> super::Summary {
     let mut s = super::Summary {
         case: "static-deposit".into(),
