@@ -6,11 +6,20 @@
 //! Units are SI throughout (m, kg, s, N, Pa); `f64` everywhere.
 //!
 //! # The main loop (paper Section 2.4)
-//! [`step::Simulation::step`]: porosity at the fluid particles (Eq. 10), the fluid-grain
-//! interaction forces (Eqs. 19-25) and their reaction on the fluid (Eq. 26 corrected), one SPH
-//! step of the pore fluid ([`sph`]), then N DEM sub-steps ([`dem`]) with the interaction forces
-//! held. The exchange conserves momentum to round-off over every step. Initial states of the
-//! named cases are built in [`scenario`]; the paper's validation cases run in [`validate`].
+//! [`step::Simulation::step`], one SPH step of `N dt_dem`:
+//! 1. the fluid velocity and porosity at each grain (Eqs. 20-21), the interaction force on it
+//!    (Eqs. 19, 22-25) and its reaction on the fluid (Eq. 26 corrected);
+//! 2. N DEM sub-steps ([`dem`]) with the interaction forces held;
+//! 3. the porosity at the fluid particles (Eq. 10) from the grains' new positions (after the
+//!    sub-steps, not first as the paper has it: `docs/decisions/0001`);
+//! 4. one SPH step of the pore fluid ([`sph`]) with the reaction held.
+//!
+//! The exchange conserves momentum to round-off over every step. Each phase is a state
+//! (serialisable, what a checkpoint holds: [`dem::DemState`], [`sph::FluidState`]) and a
+//! pipeline of scratch ([`dem::Pipeline`], [`sph::Solver`]). Initial states of the named cases
+//! are built in [`scenario`]; files are read and written only in [`io`]; the paper's validation
+//! cases run in [`validate`]. The modules form layers, each importing only from those below
+//! (README, "Layout"; checked by `tests/layout.rs`).
 //!
 //! # Where the paper lives in the code
 //! | paper | what | where |
@@ -24,11 +33,11 @@
 //! | Sec. 2.4 | cell grid for neighbour search, periodic sides | [`neighbor`], [`domain`] |
 //! | Sec. 2.2, Table 1 | linear contact law, damping, friction, rigid-body motion | [`dem`] |
 //! | Eqs. 5-17 | SPH kernel, continuity, momentum, equation of state, walls | [`sph`] (its own table) |
-//! | Eq. 10 | porosity at fluid particles, ghost grains across the base | [`coupling::exchange`] |
-//! | Eqs. 20-21 | fluid velocity and porosity at a grain | [`coupling::Exchange::exchange`] |
+//! | Eq. 10 | porosity at fluid particles, ghost grains across the base | [`coupling::Exchange::porosity_field`] |
+//! | Eqs. 20-21 | fluid velocity and porosity at a grain | [`coupling::Exchange::interaction`] |
 //! | Eqs. 19, 22-25 | drag (Ergun / Wen-Yu) and total interaction force | [`coupling::drag`] |
-//! | Eq. 26 (erratum) | momentum-conserving reaction on the fluid | [`coupling::Exchange::exchange`] |
-//! | Sec. 2.4 | SPH step, then N DEM sub-steps with forces held | [`step::Simulation`] |
+//! | Eq. 26 (erratum) | momentum-conserving reaction on the fluid | [`coupling::Exchange::interaction`] |
+//! | Sec. 2.4 | exchange, N DEM sub-steps with forces held, porosity, SPH step | [`step::Simulation::step`] |
 //! | Sec. 3.1, Figs. 2-3 | sedimentation | [`scenario::sedimentation`], [`validate::sedimentation`] |
 //! | Sec. 3.2, Fig. 5 | flow through a porous block | [`scenario::porous_block`], [`validate::porous_block`] |
 //! | Sec. 4.1 | deposit preparation: loose lattice, settling, measurement | [`scenario::deposit`], [`validate::deposit`] |
