@@ -14,9 +14,9 @@
 //!    sub-steps, not first as the paper has it: `docs/decisions/0001`);
 //! 4. one SPH step of the pore fluid ([`sph`]) with the reaction held.
 //!
-//! The exchange conserves momentum to round-off over every step. Each phase is a state
-//! (serialisable, what a checkpoint holds: [`dem::DemState`], [`sph::FluidState`]) and a
-//! pipeline of scratch ([`dem::Pipeline`], [`sph::Solver`]). Initial states of the named cases
+//! The exchange conserves momentum to round-off over every step. Each phase is a state (what a
+//! checkpoint must hold: [`dem::DemState`], [`sph::FluidState`]) and a pipeline of scratch
+//! and caches rebuilt from it ([`dem::Pipeline`], [`sph::Solver`]). Initial states of the named cases
 //! are built in [`scenario`]; files are read and written only in [`io`]; the paper's validation
 //! cases run in [`validate`]. The modules form layers, each importing only from those below
 //! (README, "Layout"; checked by `tests/layout.rs`).
