@@ -2,8 +2,7 @@
 //! base carries the weight, and a saved deposit loads back to the same system.
 
 use super::{Deposit, DepositSpec, measure};
-use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
-use crate::geometry::Gradation;
+use crate::dem::{DemConfig, DemSystem, Wall, WallMotion};
 use crate::io::deposit::{from_json, load, to_json};
 use glam::DVec3;
 
@@ -12,19 +11,26 @@ pub(crate) fn small_spec(grains: usize, side: f64) -> DepositSpec {
     DepositSpec {
         side: [side, side],
         grains,
-        gradation: Gradation::uniform(1.5e-3, 2.5e-3).unwrap(),
-        sphericity: 0.98,
-        density: 2650.0,
-        seed: 2026,
-        g_level: 30.0,
-        law: ContactLaw::table1(),
-        // PFC's customary 0.7 leaves a small box still rearranging at 0.08 s; 0.3 with a strict
-        // energy criterion settles it at about 0.065 s.
-        local_damping: 0.3,
-        ke_ratio: 1e-8,
+        // PFC's customary 0.7 leaves a small box still rearranging at 0.08 s; the paper
+        // spec's 0.3 with a strict energy criterion settles it at about 0.065 s.
         dt: 4e-7,
         max_steps: 600_000,
+        ..DepositSpec::paper()
     }
+}
+
+/// The committed settled 300-block fixture, with a system config at its g-level and its base
+/// wall.
+fn fixture_300() -> (Deposit, DemConfig, Vec<Wall>) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/deposit_300_12mm.json"
+    );
+    let d = load(std::path::Path::new(path)).unwrap();
+    let mut cfg = DemConfig::new(d.domain, d.spec.dt);
+    cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
+    let base = vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
+    (d, cfg, base)
 }
 
 #[test]
@@ -91,14 +97,8 @@ fn small_deposit_settles_onto_its_base_and_round_trips() {
 #[test]
 fn a_tiled_deposit_repeats_every_contact_of_the_periodic_one() {
     // The committed settled fixture: contacts cross its periodic faces.
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/fixtures/deposit_300_12mm.json"
-    );
-    let d = load(std::path::Path::new(path)).unwrap();
-    let mut cfg = DemConfig::new(d.domain, d.spec.dt);
-    cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
-    let base = || vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
+    let (d, cfg, walls) = fixture_300();
+    let base = || walls.clone();
     // Both without contact history (tiles do not carry it).
     let mut one = DemSystem::from_state(cfg, d.library.clone(), d.state.clone(), base()).unwrap();
     let (domain, state) = d.tiled(2, 3).unwrap();
@@ -209,14 +209,8 @@ fn a_settling_run_resumes_from_its_checkpoint() {
 
 #[test]
 fn a_deposit_saved_with_its_contact_history_reloads_in_equilibrium() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/fixtures/deposit_300_12mm.json"
-    );
-    let d = load(std::path::Path::new(path)).unwrap();
-    let mut cfg = DemConfig::new(d.domain, d.spec.dt);
-    cfg.gravity = DVec3::new(0.0, 0.0, -9.81 * d.spec.g_level);
-    let base = || vec![Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap()];
+    let (d, cfg, walls) = fixture_300();
+    let base = || walls.clone();
     let mut sys = d.system(cfg, base()).unwrap();
     sys.steps(200);
     let saved = Deposit {
