@@ -46,6 +46,7 @@ pub mod dem;
 pub mod domain;
 pub mod geometry;
 pub mod io;
+mod lanes;
 pub mod neighbor;
 pub mod scenario;
 pub mod sph;

@@ -17,7 +17,6 @@
 //! `UnsafeCell` by its one pair, whichever task holds it, and read only after the pass: no
 //! two threads touch an entry at once.
 
-use super::lanes::F;
 use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::{GrainState, Shape, ShapeLibrary};
 use crate::domain::{Image, ImageShifts};
@@ -25,6 +24,7 @@ use crate::geometry::Pose;
 use crate::geometry::contact_sphere::{contact_block_sphere, contact_sphere_sphere};
 use crate::geometry::narrow::{NarrowStats, PairCache, narrow_block_block};
 use crate::geometry::overlap_block_block::OverlapScratch;
+use crate::lanes::F;
 use crate::neighbor::CandidatePair;
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;

@@ -21,8 +21,8 @@
 //! rotation angle), as the narrow phase's skip test needs.
 
 use super::GrainState;
-use super::lanes::F;
 use crate::geometry::narrow::Odometer;
+use crate::lanes::F;
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 

@@ -22,7 +22,7 @@
 //! body 2 (its opposite on body 1). Everything in the world frame.
 
 use super::DemError;
-use super::lanes::{F, V3};
+use crate::lanes::{F, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -168,7 +168,7 @@ impl ContactLaw {
     }
 
     /// The law for `W` contacts at once, lane by lane the same operations in the same order
-    /// ([`super::lanes`]), so each lane gives the bits of [`ContactLaw::evaluate`]. Branches on
+    /// ([`crate::lanes`]), so each lane gives the bits of [`ContactLaw::evaluate`]. Branches on
     /// a lane's values are selects: both sides are computed where any lane needs the costly
     /// one (the Coulomb and rolling caps), and a division or square root of a side not taken
     /// may be infinite or NaN without harm.
@@ -351,7 +351,7 @@ mod tests {
     /// cap, separation (`F_n < 0`) and zero history.
     #[test]
     fn eight_lanes_give_the_scalar_bits() {
-        use super::super::lanes::{F, V3};
+        use crate::lanes::{F, V3};
         use rand::{RngExt, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         let unit = |rng: &mut rand_chacha::ChaCha8Rng| {

@@ -24,7 +24,7 @@
 //! first in each run of 256), and the pair pass evaluates `W` consecutive rows at a time
 //! (module `sphere_pairs`, with the contact law over lanes, of which [`ContactLaw::evaluate`]
 //! is the `W = 1` case); the kick-drift moves `W` grains at a time (`sphere_motion`). `W` is
-//! 8 with AVX-512, 4 with AVX2, 2 otherwise, chosen at run time (`lanes::run_lanes`). The
+//! 8 with AVX-512, 4 with AVX2, 2 otherwise, chosen at run time (`crate::lanes::run_lanes`). The
 //! lanes compute the scalar code's operations in its order (no fused multiply-adds, every
 //! operation correctly rounded), so the results are the same bits as the general passes' at
 //! any width. The tests
@@ -46,7 +46,6 @@ mod contacts;
 pub mod deposit;
 mod history;
 pub mod integrate;
-mod lanes;
 pub mod law;
 mod observe;
 mod shape;

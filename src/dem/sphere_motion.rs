@@ -1,5 +1,5 @@
 //! The first half of a step ([`super::integrate::kick_drift`]) for a system of spheres only,
-//! `W` grains at a time ([`super::lanes`]).
+//! `W` grains at a time ([`crate::lanes`]).
 //!
 //! Each lane computes what the scalar code computes for an isotropic grain, in the same order:
 //! the half kick with the cached factors, the drift of the position and the path odometer,
@@ -7,11 +7,11 @@
 //! Newton renormalisation), so both give the same bits (tested). A group in which some lane
 //! leaves the series' range (half angle >= 1e-2 rad) or needs the exact renormalisation is
 //! done by the scalar code, grain by grain. The width is chosen at run time as for the pair
-//! pass ([`super::lanes::run_lanes`]).
+//! pass ([`crate::lanes::run_lanes`]).
 
 use super::GrainState;
 use super::integrate::{Block, Kick, cos_series, in_blocks, kick_drift_one, sin_series};
-use super::lanes::{F, LaneJob, V3, run_lanes};
+use crate::lanes::{F, LaneJob, V3, run_lanes};
 use glam::{DQuat, DVec3};
 
 /// [`super::integrate::kick_drift`] for grains that are all isotropic (`per_inertia > 0` in

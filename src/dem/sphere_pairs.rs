@@ -14,7 +14,7 @@
 //! whose shares its own gather mostly reads, and spread the work evenly over tasks (touching
 //! first over the whole list was twice as slow on two threads). The order changes no bit.
 //!
-//! The pass takes `W` consecutive rows at a time ([`super::lanes`]): the distance test of all
+//! The pass takes `W` consecutive rows at a time ([`crate::lanes`]): the distance test of all
 //! `W`, then, unless none touches or held anything, their contact point, relative velocity and
 //! contact law at once ([`ContactLaw::evaluate_lanes`]); the results are stored as whole
 //! columns, zero where a pair does not touch, and into the pairs' shares, which the gather
@@ -30,9 +30,9 @@
 
 use super::GrainState;
 use super::contacts::{ContactList, PairInputs, PairOut, PairSlot, Share};
-use super::lanes::{F, LaneJob, M, V3, run_lanes};
 use super::law::{ContactHistory, ContactLaw, HistoryLanes, KinematicsLanes};
 use crate::domain::ImageShifts;
+use crate::lanes::{F, LaneJob, M, V3, run_lanes};
 use glam::DVec3;
 use rayon::prelude::*;
 

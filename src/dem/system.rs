@@ -3,7 +3,6 @@
 
 use super::contacts::{ContactList, PairInputs, PairScratch};
 use super::integrate::{Kick, kick_drift, kick_grain, kicks};
-use super::lanes::F;
 use super::sphere_motion::kick_drift_spheres;
 use super::timestep::CriticalStep;
 use super::wall::{GrainWall, WallContact, grain_wall};
@@ -13,6 +12,7 @@ use super::{
 use crate::domain::{Domain, ImageShifts};
 use crate::geometry::narrow::{NarrowStats, Odometer};
 use crate::geometry::overlap_block_wall::WallScratch;
+use crate::lanes::F;
 use crate::neighbor::VerletPairs;
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;

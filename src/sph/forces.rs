@@ -125,16 +125,16 @@
 //! particle writes only its own rates, so it runs in parallel without locks and gives the same
 //! bits for any thread count. Pair terms are antisymmetric, so the internal forces conserve
 //! linear momentum to round-off. The loop takes two neighbours per pass in two `f64` lanes
-//! (`lanes` module: SSE2 on x86-64, the same IEEE operations elsewhere), each lane summing its
-//! share of the neighbours and the two shares added at the end; a neighbour outside the kernel
-//! (inside the Verlet skin) or the missing second of an odd list gets `f = 0`, which zeroes
-//! all its terms. That cut the instructions of a step of the 50,000-particle bench tank by
-//! 19 % against one neighbour per pass (`BENCHMARKS.md`); the unit test below checks the
-//! lanes against that scalar loop.
+//! (`crate::lanes` at `W = 2`: SSE2 on x86-64, the same IEEE operations elsewhere), each
+//! lane summing its share of the neighbours and the two shares added at the end; a neighbour
+//! outside the kernel (inside the Verlet skin) or the missing second of an odd list gets
+//! `f = 0`, which zeroes all its terms. That cut the instructions of a step of the
+//! 50,000-particle bench tank by 19 % against one neighbour per pass (`BENCHMARKS.md`); the
+//! unit test below checks the lanes against that scalar loop.
 
 use super::kernel::Wendland;
-use super::lanes::{F2, M2};
 use crate::domain::ImageShifts;
+use crate::lanes::{F, M};
 use crate::neighbor::NeighborList;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -261,25 +261,25 @@ pub(crate) fn moment_traces(
     c: &PairConstants,
     out: &mut [[f64; 2]],
 ) {
-    let support2 = F2::splat(kernel.support2());
-    let eta2 = F2::splat(c.eta2);
+    let support2 = F::splat(kernel.support2());
+    let eta2 = F::splat(c.eta2);
     let volume_form = c.form == PressureForm::Volume;
     out.par_iter_mut().enumerate().for_each(|(i, m_out)| {
         let xl = splat3(points[i].x);
         let nbs = list.of(i);
-        let mut tr = F2::splat(0.0);
-        let mut trv = F2::splat(0.0);
+        let mut tr = F::splat(0.0);
+        let mut trv = F::splat(0.0);
         let mut k = 0;
         while k < nbs.len() {
             let (_, p, r, live) = lane_pair(nbs, k, points, shifts, xl);
             k += 2;
             let r2 = length2(r);
             let (_, f) = kernel_lanes(kernel, r2, support2, live);
-            let mw = F2::new(p[0].mw, p[1].mw);
+            let mw = F([p[0].mw, p[1].mw]);
             let vj = if volume_form {
                 mw
             } else {
-                mw * F2::new(p[0].inv_rs, p[1].inv_rs)
+                mw * F([p[0].inv_rs, p[1].inv_rs])
             };
             let vf = vj * f;
             let vfg = vf * (r2 / (r2 + eta2));
@@ -292,7 +292,7 @@ pub(crate) fn moment_traces(
 
 /// `|r|^2` lane by lane, as `DVec3::length_squared` orders it.
 #[inline(always)]
-fn length2(r: (F2, F2, F2)) -> F2 {
+fn length2(r: (F<2>, F<2>, F<2>)) -> F<2> {
     r.0 * r.0 + r.1 * r.1 + r.2 * r.2
 }
 
@@ -306,43 +306,43 @@ fn lane_pair<'a>(
     k: usize,
     points: &'a [Point],
     shifts: &ImageShifts,
-    xl: (F2, F2, F2),
-) -> ([u32; 2], [&'a Point; 2], (F2, F2, F2), M2) {
+    xl: (F<2>, F<2>, F<2>),
+) -> ([u32; 2], [&'a Point; 2], (F<2>, F<2>, F<2>), M<2>) {
     let n0 = &nbs[k];
     let (n1, live) = match nbs.get(k + 1) {
-        Some(n1) => (n1, M2::new(true, true)),
-        None => (n0, M2::new(true, false)),
+        Some(n1) => (n1, M([true, true])),
+        None => (n0, M([true, false])),
     };
     let (p0, p1) = (&points[n0.j as usize], &points[n1.j as usize]);
     let (s0, s1) = (shifts.get(n0.image), shifts.get(n1.image));
     let r = (
-        xl.0 - (F2::new(p0.x.x, p1.x.x) + F2::new(s0.x, s1.x)),
-        xl.1 - (F2::new(p0.x.y, p1.x.y) + F2::new(s0.y, s1.y)),
-        xl.2 - (F2::new(p0.x.z, p1.x.z) + F2::new(s0.z, s1.z)),
+        xl.0 - (F([p0.x.x, p1.x.x]) + F([s0.x, s1.x])),
+        xl.1 - (F([p0.x.y, p1.x.y]) + F([s0.y, s1.y])),
+        xl.2 - (F([p0.x.z, p1.x.z]) + F([s0.z, s1.z])),
     );
     ([n0.j, n1.j], [p0, p1], r, live)
 }
 
 /// `x` as three lanes pairs, each holding its component twice.
 #[inline(always)]
-fn splat3(x: DVec3) -> (F2, F2, F2) {
-    (F2::splat(x.x), F2::splat(x.y), F2::splat(x.z))
+fn splat3(x: DVec3) -> (F<2>, F<2>, F<2>) {
+    (F::splat(x.x), F::splat(x.y), F::splat(x.z))
 }
 
 /// `W` and the gradient factor `f` (`grad W = f r`) of both lanes at `|r|^2 = r2`, with `f`
 /// zeroed where a lane lies inside the Verlet skin but outside the kernel, or is the repeated
 /// last neighbour of an odd list (`live` false): that zeroes every term built on it.
 #[inline(always)]
-fn kernel_lanes(kernel: &Wendland, r2: F2, support2: F2, live: M2) -> (F2, F2) {
+fn kernel_lanes(kernel: &Wendland, r2: F<2>, support2: F<2>, live: M<2>) -> (F<2>, F<2>) {
     let (w, f) = kernel.w_and_f_lanes(r2);
-    (w, r2.lt(support2).and(live).select(f, F2::splat(0.0)))
+    (w, r2.lt(support2).and(live).select(f, F::splat(0.0)))
 }
 
 /// A pair's kernel-correction factor `(c_i + c_j) / 2` from the halves `own = c_i / 2` and
 /// `c_j / 2` of neighbours `j` (fluid below `nf`); a dummy takes the fluid particle's own.
 #[inline(always)]
-fn pair_factor(own: F2, j: [u32; 2], nf: u32, half0: f64, half1: f64) -> F2 {
-    own + M2::new(j[0] < nf, j[1] < nf).select(F2::new(half0, half1), own)
+fn pair_factor(own: F<2>, j: [u32; 2], nf: u32, half0: f64, half1: f64) -> F<2> {
+    own + M([j[0] < nf, j[1] < nf]).select(F([half0, half1]), own)
 }
 
 /// Rates of the first `acc.len()` points (the fluid): acceleration without the external force
@@ -380,25 +380,21 @@ fn rates<const VOLUME: bool>(
     acc: &mut [DVec3],
     moments: &mut [[f64; 4]],
 ) {
-    let support2 = F2::splat(kernel.support2());
+    let support2 = F::splat(kernel.support2());
     let nf = acc.len() as u32;
-    let zero = F2::splat(0.0);
-    let (eta2, inv_w_dp, mu_sum) = (
-        F2::splat(c.eta2),
-        F2::splat(c.inv_w_dp),
-        F2::splat(c.mu_sum),
-    );
+    let zero = F::splat(0.0);
+    let (eta2, inv_w_dp, mu_sum) = (F::splat(c.eta2), F::splat(c.inv_w_dp), F::splat(c.mu_sum));
     acc.par_iter_mut()
         .zip(moments.par_iter_mut())
         .enumerate()
         .for_each(|(i, (a_out, m_out))| {
             let pi = points[i];
-            let (hci, hcvi) = (F2::splat(pi.hc), F2::splat(pi.hcv));
-            let pvi = F2::splat(pi.pv);
-            let pb2 = F2::splat(pi.pb2);
+            let (hci, hcvi) = (F::splat(pi.hc), F::splat(pi.hcv));
+            let pvi = F::splat(pi.pv);
+            let pb2 = F::splat(pi.pb2);
             let pvi_abs = pvi.abs();
             let pi_positive = pi.pv > 0.0;
-            let inv_rsi = F2::splat(pi.inv_rs);
+            let inv_rsi = F::splat(pi.inv_rs);
             let (vv, xl) = (splat3(pi.v_visc), splat3(pi.x));
             let nbs = list.of(i);
             let (mut ax, mut ay, mut az) = (zero, zero, zero);
@@ -420,21 +416,19 @@ fn rates<const VOLUME: bool>(
                 // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
                 // applied after the loop. The pressure sum is taken against the background
                 // (`2 P_b,i`, module doc), the tensile term's against zero.
-                let pvj = F2::new(p0.pv, p1.pv);
+                let pvj = F([p0.pv, p1.pv]);
                 let sum = pvi + pvj;
                 let both_positive = if pi_positive {
                     pvj.gt(zero)
                 } else {
-                    M2::new(false, false)
+                    M([false, false])
                 };
-                let rij = both_positive.select(
-                    F2::splat(0.01) * sum,
-                    F2::splat(0.2) * (pvi_abs + pvj.abs()),
-                );
+                let rij = both_positive
+                    .select(F::splat(0.01) * sum, F::splat(0.2) * (pvi_abs + pvj.abs()));
                 let ratio = w * inv_w_dp;
                 let ratio2 = ratio * ratio;
                 let fc = f * cp;
-                let mw = F2::new(p0.mw, p1.mw);
+                let mw = F([p0.mw, p1.mw]);
                 let pressure = (zero - mw) * ((sum - pb2) + rij * ratio2 * ratio2) * fc;
                 // Eq. (8): r . grad W = f r^2, so the term is
                 // `(mu_i + mu_j) V_j f r^2 / (r^2 + eta^2) / rs_i` times the velocity
@@ -444,7 +438,7 @@ fn rates<const VOLUME: bool>(
                 let vj = if VOLUME {
                     mw
                 } else {
-                    mw * F2::new(p0.inv_rs, p1.inv_rs)
+                    mw * F([p0.inv_rs, p1.inv_rs])
                 };
                 let vf = vj * f;
                 let vfg = vf * (r2 / (r2 + eta2));
@@ -455,9 +449,9 @@ fn rates<const VOLUME: bool>(
                 } else {
                     mu_sum * cv * vfg * inv_rsi
                 };
-                ax = ax + (pressure * r.0 + visc * (vv.0 - F2::new(p0.v_visc.x, p1.v_visc.x)));
-                ay = ay + (pressure * r.1 + visc * (vv.1 - F2::new(p0.v_visc.y, p1.v_visc.y)));
-                az = az + (pressure * r.2 + visc * (vv.2 - F2::new(p0.v_visc.z, p1.v_visc.z)));
+                ax = ax + (pressure * r.0 + visc * (vv.0 - F([p0.v_visc.x, p1.v_visc.x])));
+                ay = ay + (pressure * r.1 + visc * (vv.1 - F([p0.v_visc.y, p1.v_visc.y])));
+                az = az + (pressure * r.2 + visc * (vv.2 - F([p0.v_visc.z, p1.v_visc.z])));
             }
             let a = DVec3::new(ax.sum(), ay.sum(), az.sum());
             let (tr, trv) = (tr.sum(), trv.sum());
@@ -478,13 +472,13 @@ pub(crate) fn fluid_continuity(
     c: &PairConstants,
     out: &mut [f64],
 ) {
-    let support2 = F2::splat(kernel.support2());
+    let support2 = F::splat(kernel.support2());
     let nf = out.len() as u32;
-    let zero = F2::splat(0.0);
+    let zero = F::splat(0.0);
     let volume_form = c.form == PressureForm::Volume;
     out.par_iter_mut().enumerate().for_each(|(i, d_out)| {
         let pi = points[i];
-        let hci = F2::splat(pi.hc);
+        let hci = F::splat(pi.hc);
         let (vc, xl) = (splat3(pi.v_cont), splat3(pi.x));
         let nbs = list.of(i);
         let mut d = zero;
@@ -495,10 +489,10 @@ pub(crate) fn fluid_continuity(
             let r2 = length2(r);
             let (_, f) = kernel_lanes(kernel, r2, support2, live);
             let fc = f * pair_factor(hci, j, nf, p0.hc, p1.hc);
-            let mw = F2::new(p0.mw, p1.mw);
-            let dot = (vc.0 - F2::new(p0.v_cont.x, p1.v_cont.x)) * r.0
-                + (vc.1 - F2::new(p0.v_cont.y, p1.v_cont.y)) * r.1
-                + (vc.2 - F2::new(p0.v_cont.z, p1.v_cont.z)) * r.2;
+            let mw = F([p0.mw, p1.mw]);
+            let dot = (vc.0 - F([p0.v_cont.x, p1.v_cont.x])) * r.0
+                + (vc.1 - F([p0.v_cont.y, p1.v_cont.y])) * r.1
+                + (vc.2 - F([p0.v_cont.z, p1.v_cont.z])) * r.2;
             d = d + mw * fc * dot;
         }
         let d = d.sum();

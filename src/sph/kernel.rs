@@ -7,7 +7,7 @@
 //! `dW/dr = -5 alpha_D q (1 - q/2)^3 / h`, so `grad_i W = -5 alpha_D / h^2 (1 - q/2)^3 r_ij`
 //! (units 1/m^4): no division by `r`, hence no special case at `r = 0`.
 
-use super::lanes::F2;
+use crate::lanes::F;
 use glam::DVec3;
 
 /// The Wendland kernel for one smoothing length, with its constants precomputed.
@@ -97,16 +97,16 @@ impl Wendland {
         (self.alpha * t3 * t * (1.0 + 2.0 * q), self.grad_factor * t3)
     }
 
-    /// [`Wendland::w_and_f_inside`] for two squared distances at once, the same operations in
-    /// the same order (so the same bits) lane by lane.
+    /// [`Wendland::w_and_f_inside`] for `W` squared distances at once (`crate::lanes`), the
+    /// same operations in the same order (so the same bits) lane by lane.
     #[inline(always)]
-    pub(crate) fn w_and_f_lanes(&self, r2: F2) -> (F2, F2) {
-        let q = r2.sqrt() * F2::splat(self.inv_h);
-        let t = F2::splat(1.0) - F2::splat(0.5) * q;
+    pub(crate) fn w_and_f_lanes<const W: usize>(&self, r2: F<W>) -> (F<W>, F<W>) {
+        let q = r2.sqrt() * F::splat(self.inv_h);
+        let t = F::splat(1.0) - F::splat(0.5) * q;
         let t3 = t * t * t;
         (
-            F2::splat(self.alpha) * t3 * t * (F2::splat(1.0) + F2::splat(2.0) * q),
-            F2::splat(self.grad_factor) * t3,
+            F::splat(self.alpha) * t3 * t * (F::splat(1.0) + F::splat(2.0) * q),
+            F::splat(self.grad_factor) * t3,
         )
     }
 
@@ -183,6 +183,35 @@ mod tests {
             assert!((k.dw_dr(rl) * r / rl - g).length() < 1e-9 * scale);
             let r2 = r.length_squared();
             assert_eq!(k.w_and_f(r2), k.w_and_f_inside(r2));
+        }
+    }
+
+    /// The lanes of the pair loops give the scalar kernel's bits, at two lanes and at four.
+    #[test]
+    fn lanes_give_the_bits_of_w_and_f_inside() {
+        let k = Wendland::new(0.005);
+        let r2 = [
+            0.0,
+            1e-12,
+            3.3e-6,
+            2.5e-5,
+            9.9e-5,
+            0.5e-4,
+            7.1e-5,
+            4.0 * 0.005 * 0.005 - 1e-9,
+        ];
+        let bits = |(w, f): (f64, f64)| (w.to_bits(), f.to_bits());
+        for pair in r2.chunks(2) {
+            let (w, f) = k.w_and_f_lanes(F([pair[0], pair[1]]));
+            for l in 0..2 {
+                assert_eq!(bits((w.0[l], f.0[l])), bits(k.w_and_f_inside(pair[l])));
+            }
+        }
+        for quad in r2.chunks(4) {
+            let (w, f) = k.w_and_f_lanes(F([quad[0], quad[1], quad[2], quad[3]]));
+            for l in 0..4 {
+                assert_eq!(bits((w.0[l], f.0[l])), bits(k.w_and_f_inside(quad[l])));
+            }
         }
     }
 }

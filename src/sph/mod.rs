@@ -52,7 +52,6 @@ pub mod eos;
 pub mod forces;
 pub mod integrator;
 pub mod kernel;
-mod lanes;
 pub mod state;
 pub mod testing;
 pub mod wall;

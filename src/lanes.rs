@@ -1,16 +1,25 @@
-//! `W` contacts at once: lane-wise `f64` arithmetic for the contact law and the sphere pair
-//! kernel (SIMD over contacts).
+//! `W` lanes of `f64` at once: the crate's one SIMD abstraction, for the contact law and the
+//! sphere passes of [`crate::dem`] (`W` contacts or grains at a time) and the pair loops of
+//! [`crate::sph`] (two neighbours at a time).
 //!
 //! Each operation is a loop over `W` lanes of plain IEEE operations (add, subtract, multiply,
-//! divide, square root, compare, select), which the compiler turns into vector instructions
-//! of whatever width the enclosing function is compiled for (see [`run_lanes`]'s run-time
-//! choice of AVX-512, AVX2 or the x86-64 baseline). These
-//! operations are correctly rounded, and Rust never fuses a multiply and an add, so every
-//! lane gives the bits of the scalar computation written in the same order: `W = 1` *is* the
-//! scalar contact law, and results do not depend on the width or the instruction set.
+//! divide, square root, absolute value, compare, select), which the compiler turns into vector
+//! instructions of whatever width the enclosing function is compiled for. The DEM passes go
+//! through [`run_lanes`], which chooses AVX-512, AVX2 or the x86-64 baseline at run time; the
+//! SPH loops use `W = 2` in baseline code (SSE2, two `f64` lanes, part of every x86-64 target,
+//! so nothing is detected at run time). These operations are correctly rounded, and Rust never
+//! fuses a multiply and an add, so every lane gives the bits of the scalar computation written
+//! in the same order: `W = 1` *is* the scalar code, and results depend neither on the width nor
+//! on the instruction set (the tests below, `ContactLaw::evaluate_lanes`' and the sphere
+//! kernel's against the scalar passes, the SPH kernel's against `Wendland::w_and_f_inside`).
+//! Only [`F::sum`], which adds the lanes of one vector, has an order of its own: lane 0 first.
 //!
 //! [`V3`] follows glam's operation order (`dot` is `(x x' + y y') + z z'`, `cross` as
 //! `DVec3::cross`), so that lane code and glam code agree bit for bit.
+//!
+//! The lane types are plain arrays. The one contract the compiler cannot check is at the call
+//! of the instruction-set wrappers of [`run_lanes`], made after the processor has been asked
+//! for the features they enable (its `SAFETY` comments).
 
 use glam::DVec3;
 
@@ -48,10 +57,27 @@ impl<const W: usize> F<W> {
         self.map(f64::sqrt)
     }
 
+    /// `|x|`: the sign bit cleared.
+    #[inline(always)]
+    pub fn abs(self) -> F<W> {
+        self.map(f64::abs)
+    }
+
+    /// The lanes added in lane order, `((x_0 + x_1) + x_2) + ...`.
+    #[inline(always)]
+    pub fn sum(self) -> f64 {
+        self.0[1..].iter().fold(self.0[0], |s, &x| s + x)
+    }
+
     /// `x` where `x > 0`, else `+0` (also for NaN): `max(x, 0)` with one answer for `-0`.
     #[inline(always)]
     pub fn positive_part(self) -> F<W> {
         self.map(|x| if x > 0.0 { x } else { 0.0 })
+    }
+
+    #[inline(always)]
+    pub fn lt(self, o: F<W>) -> M<W> {
+        self.test(o, |a, b| a < b)
     }
 
     #[inline(always)]
@@ -71,6 +97,12 @@ impl<const W: usize> M<W> {
     #[inline(always)]
     pub fn any(self) -> bool {
         self.0.iter().any(|&b| b)
+    }
+
+    /// True in the lanes where both are.
+    #[inline(always)]
+    pub fn and(self, o: M<W>) -> M<W> {
+        M(std::array::from_fn(|i| self.0[i] && o.0[i]))
     }
 
     /// `a` in the lanes where true, `b` elsewhere.
@@ -311,5 +343,26 @@ mod tests {
         );
         let m = x.gt(F::splat(1.0));
         assert_eq!(m.select(F::splat(1.0), F::splat(-1.0)).0, [-1.0, 1.0, -1.0]);
+    }
+
+    /// The operations of the SPH pair loops, two lanes, against the scalar operations.
+    #[test]
+    fn lanes_are_the_scalar_operations() {
+        let (a, b) = (F([1.5, -2.25]), F([0.1, 3.0]));
+        assert_eq!((a + b).0, [1.5 + 0.1, -2.25 + 3.0]);
+        assert_eq!((a - b).0, [1.5 - 0.1, -2.25 - 3.0]);
+        assert_eq!((a * b).0, [1.5 * 0.1, -2.25 * 3.0]);
+        assert_eq!((a / b).0, [1.5 / 0.1, -2.25 / 3.0]);
+        assert_eq!(F([2.0, 0.3]).sqrt().0, [2f64.sqrt(), 0.3f64.sqrt()]);
+        assert_eq!(a.abs().0, [1.5, 2.25]);
+        assert_eq!((a + b).sum(), (1.5 + 0.1) + (-2.25 + 3.0));
+        let m = a.lt(b);
+        assert_eq!(m.select(a, b).0, [0.1, -2.25]);
+        assert_eq!(a.gt(b).select(a, b).0, [1.5, 3.0]);
+        assert_eq!(M([true, false]).select(a, b).0, [1.5, 3.0]);
+        assert_eq!(
+            M([true, true]).and(M([false, true])).select(a, b).0,
+            [0.1, -2.25]
+        );
     }
 }
