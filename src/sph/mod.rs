@@ -6,13 +6,16 @@
 //! - [`eos`]: the Tait equation of state, Eqs. (11)-(12), and its inverse, Eq. (17).
 //! - [`state`]: the fluid particles (struct of arrays, serialisable).
 //! - [`wall`]: planar walls of dummy particles with a prescribed motion, Eqs. (14)-(17).
-//! - [`forces`]: continuity, Eq. (6), and momentum, Eqs. (7)-(9), and the kernel correction.
-//! - [`integrator`]: the time integrator and the time-step limits.
+//! - [`forces`]: the pair loops: momentum, Eqs. (7)-(9), continuity, Eq. (6)
+//!   (`forces::continuity`), and the kernel correction ([`forces::correction`]).
+//! - [`background`]: the background pressure the pair sums can be taken against.
+//! - [`integrator`]: the time integrator (its step, the rate evaluations, the neighbour
+//!   lists, the porosity field's continuity) and the time-step limits.
 //!
 //! | Paper | What | Where |
 //! |---|---|---|
 //! | Eq. (5) | Wendland kernel and gradient | [`Wendland::w`], [`Wendland::w_and_f`] |
-//! | Eq. (6) | continuity | `forces::fluid_rates` |
+//! | Eq. (6) | continuity | `forces::fluid_continuity` |
 //! | Eqs. (7)-(9) | momentum, Morris viscosity, tensile term | `forces::fluid_rates` |
 //! | Eq. (10) | porosity | supplied in [`FluidState::porosity`] (coupling) |
 //! | Eqs. (11)-(12) | Tait equation of state | [`Tait::pressure`] |
@@ -48,6 +51,7 @@
 //! - the CFL limit uses the porous wave speed `c_s / sqrt(n)`;
 //! - Eq. (16) uses `rs (g + f/m - a_w)`, equal to the paper's `rho (g - a_w)` for pure fluid.
 
+pub mod background;
 pub mod eos;
 pub mod forces;
 pub mod integrator;
@@ -56,6 +60,7 @@ pub mod state;
 pub mod testing;
 pub mod wall;
 
+pub use background::BackgroundPressure;
 pub use eos::{GAMMA, Tait};
 pub use forces::{KernelCorrection, PressureForm};
 pub use integrator::{Solver, StepLimits};
@@ -146,42 +151,14 @@ pub struct SphParams {
     /// kernel's lattice moments are 0.979 (gradient) and 0.970 (Morris viscous operator), which
     /// puts hydrostatic pressure 2 % and Poiseuille velocity 3 % off the closed forms; the
     /// configuration-computed correction brings both well inside the 1 % and 2 % figures
-    /// (`forces` module doc, `tests/sph_*.rs`). `Off` is the uncorrected scheme.
+    /// ([`forces::correction`] module doc, `tests/sph_*.rs`). `Off` is the uncorrected scheme.
     #[serde(default)]
     pub correction: KernelCorrection,
     /// The background pressure a particle's own pair terms are taken against
     /// ([`BackgroundPressure`]; none by default). The saturated deposit needs the hydrostatic
-    /// one: without it its pore fluid is unstable (`forces` module doc).
+    /// one: without it its pore fluid is unstable ([`background`] module doc).
     #[serde(default)]
     pub background: BackgroundPressure,
-}
-
-/// A smooth pressure field `P_b` that the volume form's pair sums take each particle's own
-/// pressure against: `P_i + P_j - 2 P_b(x_i)` in place of `P_i + P_j` (`forces` module doc,
-/// "Background pressure", for why and what it changes). Any smooth field keeps the scheme
-/// consistent; the closer it is to the actual pressure, the smaller the part of the pressure
-/// that multiplies the discretisation's error `sum_j V_j grad W`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub enum BackgroundPressure {
-    /// None: the pair sums of Eq. (7) as they are.
-    #[default]
-    None,
-    /// The hydrostatic pressure of the reference density below a free surface at height
-    /// `surface` (m): `P_b(z) = rho0 max(-g_z, 0) max(surface - z, 0)` (Pa), zero above it.
-    Hydrostatic { surface: f64 },
-}
-
-impl BackgroundPressure {
-    /// `P_b` (Pa) at height `z` (m) for reference density `rho0` and gravity `g`.
-    #[inline]
-    pub fn at(self, rho0: f64, gravity: DVec3, z: f64) -> f64 {
-        match self {
-            BackgroundPressure::None => 0.0,
-            BackgroundPressure::Hydrostatic { surface } => {
-                rho0 * (-gravity.z).max(0.0) * (surface - z).max(0.0)
-            }
-        }
-    }
 }
 
 impl SphParams {

@@ -69,8 +69,8 @@ pub struct FluidState {
     pub list_anchor: Vec<DVec3>,
     #[serde(default)]
     pub list_time: f64,
-    /// Moment traces of the kernel correction (`[tr M, tr Mv]`, `forces` module doc) per
-    /// particle at the last evaluation, then at the one before: the next evaluation's
+    /// Moment traces of the kernel correction (`[tr M, tr Mv]`, `forces::correction` module
+    /// doc) per particle at the last evaluation, then at the one before: the next evaluation's
     /// correction factors are extrapolated from them. Empty before the first evaluation.
     #[serde(default)]
     pub kernel_moments: Vec<[f64; 4]>,

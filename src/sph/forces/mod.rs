@@ -30,95 +30,11 @@
 //! `n u` (a porosity field: a dummy's is `n_w` times its Eq. 14 velocity; `integrator` module
 //! doc).
 //!
-//! # Background pressure ([`super::BackgroundPressure`], off by default)
-//!
-//! The volume form's pressure term splits as `-V_i [2 P_i G_i + sum_j V_j (P_j - P_i) grad W]`
-//! with `G_i = sum_j V_j grad W`. The first part is the particle's own pressure times `G_i`, a
-//! discretisation error: it vanishes for a complete, regular support of equal volumes and in
-//! the continuum. How `G_i` changes as the particles move is a stiffness proportional to `P_i`.
-//! In pure fluid it is the Hessian of an energy (equal volumes). In a porosity field a
-//! particle's volume `m / rs` goes as `1 / n` along its path (`integrator` module doc), so the
-//! volumes differ and that argument fails.
-//!
-//! What was measured. The saturated deposit at 30 g, 1,200 blocks held, pressures 0.6-9 kPa
-//! against `rho g dp` = 1.2 kPa (`examples/static_deposit_probe.rs`):
-//! - without a background, the pore fluid's largest speed grew at about 60-90 /s;
-//! - the rate was the same at steps of 1.2e-6 and 0.6e-6 s, and with either integrator;
-//! - with the hydrostatic background it did not grow over 50 ms
-//!   (`tests/static_deposit.rs`).
-//!
-//! The rippled porous column of `tests/sph_porosity_field.rs` (the same porosities, no grains,
-//! its buoyancy reaction a local body force) does not show that growth with or without the
-//! background. So the growth needs the grains' exchange (Eqs. 20-26) as well as the pressure's
-//! size. Its mechanism is not pinned down beyond that.
-//!
-//! The remedy: the pair sums can take a particle's own pressure against a smooth background
-//! `P_b`, `P_i + P_j - 2 P_b(x_i)` in place of `P_i + P_j`. That is the sum form for `P - P_b`
-//! plus the difference form `P_b(x_j) - P_b(x_i)` for the background. The error term becomes
-//! `2 (P_i - P_b,i) G_i`, whose size is the departure from hydrostatics, and the continuum limit
-//! is unchanged (`G -> 0`). What it costs:
-//! - the background's pair terms are symmetric, not antisymmetric, so the fluid's internal
-//!   forces sum to `2 sum_i P_b,i V_i G_i` rather than zero. That is a force the hydrostatic
-//!   field exerts, like a wall's, and it vanishes with `G_i`;
-//! - the continuity equation is unchanged, so the background's share of the pressure term has
-//!   no conjugate in it.
-//!
-//! The exchange (Eq. 26) is untouched and conserves momentum as before. The tensile term
-//! `R_ij` keeps the full pressures, for two reasons:
-//! - taken against the background, its sign tests would see the small `P - P_b`;
-//! - with `P` near zero, Eq. 9 jumps between its branches. With gravity off, a fluid at
-//!   `P` = 0 grew from round-off at several hundred per second in the porous column. It does not
-//!   grow with the tensile term removed.
-//!
-//! Volume form only: the paper form's pair sums `P_i / rs_i^2 + P_j / rs_j^2` are not taken
-//! against one pressure.
-//!
-//! # Kernel correction ([`KernelCorrection`], on by default)
-//!
-//! On a regular lattice the discrete moments of the kernel gradient are not those of the
-//! continuum. With `grad_i W_ij = F_ij r_ij` and volumes `V_j`, the pressure gradient's moment
-//! `M_i = -sum_j V_j F_ij r_ij (x) r_ij` and the Morris operator's moment
-//! `Mv_i = -sum_j V_j F_ij r_ij (x) r_ij |r_ij|^2 / (|r_ij|^2 + 0.01 h^2)` are `I` in the
-//! continuum; on a simple cubic lattice at the paper's `h/dp = 1.25` they are `0.979 I` and
-//! `0.970 I` (1.0006 and 0.991 at `h/dp = 1.5`). The discrete pressure force is then `M` times
-//! `grad P / rs` and the viscous term `Mv` times `nu lap u`, so a hydrostatic column settles
-//! 2 % above `rho g z` and a Poiseuille profile 3 % above the series.
-//!
-//! The correction measures both moments of the configuration (sums over the same lists, fluid
-//! and dummy neighbours alike) and scales the operators by `c_i = 3 / tr M_i` and
-//! `cv_i = 3 / tr Mv_i`: the scalar version of the
-//! Bonet-Lok renormalisation `L_i = M_i^-1`, exact where the moment is isotropic (any cubic
-//! lattice; statistically for a disordered one) and without the 3 x 3 matrix per pair that the
-//! full one costs. Each pair uses the mean `c_ij = (c_i + c_j) / 2` (and `cv_ij` alike), which
-//! is symmetric, so the pair terms stay antisymmetric and linear momentum is conserved to
-//! round-off; a dummy neighbour takes the fluid particle's own factor (the dummies continue the
-//! fluid lattice). The pressure term, its tensile correction and the continuity equation share
-//! `c_ij`, so that they remain the conjugate (energy-consistent) pair; the viscous term uses
-//! `cv_ij`.
-//!
-//! Where the support is truncated (a free surface: dummies complete it at walls) the moment is
-//! no lattice error and must not be divided out: its trace drops to about 2 in the surface
-//! row (`tr M / 3` = 0.68 at `h/dp = 1.25`, 0.67 at 1.5), the standard free-surface indicator
-//! `div r`, against 3 inside. So each factor is blended off as its moment falls:
-//! `c_i = 1 + theta_i (3 / tr M_i - 1)` with `theta_i` = 1 for `tr M_i / 3 >= 0.9`, 0 for
-//! `<= 0.8`, linear between (and `cv_i` alike with `Mv_i`). The factor is continuous in the
-//! configuration and bounded by `1 / 0.8`: it cannot blow up. At `h/dp = 1.25` the surface row
-//! is uncorrected and the second row (`tr M / 3` = 0.967, a sliver of support missing) fully
-//! corrected; at `h/dp = 2` the second row (0.857) is half corrected.
-//!
-//! Where the traces come from: [`KernelCorrection::RenormalisedExact`] sums them in a pass of
-//! their own before the pair loop (`moment_traces`), at the present configuration; that pass
-//! costs a third of a step. [`KernelCorrection::Renormalised`] (default) lets the pair loop sum
-//! them as it goes (a few operations per pair) and uses those of the last two evaluations,
-//! extrapolated linearly to the present time, an `O(dt^2)` error like that of the predicted
-//! velocities and densities the rates are evaluated at (`integrator` module doc). Both are
-//! computed from the configuration; the extrapolated run follows the exact one far inside the
-//! time-discretisation error, and with a second-order difference (`tests/sph_conservation.rs`).
-//!
-//! What it does not correct: the tensile term's own share of the lattice moment
-//! (`0.01 sum_j ... (W/W(dp))^4`, 0.3 % at `h/dp = 1.25`), an artificial pressure that is
-//! scaled by `c_ij` like the rest of the bracket but not divided out, so that the settled
-//! pressure sits about 0.3 % below `rho g z`.
+//! Two refinements the paper does not have live in modules of their own: the background
+//! pressure that the volume form's pair sums can take a particle's own pressure against
+//! ([`super::background`], [`super::BackgroundPressure`], off by default: why the saturated
+//! deposit needs it, and what it costs), and the kernel correction of the operators
+//! ([`correction`], [`KernelCorrection`], on by default).
 //!
 //! The external force `f_i/m_i` is added by the integrator (it is held over a step), so this
 //! module returns the rest. The loop is a gather over a fixed-order neighbour list: each
@@ -130,13 +46,26 @@
 //! outside the kernel (inside the Verlet skin) or the missing second of an odd list gets
 //! `f = 0`, which zeroes all its terms. That cut the instructions of a step of the
 //! 50,000-particle bench tank by 19 % against one neighbour per pass (`BENCHMARKS.md`); the
-//! unit test below checks the lanes against that scalar loop.
+//! unit test of this module checks the lanes against that scalar loop.
+//!
+//! Files: this one holds the momentum loop ([`PressureForm`], the points it reads);
+//! `continuity` the half-step continuity pass; [`correction`] the kernel correction and its
+//! moment pass; `pairs` the two-neighbour loads that the three loops share.
 
-use super::kernel::Wendland;
+mod continuity;
+pub mod correction;
+mod pairs;
+
+pub(crate) use continuity::fluid_continuity;
+pub use correction::KernelCorrection;
+pub(crate) use correction::{correction_factor, moment_traces};
+
 use crate::domain::ImageShifts;
 use crate::lanes::{F, M};
 use crate::neighbor::NeighborList;
+use crate::sph::kernel::Wendland;
 use glam::DVec3;
+use pairs::{kernel_lanes, lane_pair, length2, pair_factor, splat3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -148,41 +77,6 @@ pub enum PressureForm {
     /// Volume-weighted: exact for uniform pressure across porosity changes.
     #[default]
     Volume,
-}
-
-/// The kernel correction of the pressure gradient, continuity and viscous operators; see the
-/// module doc.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum KernelCorrection {
-    /// The kernel gradient as it is (the paper): lattice errors of 2-3 % at `h/dp = 1.25`.
-    Off,
-    /// Per-particle scalar renormalisation from the configuration's own moments, pair-symmetric,
-    /// blended off where the support is truncated; the moments are those of the pair loop of
-    /// the last two evaluations, extrapolated linearly in time to the present one (error of
-    /// order `dt^2`, `integrator` module doc).
-    #[default]
-    Renormalised,
-    /// As `Renormalised`, with the moments computed at the present configuration by a pass of
-    /// their own before the pair loop: the reference for the extrapolation, a third dearer.
-    RenormalisedExact,
-}
-
-/// Where the blend of the correction starts (`tr M / 3` at or below it: uncorrected, the
-/// support is truncated).
-pub(crate) const TRUNCATED_MOMENT: f64 = 0.8;
-/// Where the full correction starts (`tr M / 3` at or above it: a complete support).
-pub(crate) const FULL_MOMENT: f64 = 0.9;
-
-/// The correction factor for a moment of trace `tr` (`3` in the continuum).
-#[inline]
-pub(crate) fn correction_factor(tr: f64) -> f64 {
-    let m = tr / 3.0;
-    let theta = ((m - TRUNCATED_MOMENT) / (FULL_MOMENT - TRUNCATED_MOMENT)).clamp(0.0, 1.0);
-    if theta > 0.0 {
-        1.0 + theta * (1.0 / m - 1.0)
-    } else {
-        1.0
-    }
 }
 
 /// What the pair loop reads of one point (fluid particle or dummy), packed so that one
@@ -210,7 +104,7 @@ pub(crate) struct Point {
     /// Half the viscous correction `cv_i / 2`, as `hc`.
     pub hcv: f64,
     /// Twice the background pressure `2 P_b(x_i)` (Pa) that the particle's own pair sums are
-    /// taken against (module doc); zero without a background, for the paper form and for a
+    /// taken against (`background` module doc); zero without a background, for the paper form and for a
     /// dummy (which is never the particle whose rates are summed).
     pub pb2: f64,
 }
@@ -249,102 +143,6 @@ impl PressureForm {
     }
 }
 
-/// The moment traces `[tr M_i, tr Mv_i]` of the first `out.len()` points (the fluid) at the
-/// present configuration, a gather over their neighbours in `list` (fluid and dummies). The
-/// same sums, term for term, lane for lane and in the same order, as those [`fluid_rates`]
-/// returns, so that both give the same bits for one configuration.
-pub(crate) fn moment_traces(
-    list: &NeighborList,
-    points: &[Point],
-    shifts: &ImageShifts,
-    kernel: &Wendland,
-    c: &PairConstants,
-    out: &mut [[f64; 2]],
-) {
-    let support2 = F::splat(kernel.support2());
-    let eta2 = F::splat(c.eta2);
-    let volume_form = c.form == PressureForm::Volume;
-    out.par_iter_mut().enumerate().for_each(|(i, m_out)| {
-        let xl = splat3(points[i].x);
-        let nbs = list.of(i);
-        let mut tr = F::splat(0.0);
-        let mut trv = F::splat(0.0);
-        let mut k = 0;
-        while k < nbs.len() {
-            let (_, p, r, live) = lane_pair(nbs, k, points, shifts, xl);
-            k += 2;
-            let r2 = length2(r);
-            let (_, f) = kernel_lanes(kernel, r2, support2, live);
-            let mw = F([p[0].mw, p[1].mw]);
-            let vj = if volume_form {
-                mw
-            } else {
-                mw * F([p[0].inv_rs, p[1].inv_rs])
-            };
-            let vf = vj * f;
-            let vfg = vf * (r2 / (r2 + eta2));
-            tr = tr - vf * r2;
-            trv = trv - vfg * r2;
-        }
-        *m_out = [tr.sum(), trv.sum()];
-    });
-}
-
-/// `|r|^2` lane by lane, as `DVec3::length_squared` orders it.
-#[inline(always)]
-fn length2(r: (F<2>, F<2>, F<2>)) -> F<2> {
-    r.0 * r.0 + r.1 * r.1 + r.2 * r.2
-}
-
-/// Neighbours `k` and `k + 1` of `nbs` (the list of the point at `xi`, given as lanes `xl`):
-/// their indices and points, the lanes of `r_ij = x_i - x_j` (with the image shift) along x,
-/// y and z, and which lanes are live (the second is not when an odd list ends at `k`: it
-/// repeats the first, to be masked out).
-#[inline(always)]
-fn lane_pair<'a>(
-    nbs: &[crate::neighbor::Neighbor],
-    k: usize,
-    points: &'a [Point],
-    shifts: &ImageShifts,
-    xl: (F<2>, F<2>, F<2>),
-) -> ([u32; 2], [&'a Point; 2], (F<2>, F<2>, F<2>), M<2>) {
-    let n0 = &nbs[k];
-    let (n1, live) = match nbs.get(k + 1) {
-        Some(n1) => (n1, M([true, true])),
-        None => (n0, M([true, false])),
-    };
-    let (p0, p1) = (&points[n0.j as usize], &points[n1.j as usize]);
-    let (s0, s1) = (shifts.get(n0.image), shifts.get(n1.image));
-    let r = (
-        xl.0 - (F([p0.x.x, p1.x.x]) + F([s0.x, s1.x])),
-        xl.1 - (F([p0.x.y, p1.x.y]) + F([s0.y, s1.y])),
-        xl.2 - (F([p0.x.z, p1.x.z]) + F([s0.z, s1.z])),
-    );
-    ([n0.j, n1.j], [p0, p1], r, live)
-}
-
-/// `x` as three lanes pairs, each holding its component twice.
-#[inline(always)]
-fn splat3(x: DVec3) -> (F<2>, F<2>, F<2>) {
-    (F::splat(x.x), F::splat(x.y), F::splat(x.z))
-}
-
-/// `W` and the gradient factor `f` (`grad W = f r`) of both lanes at `|r|^2 = r2`, with `f`
-/// zeroed where a lane lies inside the Verlet skin but outside the kernel, or is the repeated
-/// last neighbour of an odd list (`live` false): that zeroes every term built on it.
-#[inline(always)]
-fn kernel_lanes(kernel: &Wendland, r2: F<2>, support2: F<2>, live: M<2>) -> (F<2>, F<2>) {
-    let (w, f) = kernel.w_and_f_lanes(r2);
-    (w, r2.lt(support2).and(live).select(f, F::splat(0.0)))
-}
-
-/// A pair's kernel-correction factor `(c_i + c_j) / 2` from the halves `own = c_i / 2` and
-/// `c_j / 2` of neighbours `j` (fluid below `nf`); a dummy takes the fluid particle's own.
-#[inline(always)]
-fn pair_factor(own: F<2>, j: [u32; 2], nf: u32, half0: f64, half1: f64) -> F<2> {
-    own + M([j[0] < nf, j[1] < nf]).select(F([half0, half1]), own)
-}
-
 /// Rates of the first `acc.len()` points (the fluid): acceleration without the external force
 /// (m/s^2; continuity, Eq. 6, is [`fluid_continuity`], evaluated at the half step by the
 /// integrator); and the moment traces `[tr M_i, tr Mv_i]` of the
@@ -368,8 +166,8 @@ pub(crate) fn fluid_rates(
     }
 }
 
-/// The pair loop, two neighbours per pass ([`lane_pair`]; `lanes` module doc): each lane sums
-/// its own share of the neighbours, and the two shares are added at the end.
+/// The pair loop, two neighbours per pass (`pairs::lane_pair`; `crate::lanes` module doc):
+/// each lane sums its own share of the neighbours, and the two shares are added at the end.
 #[allow(clippy::too_many_arguments)]
 fn rates<const VOLUME: bool>(
     list: &NeighborList,
@@ -415,7 +213,7 @@ fn rates<const VOLUME: bool>(
                 // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
                 // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
                 // applied after the loop. The pressure sum is taken against the background
-                // (`2 P_b,i`, module doc), the tensile term's against zero.
+                // (`2 P_b,i`, `background` module doc), the tensile term's against zero.
                 let pvj = F([p0.pv, p1.pv]);
                 let sum = pvi + pvj;
                 let both_positive = if pi_positive {
@@ -433,8 +231,8 @@ fn rates<const VOLUME: bool>(
                 // Eq. (8): r . grad W = f r^2, so the term is
                 // `(mu_i + mu_j) V_j f r^2 / (r^2 + eta^2) / rs_i` times the velocity
                 // difference (`1 / rs_i` after the loop in the volume form). The moment terms
-                // (module doc) are `-V_j f r^2` and `-V_j f r^2 r^2 / (r^2 + eta^2)`, summed
-                // as in `moment_traces`.
+                // (`correction` module doc) are `-V_j f r^2` and
+                // `-V_j f r^2 r^2 / (r^2 + eta^2)`, summed as in `moment_traces`.
                 let vj = if VOLUME {
                     mw
                 } else {
@@ -458,46 +256,6 @@ fn rates<const VOLUME: bool>(
             *a_out = if VOLUME { a * pi.inv_rs } else { a } + c.gravity;
             *m_out = [tr, trv, m_out[0], m_out[1]];
         });
-}
-
-/// `d rs/dt` of the first `out.len()` points (the fluid), Eq. (6) alone: the same sums, term
-/// for term and lane for lane, as the continuity part of [`fluid_rates`], for the integrator's
-/// density update at the half step (`integrator` module doc). Reads `x`, `v_cont`, `mw`,
-/// `inv_rs` (volume form) and `hc`.
-pub(crate) fn fluid_continuity(
-    list: &NeighborList,
-    points: &[Point],
-    shifts: &ImageShifts,
-    kernel: &Wendland,
-    c: &PairConstants,
-    out: &mut [f64],
-) {
-    let support2 = F::splat(kernel.support2());
-    let nf = out.len() as u32;
-    let zero = F::splat(0.0);
-    let volume_form = c.form == PressureForm::Volume;
-    out.par_iter_mut().enumerate().for_each(|(i, d_out)| {
-        let pi = points[i];
-        let hci = F::splat(pi.hc);
-        let (vc, xl) = (splat3(pi.v_cont), splat3(pi.x));
-        let nbs = list.of(i);
-        let mut d = zero;
-        let mut k = 0;
-        while k < nbs.len() {
-            let (j, [p0, p1], r, live) = lane_pair(nbs, k, points, shifts, xl);
-            k += 2;
-            let r2 = length2(r);
-            let (_, f) = kernel_lanes(kernel, r2, support2, live);
-            let fc = f * pair_factor(hci, j, nf, p0.hc, p1.hc);
-            let mw = F([p0.mw, p1.mw]);
-            let dot = (vc.0 - F([p0.v_cont.x, p1.v_cont.x])) * r.0
-                + (vc.1 - F([p0.v_cont.y, p1.v_cont.y])) * r.1
-                + (vc.2 - F([p0.v_cont.z, p1.v_cont.z])) * r.2;
-            d = d + mw * fc * dot;
-        }
-        let d = d.sum();
-        *d_out = if volume_form { d / pi.inv_rs } else { d };
-    });
 }
 
 #[cfg(test)]
@@ -689,7 +447,7 @@ mod tests {
             if form == PressureForm::Volume {
                 // The background changes the acceleration by `2 P_b,i G_i / rs_i` alone, with
                 // `G_i = sum_j V_j c_ij grad W` summed here by brute force over every point
-                // and image (module doc); continuity does not read it.
+                // and image (`background` module doc); continuity does not read it.
                 let bare: Vec<Point> = points.iter().map(|p| Point { pb2: 0.0, ..*p }).collect();
                 let mut acc0 = vec![DVec3::ZERO; nf];
                 fluid_rates(&list, &bare, &shifts, &kernel, &c, &mut acc0, &mut moments);
@@ -721,30 +479,6 @@ mod tests {
                 // Not a vacuous check: the jittered lattice and its wall have G_i != 0.
                 assert!(largest > 100.0, "largest background change {largest} m/s^2");
             }
-        }
-    }
-
-    #[test]
-    fn correction_factor_is_bounded_continuous_and_off_where_truncated() {
-        // Complete supports: the reciprocal of the moment.
-        assert_eq!(correction_factor(3.0 * 0.98), 1.0 / 0.98);
-        assert_eq!(correction_factor(3.0 * 1.1), 1.0 / 1.1);
-        assert_eq!(correction_factor(3.0 * FULL_MOMENT), 1.0 / FULL_MOMENT);
-        // Truncated: off, including no neighbours at all.
-        for tr in [0.0, 1.0, 2.05, 3.0 * (TRUNCATED_MOMENT - 1e-9)] {
-            assert_eq!(correction_factor(tr), 1.0);
-        }
-        // Continuous and bounded by 1 / 0.8 across the blend.
-        let mut last = correction_factor(2.0);
-        for k in 1..=1300 {
-            let tr = 2.0 + k as f64 * 1e-3;
-            let c = correction_factor(tr);
-            assert!((c - last).abs() < 2e-3, "jump at tr {tr}: {last} -> {c}");
-            assert!(
-                (1.0 / 1.2..=1.0 / TRUNCATED_MOMENT).contains(&c),
-                "{c} at {tr}"
-            );
-            last = c;
         }
     }
 }
