@@ -17,11 +17,38 @@
 //! [`V3`] follows glam's operation order (`dot` is `(x x' + y y') + z z'`, `cross` as
 //! `DVec3::cross`), so that lane code and glam code agree bit for bit.
 //!
-//! The lane types are plain arrays. The one contract the compiler cannot check is at the call
-//! of the instruction-set wrappers of [`run_lanes`], made after the processor has been asked
-//! for the features they enable (its `SAFETY` comments).
+//! # Two lanes on x86-64
+//!
+//! `F<2>` does its arithmetic (add, subtract, multiply, divide, square root) in one SSE2
+//! register per value on x86-64: the same type, the same methods and the same bits (each SSE2
+//! instruction is the correctly rounded IEEE operation of both lanes). Each of those methods
+//! tests `W == 2`, which is settled at compile time, so the other widths compile to the lane
+//! loop alone. Why: at two lanes in baseline code, where the SPH pair loops run, the compiler
+//! re-vectorised the lane loops with lanes swapped between operations and values spilled. One
+//! step of the 50,000-particle bench tank (`examples/profile_sph_step.rs`, one thread,
+//! callgrind) costs 645 M instructions with the SSE2 arithmetic and 672 M with the lane loops
+//! alone; the wider lanes of the DEM passes (4 and 8, in AVX2 and AVX-512 code) compile well
+//! and are left to the compiler.
+//!
+//! Truth values are lanes of `bool` ([`M`]). A mask that goes straight from a comparison into
+//! a select compiles to a vector compare and a blend (and, and-not, or in SSE2); a mask built
+//! from scalars, or combined with another, is taken apart into general registers and put back
+//! together, which in SSE2 code (no blend instruction) costs more than the arithmetic it
+//! guards. So the SPH loops fold such conditions into the compared values instead
+//! (`sph::forces::pairs`): with the lane loops alone, the step above costs 774 M instructions
+//! with its masks built from scalars and combined, 672 M with them folded.
+//!
+//! The lane types are plain arrays. The contracts the compiler cannot check are the SSE2
+//! loads, stores and instructions of `F<2>` (SSE2 is part of every x86-64 target) and the
+//! calls of the instruction-set wrappers of [`run_lanes`], made after the processor has been
+//! asked for the features they enable; each has its `SAFETY` comment.
 
 use glam::DVec3;
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::{
+    __m128d, _mm_add_pd, _mm_div_pd, _mm_loadu_pd, _mm_mul_pd, _mm_sqrt_pd, _mm_storeu_pd,
+    _mm_sub_pd,
+};
 
 /// `W` lanes of `f64`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +81,11 @@ impl<const W: usize> F<W> {
 
     #[inline(always)]
     pub fn sqrt(self) -> F<W> {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(a) = self.sse2() {
+            // SAFETY: SSE2 is part of every x86-64 target; the intrinsic computes on registers.
+            return F::from_sse2(unsafe { _mm_sqrt_pd(a) });
+        }
         self.map(f64::sqrt)
     }
 
@@ -99,12 +131,6 @@ impl<const W: usize> M<W> {
         self.0.iter().any(|&b| b)
     }
 
-    /// True in the lanes where both are.
-    #[inline(always)]
-    pub fn and(self, o: M<W>) -> M<W> {
-        M(std::array::from_fn(|i| self.0[i] && o.0[i]))
-    }
-
     /// `a` in the lanes where true, `b` elsewhere.
     #[inline(always)]
     pub fn select(self, a: F<W>, b: F<W>) -> F<W> {
@@ -125,21 +151,50 @@ impl<const W: usize> M<W> {
 }
 
 macro_rules! lane_operator {
-    ($op:ident, $f:ident, $sym:tt) => {
+    ($op:ident, $f:ident, $sym:tt, $sse2:ident) => {
         impl<const W: usize> std::ops::$op for F<W> {
             type Output = F<W>;
             #[inline(always)]
             fn $f(self, o: F<W>) -> F<W> {
+                #[cfg(target_arch = "x86_64")]
+                if let (Some(a), Some(b)) = (self.sse2(), o.sse2()) {
+                    // SAFETY: SSE2 is part of every x86-64 target; the intrinsic computes on
+                    // registers only.
+                    return F::from_sse2(unsafe { $sse2(a, b) });
+                }
                 self.zip(o, |a, b| a $sym b)
             }
         }
     };
 }
 
-lane_operator!(Add, add, +);
-lane_operator!(Sub, sub, -);
-lane_operator!(Mul, mul, *);
-lane_operator!(Div, div, /);
+lane_operator!(Add, add, +, _mm_add_pd);
+lane_operator!(Sub, sub, -, _mm_sub_pd);
+lane_operator!(Mul, mul, *, _mm_mul_pd);
+lane_operator!(Div, div, /, _mm_div_pd);
+
+/// Two lanes as one SSE2 register (module doc): the arithmetic of `F<2>` on x86-64.
+#[cfg(target_arch = "x86_64")]
+impl<const W: usize> F<W> {
+    /// The lanes as a register where `W = 2`, else `None` (the lane loop runs).
+    #[inline(always)]
+    fn sse2(self) -> Option<__m128d> {
+        // SAFETY: SSE2 is part of every x86-64 target, and with `W = 2` the load reads the
+        // 16 bytes of `self.0`.
+        (W == 2).then(|| unsafe { _mm_loadu_pd(self.0.as_ptr()) })
+    }
+
+    /// The lanes of a register from [`F::sse2`] (so `W = 2`).
+    #[inline(always)]
+    fn from_sse2(v: __m128d) -> F<W> {
+        assert!(W == 2);
+        let mut out = [0.0; W];
+        // SAFETY: SSE2 is part of every x86-64 target, and with `W = 2` (asserted) the store
+        // writes the 16 bytes of `out`.
+        unsafe { _mm_storeu_pd(out.as_mut_ptr(), v) };
+        F(out)
+    }
+}
 
 impl<const W: usize> std::ops::Neg for F<W> {
     type Output = F<W>;
@@ -360,9 +415,5 @@ mod tests {
         assert_eq!(m.select(a, b).0, [0.1, -2.25]);
         assert_eq!(a.gt(b).select(a, b).0, [1.5, 3.0]);
         assert_eq!(M([true, false]).select(a, b).0, [1.5, 3.0]);
-        assert_eq!(
-            M([true, true]).and(M([false, true])).select(a, b).0,
-            [0.1, -2.25]
-        );
     }
 }

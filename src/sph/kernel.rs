@@ -203,14 +203,14 @@ mod tests {
         let bits = |(w, f): (f64, f64)| (w.to_bits(), f.to_bits());
         for pair in r2.chunks(2) {
             let (w, f) = k.w_and_f_lanes(F([pair[0], pair[1]]));
-            for l in 0..2 {
-                assert_eq!(bits((w.0[l], f.0[l])), bits(k.w_and_f_inside(pair[l])));
+            for (l, &x) in pair.iter().enumerate() {
+                assert_eq!(bits((w.0[l], f.0[l])), bits(k.w_and_f_inside(x)));
             }
         }
         for quad in r2.chunks(4) {
             let (w, f) = k.w_and_f_lanes(F([quad[0], quad[1], quad[2], quad[3]]));
-            for l in 0..4 {
-                assert_eq!(bits((w.0[l], f.0[l])), bits(k.w_and_f_inside(quad[l])));
+            for (l, &x) in quad.iter().enumerate() {
+                assert_eq!(bits((w.0[l], f.0[l])), bits(k.w_and_f_inside(x)));
             }
         }
     }

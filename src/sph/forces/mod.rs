@@ -61,7 +61,7 @@ pub use correction::KernelCorrection;
 pub(crate) use correction::{correction_factor, moment_traces};
 
 use crate::domain::ImageShifts;
-use crate::lanes::{F, M};
+use crate::lanes::F;
 use crate::neighbor::NeighborList;
 use crate::sph::kernel::Wendland;
 use glam::DVec3;
@@ -104,8 +104,8 @@ pub(crate) struct Point {
     /// Half the viscous correction `cv_i / 2`, as `hc`.
     pub hcv: f64,
     /// Twice the background pressure `2 P_b(x_i)` (Pa) that the particle's own pair sums are
-    /// taken against (`background` module doc); zero without a background, for the paper form and for a
-    /// dummy (which is never the particle whose rates are summed).
+    /// taken against (`background` module doc); zero without a background, for the paper form
+    /// and for a dummy (which is never the particle whose rates are summed).
     pub pb2: f64,
 }
 
@@ -216,13 +216,12 @@ fn rates<const VOLUME: bool>(
                 // (`2 P_b,i`, `background` module doc), the tensile term's against zero.
                 let pvj = F([p0.pv, p1.pv]);
                 let sum = pvi + pvj;
-                let both_positive = if pi_positive {
-                    pvj.gt(zero)
+                let tensile = F::splat(0.2) * (pvi_abs + pvj.abs());
+                let rij = if pi_positive {
+                    pvj.gt(zero).select(F::splat(0.01) * sum, tensile)
                 } else {
-                    M([false, false])
+                    tensile
                 };
-                let rij = both_positive
-                    .select(F::splat(0.01) * sum, F::splat(0.2) * (pvi_abs + pvj.abs()));
                 let ratio = w * inv_w_dp;
                 let ratio2 = ratio * ratio;
                 let fc = f * cp;

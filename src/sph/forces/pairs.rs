@@ -8,7 +8,7 @@
 
 use super::Point;
 use crate::domain::ImageShifts;
-use crate::lanes::{F, M};
+use crate::lanes::F;
 use crate::sph::kernel::Wendland;
 use glam::DVec3;
 
@@ -20,7 +20,7 @@ pub(super) fn length2(r: (F<2>, F<2>, F<2>)) -> F<2> {
 
 /// Neighbours `k` and `k + 1` of `nbs` (the list of the point at `xi`, given as lanes `xl`):
 /// their indices and points, the lanes of `r_ij = x_i - x_j` (with the image shift) along x,
-/// y and z, and which lanes are live (the second is not when an odd list ends at `k`: it
+/// y and z, and whether the second lane is live (it is not when an odd list ends at `k`: it
 /// repeats the first, to be masked out).
 #[inline(always)]
 pub(super) fn lane_pair<'a>(
@@ -29,11 +29,11 @@ pub(super) fn lane_pair<'a>(
     points: &'a [Point],
     shifts: &ImageShifts,
     xl: (F<2>, F<2>, F<2>),
-) -> ([u32; 2], [&'a Point; 2], (F<2>, F<2>, F<2>), M<2>) {
+) -> ([u32; 2], [&'a Point; 2], (F<2>, F<2>, F<2>), bool) {
     let n0 = &nbs[k];
     let (n1, live) = match nbs.get(k + 1) {
-        Some(n1) => (n1, M([true, true])),
-        None => (n0, M([true, false])),
+        Some(n1) => (n1, true),
+        None => (n0, false),
     };
     let (p0, p1) = (&points[n0.j as usize], &points[n1.j as usize]);
     let (s0, s1) = (shifts.get(n0.image), shifts.get(n1.image));
@@ -54,20 +54,32 @@ pub(super) fn splat3(x: DVec3) -> (F<2>, F<2>, F<2>) {
 /// `W` and the gradient factor `f` (`grad W = f r`) of both lanes at `|r|^2 = r2`, with `f`
 /// zeroed where a lane lies inside the Verlet skin but outside the kernel, or is the repeated
 /// last neighbour of an odd list (`live` false): that zeroes every term built on it.
+///
+/// The dead lane is tested against a cut of `0` in place of `support2`: `r2`, a sum of
+/// squares, is never below zero, so it fails the test as an outside neighbour does. One
+/// comparison feeds the select, with no mask of truth values in between (that costs SSE2 a
+/// round trip through general registers per pair).
 #[inline(always)]
 pub(super) fn kernel_lanes(
     kernel: &Wendland,
     r2: F<2>,
     support2: F<2>,
-    live: M<2>,
+    live: bool,
 ) -> (F<2>, F<2>) {
     let (w, f) = kernel.w_and_f_lanes(r2);
-    (w, r2.lt(support2).and(live).select(f, F::splat(0.0)))
+    let cut = if live {
+        support2
+    } else {
+        F([support2.0[0], 0.0])
+    };
+    (w, r2.lt(cut).select(f, F::splat(0.0)))
 }
 
 /// A pair's kernel-correction factor `(c_i + c_j) / 2` from the halves `own = c_i / 2` and
 /// `c_j / 2` of neighbours `j` (fluid below `nf`); a dummy takes the fluid particle's own.
+/// The choice is made on the scalars, before they become lanes (as in [`kernel_lanes`]).
 #[inline(always)]
 pub(super) fn pair_factor(own: F<2>, j: [u32; 2], nf: u32, half0: f64, half1: f64) -> F<2> {
-    own + M([j[0] < nf, j[1] < nf]).select(F([half0, half1]), own)
+    let half = |l: usize, h: f64| if j[l] < nf { h } else { own.0[l] };
+    own + F([half(0, half0), half(1, half1)])
 }
