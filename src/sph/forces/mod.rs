@@ -317,6 +317,10 @@ mod tests {
             .collect()
     }
 
+    /// The three pair loops (`fluid_rates`, `fluid_continuity`, `moment_traces`) against
+    /// [`scalar_rates`] for both forms, and the background's share of the acceleration by
+    /// brute force. One long test: the jittered configuration, its wall and its lists are
+    /// built once and every check reads them.
     #[test]
     fn two_lane_pair_loop_matches_the_scalar_reference() {
         // A jittered lattice in a box periodic in x and y, the lowest layers "dummies" (index
