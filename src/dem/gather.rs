@@ -9,12 +9,12 @@
 use super::config::DemConfig;
 use super::contacts::ContactList;
 use super::integrate::{Kick, kick_grain};
-use super::lanes::F;
 use super::pipeline::Pipeline;
 use super::system::DemState;
 use super::wall::{GrainWall, WallContact, grain_wall};
 use super::{ContactLaw, GrainState, ShapeLibrary, Wall};
 use crate::geometry::overlap_block_wall::WallScratch;
+use crate::lanes::F;
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 

@@ -7,12 +7,12 @@
 //! A share is one cache line written through an `UnsafeCell` by its one pair, whichever task
 //! holds it, and read only after the pass has joined: no two threads touch a share at once.
 
-use super::lanes::F;
 use super::law::{ContactHistory, ContactLaw};
 use super::{GrainState, ShapeLibrary};
 use crate::domain::{Image, ImageShifts};
 use crate::geometry::narrow::{NarrowStats, PairCache};
 use crate::geometry::overlap_block_block::OverlapScratch;
+use crate::lanes::F;
 use glam::{DMat3, DVec3};
 use serde::{Deserialize, Serialize};
 use std::cell::UnsafeCell;

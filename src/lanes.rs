@@ -1,18 +1,54 @@
-//! `W` contacts at once: lane-wise `f64` arithmetic for the contact law and the sphere pair
-//! kernel (SIMD over contacts).
+//! `W` lanes of `f64` at once: the crate's one SIMD abstraction, for the contact law and the
+//! sphere passes of [`crate::dem`] (`W` contacts or grains at a time) and the pair loops of
+//! [`crate::sph`] (two neighbours at a time).
 //!
 //! Each operation is a loop over `W` lanes of plain IEEE operations (add, subtract, multiply,
-//! divide, square root, compare, select), which the compiler turns into vector instructions
-//! of whatever width the enclosing function is compiled for (see [`run_lanes`]'s run-time
-//! choice of AVX-512, AVX2 or the x86-64 baseline). These
-//! operations are correctly rounded, and Rust never fuses a multiply and an add, so every
-//! lane gives the bits of the scalar computation written in the same order: `W = 1` *is* the
-//! scalar contact law, and results do not depend on the width or the instruction set.
+//! divide, square root, absolute value, compare, select), which the compiler turns into vector
+//! instructions of whatever width the enclosing function is compiled for. The DEM passes go
+//! through [`run_lanes`], which chooses AVX-512, AVX2 or the x86-64 baseline at run time; the
+//! SPH loops use `W = 2` in baseline code (SSE2, two `f64` lanes, part of every x86-64 target,
+//! so nothing is detected at run time). These operations are correctly rounded, and Rust never
+//! fuses a multiply and an add, so every lane gives the bits of the scalar computation written
+//! in the same order: `W = 1` *is* the scalar code, and results depend neither on the width nor
+//! on the instruction set (the tests below, `ContactLaw::evaluate_lanes`' and the sphere
+//! kernel's against the scalar passes, the SPH kernel's against `Wendland::w_and_f_inside`).
+//! Only [`F::sum`], which adds the lanes of one vector, has an order of its own: lane 0 first.
 //!
 //! [`V3`] follows glam's operation order (`dot` is `(x x' + y y') + z z'`, `cross` as
 //! `DVec3::cross`), so that lane code and glam code agree bit for bit.
+//!
+//! # Two lanes on x86-64
+//!
+//! `F<2>` does its arithmetic (add, subtract, multiply, divide, square root) in one SSE2
+//! register per value on x86-64: the same type, the same methods and the same bits (each SSE2
+//! instruction is the correctly rounded IEEE operation of both lanes). Each of those methods
+//! tests `W == 2`, which is settled at compile time, so the other widths compile to the lane
+//! loop alone. Why: at two lanes in baseline code, where the SPH pair loops run, the compiler
+//! re-vectorised the lane loops with lanes swapped between operations and values spilled. One
+//! step of the 50,000-particle bench tank (`examples/profile_sph_step.rs`, one thread,
+//! callgrind) costs 645 M instructions with the SSE2 arithmetic and 672 M with the lane loops
+//! alone; the wider lanes of the DEM passes (4 and 8, in AVX2 and AVX-512 code) compile well
+//! and are left to the compiler.
+//!
+//! Truth values are lanes of `bool` ([`M`]). A mask that goes straight from a comparison into
+//! a select compiles to a vector compare and a blend (and, and-not, or in SSE2); a mask built
+//! from scalars, or combined with another, is taken apart into general registers and put back
+//! together, which in SSE2 code (no blend instruction) costs more than the arithmetic it
+//! guards. So the SPH loops fold such conditions into the compared values instead
+//! (`sph::forces::pairs`): with the lane loops alone, the step above costs 774 M instructions
+//! with its masks built from scalars and combined, 672 M with them folded.
+//!
+//! The lane types are plain arrays. The contracts the compiler cannot check are the SSE2
+//! loads, stores and instructions of `F<2>` (SSE2 is part of every x86-64 target) and the
+//! calls of the instruction-set wrappers of [`run_lanes`], made after the processor has been
+//! asked for the features they enable; each has its `SAFETY` comment.
 
 use glam::DVec3;
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::{
+    __m128d, _mm_add_pd, _mm_div_pd, _mm_loadu_pd, _mm_mul_pd, _mm_sqrt_pd, _mm_storeu_pd,
+    _mm_sub_pd,
+};
 
 /// `W` lanes of `f64`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,13 +81,35 @@ impl<const W: usize> F<W> {
 
     #[inline(always)]
     pub fn sqrt(self) -> F<W> {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(a) = self.sse2() {
+            // SAFETY: SSE2 is part of every x86-64 target; the intrinsic computes on registers.
+            return F::from_sse2(unsafe { _mm_sqrt_pd(a) });
+        }
         self.map(f64::sqrt)
+    }
+
+    /// `|x|`: the sign bit cleared.
+    #[inline(always)]
+    pub fn abs(self) -> F<W> {
+        self.map(f64::abs)
+    }
+
+    /// The lanes added in lane order, `((x_0 + x_1) + x_2) + ...`.
+    #[inline(always)]
+    pub fn sum(self) -> f64 {
+        self.0[1..].iter().fold(self.0[0], |s, &x| s + x)
     }
 
     /// `x` where `x > 0`, else `+0` (also for NaN): `max(x, 0)` with one answer for `-0`.
     #[inline(always)]
     pub fn positive_part(self) -> F<W> {
         self.map(|x| if x > 0.0 { x } else { 0.0 })
+    }
+
+    #[inline(always)]
+    pub fn lt(self, o: F<W>) -> M<W> {
+        self.test(o, |a, b| a < b)
     }
 
     #[inline(always)]
@@ -93,21 +151,50 @@ impl<const W: usize> M<W> {
 }
 
 macro_rules! lane_operator {
-    ($op:ident, $f:ident, $sym:tt) => {
+    ($op:ident, $f:ident, $sym:tt, $sse2:ident) => {
         impl<const W: usize> std::ops::$op for F<W> {
             type Output = F<W>;
             #[inline(always)]
             fn $f(self, o: F<W>) -> F<W> {
+                #[cfg(target_arch = "x86_64")]
+                if let (Some(a), Some(b)) = (self.sse2(), o.sse2()) {
+                    // SAFETY: SSE2 is part of every x86-64 target; the intrinsic computes on
+                    // registers only.
+                    return F::from_sse2(unsafe { $sse2(a, b) });
+                }
                 self.zip(o, |a, b| a $sym b)
             }
         }
     };
 }
 
-lane_operator!(Add, add, +);
-lane_operator!(Sub, sub, -);
-lane_operator!(Mul, mul, *);
-lane_operator!(Div, div, /);
+lane_operator!(Add, add, +, _mm_add_pd);
+lane_operator!(Sub, sub, -, _mm_sub_pd);
+lane_operator!(Mul, mul, *, _mm_mul_pd);
+lane_operator!(Div, div, /, _mm_div_pd);
+
+/// Two lanes as one SSE2 register (module doc): the arithmetic of `F<2>` on x86-64.
+#[cfg(target_arch = "x86_64")]
+impl<const W: usize> F<W> {
+    /// The lanes as a register where `W = 2`, else `None` (the lane loop runs).
+    #[inline(always)]
+    fn sse2(self) -> Option<__m128d> {
+        // SAFETY: SSE2 is part of every x86-64 target, and with `W = 2` the load reads the
+        // 16 bytes of `self.0`.
+        (W == 2).then(|| unsafe { _mm_loadu_pd(self.0.as_ptr()) })
+    }
+
+    /// The lanes of a register from [`F::sse2`] (so `W = 2`).
+    #[inline(always)]
+    fn from_sse2(v: __m128d) -> F<W> {
+        assert!(W == 2);
+        let mut out = [0.0; W];
+        // SAFETY: SSE2 is part of every x86-64 target, and with `W = 2` (asserted) the store
+        // writes the 16 bytes of `out`.
+        unsafe { _mm_storeu_pd(out.as_mut_ptr(), v) };
+        F(out)
+    }
+}
 
 impl<const W: usize> std::ops::Neg for F<W> {
     type Output = F<W>;
@@ -311,5 +398,22 @@ mod tests {
         );
         let m = x.gt(F::splat(1.0));
         assert_eq!(m.select(F::splat(1.0), F::splat(-1.0)).0, [-1.0, 1.0, -1.0]);
+    }
+
+    /// The operations of the SPH pair loops, two lanes, against the scalar operations.
+    #[test]
+    fn lanes_are_the_scalar_operations() {
+        let (a, b) = (F([1.5, -2.25]), F([0.1, 3.0]));
+        assert_eq!((a + b).0, [1.5 + 0.1, -2.25 + 3.0]);
+        assert_eq!((a - b).0, [1.5 - 0.1, -2.25 - 3.0]);
+        assert_eq!((a * b).0, [1.5 * 0.1, -2.25 * 3.0]);
+        assert_eq!((a / b).0, [1.5 / 0.1, -2.25 / 3.0]);
+        assert_eq!(F([2.0, 0.3]).sqrt().0, [2f64.sqrt(), 0.3f64.sqrt()]);
+        assert_eq!(a.abs().0, [1.5, 2.25]);
+        assert_eq!((a + b).sum(), (1.5 + 0.1) + (-2.25 + 3.0));
+        let m = a.lt(b);
+        assert_eq!(m.select(a, b).0, [0.1, -2.25]);
+        assert_eq!(a.gt(b).select(a, b).0, [1.5, 3.0]);
+        assert_eq!(M([true, false]).select(a, b).0, [1.5, 3.0]);
     }
 }
