@@ -105,6 +105,8 @@ pub struct StaticProgress {
 }
 
 /// Runs the case on `deposit`, calling `progress` every [`StaticRun::every`] recorded steps.
+/// One function: the relaxation, the free run and the result share the rows, the stresses
+/// and the records of the run, which only this case uses.
 pub fn run(
     deposit: &Deposit,
     saturation: &Saturation,
@@ -126,38 +128,10 @@ pub fn run(
         let l = sim.dem().config().domain.lengths();
         l.x * l.y
     };
-    let vol = sim.grain_volumes().to_vec();
-    // Rows of fluid particles, by their height at release, wholly inside the soil.
-    let top = st
-        .position
-        .iter()
-        .map(|x| x.z)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let fluid = sim.fluid();
-    let mut heights: Vec<f64> = Vec::new();
-    let mut rows: Vec<Vec<usize>> = Vec::new();
-    for i in 0..fluid.len() {
-        let z = fluid.position[i].z;
-        let k = (z / dp).floor() as usize;
-        if (k as f64 + 1.0) * dp > top - dp {
-            continue;
-        }
-        if rows.len() <= k {
-            rows.resize(k + 1, Vec::new());
-            heights.resize(k + 1, 0.0);
-        }
-        rows[k].push(i);
-        heights[k] = (k as f64 + 0.5) * dp;
-    }
+    let (heights, rows) = soil_rows(&sim, dp);
     let sigma: Vec<f64> = heights
         .iter()
-        .map(|&z| {
-            (0..st.len())
-                .filter(|&a| st.position[a].z > z)
-                .map(|a| st.mass[a] * g - rho_f * vol[a] * g)
-                .sum::<f64>()
-                / area
-        })
+        .map(|&z| buoyant_weight_above(&sim, z, g, rho_f) / area)
         .collect();
     let x0: Vec<DVec3> = (0..st.len())
         .map(|k| sim.dem().unwrapped_position(k))
@@ -245,6 +219,45 @@ pub fn run(
         shares: [s / total, e / total, d / total],
         series,
     })
+}
+
+/// The rows of fluid particles (by their height now, `dp` thick) wholly inside the soil, one
+/// spacing below the highest grain centroid: each row's mid-height (m) and its particles.
+fn soil_rows(sim: &Simulation, dp: f64) -> (Vec<f64>, Vec<Vec<usize>>) {
+    let top = sim
+        .dem()
+        .state()
+        .position
+        .iter()
+        .map(|x| x.z)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let fluid = sim.fluid();
+    let mut heights: Vec<f64> = Vec::new();
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    for i in 0..fluid.len() {
+        let z = fluid.position[i].z;
+        let k = (z / dp).floor() as usize;
+        if (k as f64 + 1.0) * dp > top - dp {
+            continue;
+        }
+        if rows.len() <= k {
+            rows.resize(k + 1, Vec::new());
+            heights.resize(k + 1, 0.0);
+        }
+        rows[k].push(i);
+        heights[k] = (k as f64 + 0.5) * dp;
+    }
+    (heights, rows)
+}
+
+/// The buoyant weight (N) of the grains whose centroids lie above `z`: `(m - rho_f V) g`.
+fn buoyant_weight_above(sim: &Simulation, z: f64, g: f64, rho_f: f64) -> f64 {
+    let st = sim.dem().state();
+    let vol = sim.grain_volumes();
+    (0..st.len())
+        .filter(|&a| st.position[a].z > z)
+        .map(|a| st.mass[a] * g - rho_f * vol[a] * g)
+        .sum::<f64>()
 }
 
 /// The comparison table as text.

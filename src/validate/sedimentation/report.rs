@@ -64,6 +64,7 @@ pub fn table(r: &SedimentationResult) -> String {
 }
 
 /// Writes CSV tables, the Fig. 2 and Fig. 3 analogues as PNG, and the table into `out`.
+/// One file after the other, each a few lines of columns and series: kept as one list.
 pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
     let ng = r.grains.len();
     let names: Vec<String> = r
