@@ -56,7 +56,8 @@ use crate::sph::kernel::Wendland;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// module doc.
+/// The kernel correction of the pressure gradient, continuity and viscous operators; see the
+/// [`correction`](self) module doc.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum KernelCorrection {
     /// The kernel gradient as it is (the paper): lattice errors of 2-3 % at `h/dp = 1.25`.

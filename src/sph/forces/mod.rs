@@ -69,7 +69,7 @@ use pairs::{kernel_lanes, lane_pair, length2, pair_factor, splat3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Which discretisation of Eqs. (6)-(7); see the module doc.
+/// Which discretisation of Eqs. (6)-(7); see the [`forces`](self) module doc.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum PressureForm {
     /// Eqs. (6)-(7) as printed, with `m_j` and `P/(n rho)^2`.
