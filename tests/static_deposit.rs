@@ -121,7 +121,7 @@ fn held_block_maxima(background: bool, blocks: usize) -> Vec<f64> {
 fn the_held_deposit_pore_fluid_does_not_speed_up() {
     // With the grains held the exact solution is a fluid at rest, and nothing feeds it: so
     // the fluid's largest speed must not grow from block to block over 40 ms. Without the
-    // hydrostatic background of the pair sums (`sph::forces` module doc) it grew at about
+    // hydrostatic background of the pair sums (`sph::background` module doc) it grew at about
     // 60 /s (1.2e-6 s steps; about 70 /s at 0.6e-6, so not a time-step effect), and the full
     // validation's grains then drifted: that run is the control that shows this check can
     // fail.

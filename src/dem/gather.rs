@@ -8,18 +8,15 @@
 
 use super::config::DemConfig;
 use super::contacts::ContactList;
+use super::dem_state::DemState;
 use super::integrate::{Kick, kick_grain};
-use super::pipeline::Pipeline;
-use super::system::DemState;
+use super::pipeline::{Pipeline, WALL_BLOCK};
 use super::wall::{GrainWall, WallContact, grain_wall};
 use super::{ContactLaw, GrainState, ShapeLibrary, Wall};
 use crate::geometry::overlap_block_wall::WallScratch;
 use crate::lanes::F;
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
-
-/// Grains per partial sum of the wall forces.
-pub(super) const WALL_BLOCK: usize = 64;
 
 /// What every chunk of the gather reads.
 struct GatherInputs<'a> {

@@ -54,6 +54,7 @@
 
 mod config;
 mod contacts;
+mod dem_state;
 mod gather;
 mod history;
 pub mod integrate;
@@ -74,6 +75,7 @@ mod wall;
 mod tests;
 
 pub use config::{DemConfig, GrainInit, MAX_WALLS};
+pub use dem_state::DemState;
 pub use history::SavedContacts;
 pub use law::{ContactLaw, NormalDamping, RollingModel};
 pub use observe::ContactView;
@@ -81,7 +83,7 @@ pub use pairs::ContactKey;
 pub use pipeline::Pipeline;
 pub use shape::{Shape, ShapeLibrary};
 pub use state::GrainState;
-pub use system::{DemState, DemSystem};
+pub use system::DemSystem;
 pub use timestep::CriticalStep;
 pub use wall::{Wall, WallMotion};
 

@@ -10,11 +10,10 @@
 //! ([`super::gather`]).
 
 use super::config::DemConfig;
-use super::gather::WALL_BLOCK;
+use super::dem_state::DemState;
 use super::integrate::{Kick, kick_drift, kicks};
 use super::pairs::{PairInputs, PairScratch};
 use super::sphere_motion::kick_drift_spheres;
-use super::system::DemState;
 use super::{DemError, GrainState, Shape, ShapeLibrary, positive};
 use crate::domain::ImageShifts;
 use crate::geometry::narrow::NarrowStats;
@@ -24,6 +23,9 @@ use glam::{DMat3, DVec3};
 
 /// Tasks per thread of the pair pass and the gather, for balance (1 measured no faster).
 const TASKS_PER_THREAD: usize = 4;
+
+/// Grains per partial sum of the wall forces (whole blocks per task of the gather).
+pub(super) const WALL_BLOCK: usize = 64;
 
 /// The scratch and caches of the DEM step (module doc).
 #[derive(Debug, Clone)]

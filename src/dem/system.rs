@@ -4,36 +4,12 @@
 
 use super::config::{DemConfig, GrainInit, MAX_WALLS};
 use super::contacts::ContactList;
+use super::dem_state::DemState;
 use super::pipeline::Pipeline;
 use super::wall::WallContact;
 use super::{DemError, GrainState, ShapeLibrary, Wall, finite_vec, non_negative, positive};
 use crate::geometry::narrow::{NarrowStats, Odometer};
 use glam::DVec3;
-
-/// What a DEM run is at an instant: grains, walls, the contact history of grain-grain and
-/// grain-wall pairs (with each pair's last result), and the clock. Everything else a step
-/// uses lives in the [`Pipeline`] and is rebuilt from this.
-#[derive(Debug, Clone)]
-pub struct DemState {
-    pub(super) grains: GrainState,
-    pub(super) walls: Vec<Wall>,
-    /// The candidate grain-grain pairs, sorted by key, with their history.
-    pub(super) contacts: ContactList,
-    /// `wall_contacts[k * stride + w]`, `stride = max(walls, 1)`.
-    pub(super) wall_contacts: Vec<WallContact>,
-    /// `wall_live[k * stride + w]`: whether that wall contact may hold non-zero state.
-    pub(super) wall_live: Vec<bool>,
-    /// Model time (s) and steps taken.
-    pub(super) time: f64,
-    pub(super) steps: u64,
-}
-
-impl DemState {
-    /// Stride of the per-(grain, wall) arrays.
-    pub(super) fn wall_stride(&self) -> usize {
-        self.walls.len().max(1)
-    }
-}
 
 /// Grains, walls and contacts in motion.
 #[derive(Debug, Clone)]

@@ -38,7 +38,7 @@ pub struct Saturation {
     pub resettle_damping: f64,
     /// Take the fluid's pair sums against the hydrostatic pressure below the free surface
     /// ([`BackgroundPressure::Hydrostatic`]; on by default). Without it the pore fluid of a
-    /// deposit at 30 g is unstable (`sph::forces` module doc); off is kept as a diagnostic.
+    /// deposit at 30 g is unstable (`sph::background` module doc); off is kept as a diagnostic.
     #[serde(default = "yes")]
     pub hydrostatic_background: bool,
 }
