@@ -303,8 +303,11 @@ impl Simulation {
     }
 
     /// Advances one SPH step and its N DEM sub-steps (module doc: the loop, stage by stage).
-    /// A refused step (a limit) leaves the state as it was but for the derived porosity and
-    /// reaction fields; an error from inside the fluid step means the run diverged.
+    /// A refused drag relaxation limit leaves the state as it was but for the derived porosity
+    /// and reaction fields. The fluid's own limits are checked inside the SPH step, after the
+    /// DEM sub-steps: a refusal there leaves the grains one step ahead of the fluid (to be
+    /// moved before the sub-steps); an error from inside the fluid step means the run
+    /// diverged.
     pub fn step(&mut self) -> Result<(), CouplingError> {
         let free = self.config.grains == GrainMotion::Free;
         // 0. Eq. 10 afresh when the field the fluid carries is not that of the present
@@ -315,7 +318,7 @@ impl Simulation {
         }
         // 1. Eqs. 20-21 at the grains, Eqs. 19, 22-25 per grain, Eq. 26 onto the fluid.
         let stats = self.timed(Stage::Exchange, Self::interaction)?;
-        self.check_relaxation(&stats)?;
+        self.timed(Stage::Exchange, |s| s.check_relaxation(&stats))?;
         if free {
             // 2. N DEM sub-steps with the interaction forces held.
             self.timed(Stage::Dem, Self::dem_substeps)?;

@@ -15,11 +15,11 @@ fn out(name: &str) -> PathBuf {
 fn check(rows: &[quicksand::validate::porous_block::PorousResult]) {
     for r in rows {
         assert!(r.steady, "mu {} not steady after {} s", r.mu, r.time);
-        // Eq. 10 on the packing against 1 - pi/6 (the issue: 2 %).
+        // Eq. 10 on the packing against 1 - pi/6, within 2 %.
         assert!((r.model_porosity / (1.0 - std::f64::consts::PI / 6.0) - 1.0).abs() < 0.02);
         // At steady state the fluid's body force is all carried by the grains.
         assert!((r.pressure_gradient / r.balance - 1.0).abs() < 1e-3);
-        // Ergun within 10 % (the issue's figure).
+        // Ergun within 10 %.
         assert!(
             r.deviation().abs() < 0.1,
             "mu {}: {:.2} %",

@@ -23,7 +23,7 @@ fn one_way_grains_settle_at_stokes_velocity_along_eq28() {
     let tau_min = case.time_constant(0);
     let dt = (0.1 * tau_min / case.dt_dem).floor() * case.dt_dem;
     for (k, g) in r.grains.iter().enumerate() {
-        // Stokes within 2 % (the figure); at n = 1 and Re < 2e-4 the drag law differs
+        // Stokes within 2 %; at n = 1 and Re < 2e-4 the drag law differs
         // from Stokes by the Schiller-Naumann term, under 0.05 %.
         let dev = g.one_way / g.stokes - 1.0;
         assert!(

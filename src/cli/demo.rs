@@ -16,7 +16,7 @@ pub fn run() -> CmdResult {
     println!(
         "Built so far: grain geometry, the DEM engine, the SPH pore fluid and their coupling, with\n\
          their validation cases (`quicksand validate`). The liquefaction scenario, which will be\n\
-         this default run, comes with its own issue.\n"
+         this default run, is being built.\n"
     );
     let gradation = Gradation::uniform(1.5e-3, 2.5e-3)?;
     let generator = BlockGenerator::new(0.98)?;

@@ -1,5 +1,5 @@
-//! Grain-grain contacts: persistent per-pair state, the parallel per-pair force pass, and the
-//! fixed-order gather onto grains.
+//! Grain-grain contacts: persistent per-pair state and the parallel per-pair force pass (the
+//! fixed-order sum onto grains is [`super::gather`]).
 //!
 //! Every candidate pair of the broad phase has a slot holding its contact history (shear
 //! displacement, rolling moment) and its narrow-phase cache. Slots are sorted by a

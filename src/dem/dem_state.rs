@@ -1,6 +1,7 @@
 //! [`DemState`]: what a DEM run is at an instant, apart from its parameters and shapes.
 //! Everything a step needs besides this lives in the [`Pipeline`](super::Pipeline) and is
-//! rebuilt from it, so this is what a checkpoint must hold.
+//! rebuilt from it (see its doc for the one difference), so this is what a checkpoint must
+//! hold.
 
 use super::contacts::ContactList;
 use super::wall::WallContact;

@@ -70,15 +70,17 @@ impl DemSystem {
         let n = self.state.grains.len();
         let nw = self.state.walls.len();
         let stride = nw.max(1);
-        for &(k, w, h) in &saved.walls {
-            if k as usize >= n || w as usize >= nw {
-                return Err(DemError::State(format!(
-                    "saved wall contact of grain {k} with wall {w}: the system has {n} grains \
-                     and {nw} walls"
-                )));
-            }
-            self.state.wall_contacts[k as usize * stride + w as usize].hist = h;
-            self.state.wall_live[k as usize * stride + w as usize] = true;
+        // Everything is checked before anything is written, so that a refusal leaves the
+        // system as it was.
+        if let Some(&(k, w, _)) = saved
+            .walls
+            .iter()
+            .find(|&&(k, w, _)| k as usize >= n || w as usize >= nw)
+        {
+            return Err(DemError::State(format!(
+                "saved wall contact of grain {k} with wall {w}: the system has {n} grains \
+                 and {nw} walls"
+            )));
         }
         if n == 0 && !saved.pairs.is_empty() {
             return Err(DemError::State(format!(
@@ -113,6 +115,10 @@ impl DemSystem {
             return Err(DemError::State(
                 "saved contact history names a contact twice".into(),
             ));
+        }
+        for &(k, w, h) in &saved.walls {
+            self.state.wall_contacts[k as usize * stride + w as usize].hist = h;
+            self.state.wall_live[k as usize * stride + w as usize] = true;
         }
         self.state.contacts.slots = slots;
         self.state.contacts.rows.drop_rows();

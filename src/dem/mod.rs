@@ -9,8 +9,10 @@
 //! clock: what a checkpoint must hold) and its [`Pipeline`] (candidate pairs, per-grain
 //! constants, rotation matrices, half-kick factors, per-task buffers: derivable from the state,
 //! and rebuilt from it at the first step of a fresh pipeline). The stages are files of their
-//! own: `pipeline` (kick-drift, broad phase, pair pass), `contacts` and `sphere_pairs` (the
-//! two pair passes over the types of `pairs`), `gather`, `timestep`.
+//! own: `config` and `system` (parameters, building, access), `dem_state`, `pipeline`
+//! (kick-drift, broad phase, pair pass), `contacts` and `sphere_pairs` (the two pair passes
+//! over the types of `pairs`), `gather`, `timestep`, `history` (saving and restoring contact
+//! history), `observe` (read-only measures).
 //!
 //! # One step ([`Pipeline::step`], velocity Verlet / central difference as PFC)
 //! 1. half kick of linear and angular momentum with the forces of time `t`, fused per grain

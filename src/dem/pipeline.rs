@@ -1,7 +1,10 @@
 //! [`Pipeline`]: the stages of one DEM step over a [`DemState`], and the scratch and caches
 //! they keep between steps (the broad phase's candidate pairs, per-grain constants, rotation
-//! matrices, half-kick factors, wall markings, per-task buffers). Nothing here is state: a
-//! fresh pipeline over the same state rebuilds all of it at its first step.
+//! matrices, half-kick factors, wall markings, per-task buffers). A fresh pipeline over the
+//! same state rebuilds all of it at its first step, with one difference: it evaluates the
+//! forces of the present positions again (without a history step) before its first kick, and
+//! rebuilds the candidate pairs then, so a run continued that way is not bit-identical to the
+//! uninterrupted one.
 //!
 //! One step ([`Pipeline::step`]) is, in order: half kick fused with the drift
 //! ([`super::integrate`]), walls to `t + dt`, the broad phase when stale

@@ -74,7 +74,8 @@ impl DemSystem {
         DemSystem::from_state(config, library, state, walls)
     }
 
-    /// A system from a saved grain state (contact history starts afresh).
+    /// A system from a saved grain state (contact history starts afresh); the parameters are
+    /// checked as [`DemSystem::new`] checks them.
     pub fn from_state(
         config: DemConfig,
         library: ShapeLibrary,

@@ -11,7 +11,7 @@
 //! volumes differ and that argument fails.
 //!
 //! What was measured. The saturated deposit at 30 g, 1,200 blocks held, pressures 0.6-9 kPa
-//! against `rho g dp` = 1.2 kPa (`examples/static_deposit_probe.rs`):
+//! against `rho g dp` = 1.2 kPa:
 //! - without a background, the pore fluid's largest speed grew at about 60-90 /s;
 //! - the rate was the same at steps of 1.2e-6 and 0.6e-6 s, and with either integrator;
 //! - with the hydrostatic background it did not grow over 50 ms

@@ -34,7 +34,7 @@ pub struct StaticRun {
 }
 
 impl StaticRun {
-    /// The 0.05 s.
+    /// The validation's 0.05 s.
     pub fn full() -> StaticRun {
         StaticRun {
             relax: 0.002,
@@ -355,7 +355,7 @@ pub fn summary(r: &StaticResult) -> super::Summary {
         ..Default::default()
     };
     s.checks.push(super::Check {
-        name: "grains (at least 2,000 for the issue's case)".into(),
+        name: "grains (at least 2,000 for the full-size case)".into(),
         value: r.grains as f64,
         lo: 2000.0,
         hi: f64::MAX,

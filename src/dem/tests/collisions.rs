@@ -56,7 +56,7 @@ fn gas(steps: u64) -> (f64, u64) {
 
 #[test]
 fn periodic_sphere_gas_conserves_energy_over_1e5_steps() {
-    // The full length: about 5 s in release on this machine.
+    // The full length: about 5 s in release on this machine.
     let (worst, touching) = gas(100_000);
     assert!(touching > 50_000, "too few collisions: {touching}");
     assert!(worst < 0.01, "{worst}");

@@ -173,3 +173,37 @@ fn observers_of_a_restored_system_see_no_contact_before_its_first_step() {
     fresh.step();
     assert_eq!(fresh.contacts().count(), 1);
 }
+
+/// A refused restore writes nothing: saved history with a valid wall contact but a pair named
+/// twice is refused, and the wall's history is left as it was (empty), not half restored.
+#[test]
+fn a_refused_restore_leaves_the_history_as_it_was() {
+    let sys = loaded_pair(open_box(0.01), DVec3::ZERO, DVec3::ZERO, 1e-4, false);
+    let mut saved = sys.saved_contacts();
+    assert!(!saved.pairs.is_empty());
+    saved.pairs.push(saved.pairs[0]);
+    let shear = DVec3::new(1e-7, 0.0, 0.0);
+    saved.walls = vec![(
+        0,
+        0,
+        law::ContactHistory {
+            shear,
+            roll: DVec3::ZERO,
+        },
+    )];
+    let floor = Wall::new(DVec3::Z, DVec3::new(0.0, 0.0, -4e-3), WallMotion::Fixed).unwrap();
+    let mut fresh = DemSystem::from_state(
+        *sys.config(),
+        sys.library().clone(),
+        sys.state().clone(),
+        vec![floor],
+    )
+    .unwrap();
+    let e = fresh.restore_contacts(&saved).unwrap_err().to_string();
+    assert!(e.contains("twice"), "{e}");
+    assert!(fresh.saved_contacts().is_empty(), "nothing restored");
+    // The same history without the duplicate is taken whole.
+    saved.pairs.pop();
+    fresh.restore_contacts(&saved).unwrap();
+    assert_eq!(fresh.saved_contacts().walls, saved.walls);
+}

@@ -49,7 +49,8 @@
 //! the field (`sum_j V_j grad W = 0` for equal volumes), so `rs_i` stays while `n(x_i)`
 //! changes and the pressure follows `-c_s^2 rho dn/n`: a force along the porosity gradient
 //! that grows with the displacement (measured: a deposit's fluid blew up within 2.5 ms at
-//! c_s = 500 m/s with the grains held; `examples/porosity_field_instability.rs`). The mass
+//! c_s = 500 m/s with the grains held; `tests/porosity_field_continuity.rs` keeps it as its
+//! control). The mass
 //! form of Eq. 6 cancels the particle's own term only as far as the SPH gradient of `n`
 //! matches the field's, and still grows, at about a tenth of the rate.
 //!

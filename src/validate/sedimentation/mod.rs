@@ -20,7 +20,7 @@
 //!    is a step load on the column, which oscillates in its slowest acoustic mode (period
 //!    `4 depth / c_s` = 4.8 ms) between about 0.1 and 1.9 of the signal at the base, so the
 //!    means are taken over whole periods and the series also carry one-period means ([`fig3`];
-//!    `examples/fig3_probe.rs` prints the ringing with the fluid's momentum).
+//!    `tests/sedimentation_fig3.rs` checks the ringing against the quarter-wave period).
 
 //!
 //! This module runs the cases and checks them; the Fig. 3 pressure measurement is
