@@ -38,7 +38,7 @@ use crate::coupling::exchange::{
     Exchange, ExchangeError, ExchangeParams, ExchangeStats, FluidMaterial, GrainsView, MirrorPlane,
 };
 use crate::dem::{DemError, DemSystem};
-use crate::sph::{FluidState, Solver, SphError, SphParams, WallSet};
+use crate::sph::{FluidForces, FluidState, Solver, SphError, SphParams, WallSet};
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
@@ -295,6 +295,12 @@ impl Simulation {
     /// Time per stage so far.
     pub fn stage_times(&self) -> StageTimes {
         self.times
+    }
+
+    /// The fluid's force budget at the end of the last step (`sph::FluidForces`): what its
+    /// container carries, what its pair forces sum to.
+    pub fn fluid_forces(&self) -> FluidForces {
+        self.sph.fluid_forces(&self.fluid)
     }
 
     /// Volumes of the grains (m^3), by grain index.

@@ -3,10 +3,12 @@
 //! (1,200 blocks, 24 x 24 mm, the smallest periodic side the fluid's neighbour cutoff allows)
 //! and re-settled under its fluid's buoyancy, saturated at 30 g, fluid relaxed with the grains
 //! held for 1 ms, then grains released for 4 ms. The references are the case's own: at every
-//! fluid row inside the soil the excess pore pressure (against its value at release) stays
-//! within 2 % of the initial vertical effective stress (buoyant weight of the grains above per
-//! unit area) plus a floor of 1 % of `rho_f |g| dp`; no grain drifts by 1 % of the mean
-//! diameter; the exchange balances momentum.
+//! fluid row inside the soil the excess pore pressure (against the hydrostatic pressure below
+//! the free surface of the fluid's mass, not the pressure at release) stays within 2 % of the
+//! initial vertical effective stress (buoyant weight of the grains above per unit area) plus
+//! 20 Pa; the base carries the weight of fluid and grains within 0.5 %; the fluid's internal
+//! forces sum to zero; no grain drifts by 1 % of the mean diameter; the exchange balances
+//! momentum.
 //!
 //! The re-settling (60,000 DEM steps under `g (1 - rho_f / rho_s)`, about 6 minutes) is
 //! committed as `fixtures/deposit_1200_resettled.json`, written by
@@ -18,6 +20,7 @@
 //! fluid's continuity followed particles through the porosity field (`sph::integrator` module
 //! doc) this fluid blew up about 2 ms after the start.
 
+use quicksand::coupling::exchange::Buoyancy;
 use quicksand::io;
 use quicksand::scenario::deposit::{Deposit, Resettled};
 use quicksand::scenario::saturated::{Saturation, tiled};
@@ -61,7 +64,7 @@ fn a_reduced_saturated_deposit_stays_at_rest() {
         relax: 0.001,
         duration: 0.004,
         every: 50,
-        floor_fraction: 0.01,
+        floor: quicksand::validate::static_deposit::FLOOR,
     };
     let r = run(&d, &sat, &plan, &mut |_| {}).unwrap();
     print!("{}", table(&r));
@@ -82,6 +85,14 @@ fn a_reduced_saturated_deposit_stays_at_rest() {
         r.max_drift
     );
     assert!(r.max_imbalance < 1e-12, "{}", r.max_imbalance);
+    // The base carries fluid and grains: the fluid's container (its dummies and the
+    // background's exact gradient) plus the grains' base contacts.
+    assert!(
+        (r.base_load - 1.0).abs() < 0.005,
+        "base load / weight {}",
+        r.base_load
+    );
+    assert!(r.max_internal < 1e-12, "internal forces {}", r.max_internal);
 }
 
 /// The full validation's input (`quicksand validate static-deposit`): the 300-block fixture
@@ -97,12 +108,14 @@ fn the_validation_deposit_is_the_fixture_tiled_and_resettled() {
 }
 
 /// The largest fluid speed (m/s) in each 5 ms block of a held-grain run of the reduced
-/// deposit after 10 ms (the start's transient), with or without the hydrostatic background.
-fn held_block_maxima(background: bool, blocks: usize) -> Vec<f64> {
+/// deposit after 10 ms (the start's transient), with or without the hydrostatic split, with
+/// the buoyancy weights `buoyancy`.
+fn held_block_maxima(background: bool, buoyancy: Buoyancy, blocks: usize) -> Vec<f64> {
     let d = tiled_fixture("deposit_1200_resettled.json", 2);
     let mut sat = Saturation::paper();
     sat.resettle_steps = 60_000;
     sat.hydrostatic_background = background;
+    sat.buoyancy = buoyancy;
     let (mut sim, _) = sat.build(&d, GrainMotion::Held).unwrap();
     let steps = |t: f64| (t / sim.dt()).round() as usize;
     let (skip, block) = (steps(0.010), steps(0.005));
@@ -121,33 +134,42 @@ fn held_block_maxima(background: bool, blocks: usize) -> Vec<f64> {
 fn the_held_deposit_pore_fluid_does_not_speed_up() {
     // With the grains held the exact solution is a fluid at rest, and nothing feeds it: so
     // the fluid's largest speed must not grow from block to block over 40 ms. Without the
-    // hydrostatic background of the pair sums (`sph::background` module doc) it grew at about
-    // 60 /s (1.2e-6 s steps; about 70 /s at 0.6e-6, so not a time-step effect), and the full
-    // validation's grains then drifted: that run is the control that shows this check can
-    // fail.
+    // hydrostatic split of the pair sums (`sph::background` module doc) it grows at about
+    // 65 /s (1.2e-6 s steps; about 70 /s at 0.6e-6, so not a time-step effect), and the full
+    // validation's grains then drifted: those runs are the controls that show this check can
+    // fail. They also show the mechanism: the growth is the same with Eq. 26's buoyancy
+    // weights and with Eq. 10's, which only lower the level it starts from.
     let show = |v: &[f64]| {
         v.iter()
             .map(|x| format!("{x:.2e}"))
             .collect::<Vec<_>>()
             .join(" ")
     };
-    let with = held_block_maxima(true, 6);
-    let without = held_block_maxima(false, 6);
+    let with = held_block_maxima(true, Buoyancy::Porosity, 6);
+    let without = held_block_maxima(false, Buoyancy::Spread, 6);
+    let without_eq10 = held_block_maxima(false, Buoyancy::Porosity, 6);
     println!(
-        "largest fluid speed per 5 ms block from 10 ms (m/s): with the background {}; \
-         without {}",
+        "largest fluid speed per 5 ms block from 10 ms (m/s): with the split {}; without, \
+         Eq. 26's buoyancy {}; without, Eq. 10's {}",
         show(&with),
-        show(&without)
+        show(&without),
+        show(&without_eq10)
     );
     let early = with[0].max(with[1]);
     assert!(
         with[4..].iter().all(|&v| v < early),
-        "with the background the fluid speeds up: {}",
+        "with the split the fluid speeds up: {}",
         show(&with)
     );
     assert!(
         without[5] > 2.0 * without[0],
-        "the control without the background did not grow: {}",
+        "the control without the split did not grow: {}",
         show(&without)
+    );
+    let lowest = without_eq10.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(
+        without_eq10[5] > 1.5 * lowest,
+        "the control without the split, Eq. 10's weights, did not grow: {}",
+        show(&without_eq10)
     );
 }

@@ -139,8 +139,8 @@ fn static_deposit(
     let d =
         io::deposit::load(&from.unwrap_or_else(|| "fixtures/deposit_2700_resettled.json".into()))?;
     println!(
-        "static saturated deposit: {} grains, {:.1} x {:.1} mm, height {:.1} mm; 0.05 s at 30 g \
-         (long: tens of minutes)",
+        "static saturated deposit: {} grains, {:.1} x {:.1} mm, height {:.1} mm; 0.05 s at 30 g, \
+         at c_s 500 and 1,000 m/s (long: tens of minutes)",
         d.state.len(),
         d.domain.lengths().x * 1e3,
         d.domain.lengths().y * 1e3,
@@ -149,24 +149,36 @@ fn static_deposit(
     let start = std::time::Instant::now();
     // The tiled fixture needs 60,000 steps of buoyant re-settling to be at rest under its
     // fluid (20,000 left the released grains speeding up).
-    let saturation = Saturation {
+    let paper = Saturation {
         resettle_steps: 60_000,
         ..Saturation::paper()
     };
-    let r = case::run(&d, &saturation, &case::StaticRun::full(), &mut |p| {
-        println!(
-            "[{:7.0} s] t = {:.4} / {} s: largest excess / allowance {:.3}, grain speed \
+    // The paper's speed of sound, then twice it (NOTES): one DEM sub-step per SPH step keeps
+    // the porous CFL limit `0.25 h sqrt(n) / c_s` (0.8e-6 s at 1,000 m/s).
+    let mut twice = paper;
+    twice.sph.c_s *= 2.0;
+    twice.substeps = 1;
+    let mut runs = Vec::new();
+    for saturation in [paper, twice] {
+        println!("c_s = {} m/s:", saturation.sph.c_s);
+        let r = case::run(&d, &saturation, &case::StaticRun::full(), &mut |p| {
+            println!(
+                "[{:7.0} s] t = {:.4} / {} s: largest excess / allowance {:.3}, grain speed \
                  {:.2e} m/s",
-            start.elapsed().as_secs_f64(),
-            p.time,
-            p.duration,
-            p.worst_ratio,
-            p.grain_speed
-        )
-    })?;
-    print!("{}", case::table(&r));
-    case::write(&r, out)?;
-    let s = case::summary(&r);
+                start.elapsed().as_secs_f64(),
+                p.time,
+                p.duration,
+                p.worst_ratio,
+                p.grain_speed
+            )
+        })?;
+        print!("{}", case::table(&r));
+        let dir = out.join(format!("cs{:.0}", saturation.sph.c_s));
+        std::fs::create_dir_all(&dir)?;
+        case::write(&r, &dir)?;
+        runs.push(r);
+    }
+    let s = case::summary_of_speeds(&runs);
     s.write(out)?;
     Ok(s)
 }

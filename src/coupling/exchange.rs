@@ -56,6 +56,29 @@ pub struct ExchangeParams {
     /// of balance by `(1 - n) rho_f g` per unit volume (the volume-form pressure gradient
     /// accelerates it by `g (1 - n) / n`, which only the buoyancy reaction cancels).
     pub two_way: bool,
+    /// How the buoyancy part of Eq. 25 and its reaction are weighted ([`Buoyancy`]).
+    #[serde(default)]
+    pub buoyancy: Buoyancy,
+}
+
+/// The weights of Eq. 25's buoyancy `-V_a rho_f g` and of its reaction on the fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Buoyancy {
+    /// As printed: each grain feels `-V_a rho_f g`, spread over the fluid with Eq. 26's
+    /// weights `V_i W(r_ai) / S_a` like the drag. The fluid particle then receives
+    /// `rho_f g V_i sum_a V_a W(r_ai) / S_a`, which differs from the `(1 - n_i) rho_f g V_i`
+    /// (Eq. 10) that balances its share of the hydrostatic pressure gradient wherever
+    /// `S_a != 1` and near the base (no ghost grains in Eq. 26), and which moves with every
+    /// fluid particle in the grain's support (module doc: what that does at rest).
+    #[default]
+    Spread,
+    /// Consistent with Eq. 10: fluid particle `i` receives exactly `(1 - n_i) rho_f g V_i`,
+    /// `rho_f g V_i sum_a V_a W(r_ai)` over grains and ghost grains, and grain `a` feels the
+    /// sum of the reactions it gives, `-V_a rho_f g (S_a + S_a')` with `S_a'` its ghosts'
+    /// Shepard sums (`S_a + S_a'` is 1 up to the SPH quadrature of the kernel, inside the
+    /// fluid and against the base alike), so that the exchange still conserves momentum
+    /// exactly. The drag is spread as in Eq. 26.
+    Porosity,
 }
 
 impl Default for ExchangeParams {
@@ -65,6 +88,7 @@ impl Default for ExchangeParams {
             drag: DragModel::ErgunWenYu,
             porosity_floor: 0.1,
             two_way: true,
+            buoyancy: Buoyancy::Spread,
         }
     }
 }
@@ -172,9 +196,14 @@ pub struct Exchange {
     shifts: [DVec3; 27],
     grain_grid: CellGrid,
     fluid_grid: CellGrid,
-    /// Wrapped grain centroids, then ghosts.
+    /// Wrapped grain centroids, then ghosts, and the grain each ghost mirrors.
     gx: Vec<DVec3>,
     gvol: Vec<f64>,
+    ghost_of: Vec<usize>,
+    /// Each ghost's Shepard sum over the fluid, and their sum per grain
+    /// ([`Buoyancy::Porosity`]).
+    ghost_shepard: Vec<f64>,
+    ghost_extra: Vec<f64>,
     n_real: usize,
     /// Wrapped fluid positions and volumes `m / rs`.
     fx: Vec<DVec3>,
@@ -245,6 +274,9 @@ impl Exchange {
             shifts,
             gx: Vec::new(),
             gvol: Vec::new(),
+            ghost_of: Vec::new(),
+            ghost_shepard: Vec::new(),
+            ghost_extra: Vec::new(),
             n_real: 0,
             fx: Vec::new(),
             fvol: Vec::new(),
@@ -286,6 +318,7 @@ impl Exchange {
         }
         self.gx.clear();
         self.gvol.clear();
+        self.ghost_of.clear();
         let domain = self.domain;
         self.gx
             .extend(grains.position.iter().map(|x| domain.wrap(*x).0));
@@ -299,6 +332,7 @@ impl Exchange {
                     let ghost = domain.wrap(self.gx[a] - 2.0 * d * m.normal).0;
                     self.gx.push(ghost);
                     self.gvol.push(grains.volume[a]);
+                    self.ghost_of.push(a);
                 }
             }
         }
@@ -465,6 +499,31 @@ impl Exchange {
             &self.shifts,
             &self.kernel,
         );
+        let porosity_buoyancy = self.params.buoyancy == Buoyancy::Porosity;
+        self.ghost_shepard.clear();
+        if porosity_buoyancy {
+            let shepard = |x: DVec3| {
+                let mut s = 0.0;
+                grid.for_each_candidate(x, |j, image| {
+                    let j = j as usize;
+                    let r2 = (x - (fx[j] + shifts[image.0 as usize])).length_squared();
+                    s += kernel.w_and_f(r2).0 * fvol[j];
+                });
+                s
+            };
+            self.gx[n..]
+                .par_iter()
+                .map(|&x| shepard(x))
+                .collect_into_vec(&mut self.ghost_shepard);
+        }
+        // Each grain's ghosts' Shepard sums, summed in ghost order (ghosts of one grain lie
+        // against different mirrors).
+        self.ghost_extra.clear();
+        self.ghost_extra.resize(n, 0.0);
+        for (&a, &sg) in self.ghost_of.iter().zip(&self.ghost_shepard) {
+            self.ghost_extra[a] += sg;
+        }
+        let ghost_extra = &self.ghost_extra;
         let gx = &self.gx;
         let mat = self.material;
         let law = self.params.drag;
@@ -491,11 +550,18 @@ impl Exchange {
                 };
                 let vol = grains.volume[a];
                 let drag = law.drag(&input, vol) / input.porosity;
+                // The submerged share of the buoyancy (`Buoyancy`): 1, or the Shepard sums of
+                // the grain and of its ghosts.
+                let submerged = if porosity_buoyancy {
+                    s + ghost_extra[a]
+                } else {
+                    1.0
+                };
                 GrainCoupling {
                     fluid_velocity: su / s,
                     porosity: input.porosity,
                     shepard: s,
-                    force: drag - vol * mat.density * mat.gravity,
+                    force: drag - submerged * vol * mat.density * mat.gravity,
                     drag,
                     coefficient: law.coefficient(&input, vol),
                 }
@@ -513,8 +579,16 @@ impl Exchange {
     fn reaction(&self, fluid: &mut FluidState) {
         let two_way = self.params.two_way;
         let n = self.n_real;
-        let (fx, fvol, shifts, kernel, gx) =
-            (&self.fx, &self.fvol, &self.shifts, &self.kernel, &self.gx);
+        let (fx, fvol, shifts, kernel, gx, gvol) = (
+            &self.fx,
+            &self.fvol,
+            &self.shifts,
+            &self.kernel,
+            &self.gx,
+            &self.gvol,
+        );
+        let porosity_buoyancy = self.params.buoyancy == Buoyancy::Porosity;
+        let (rho_f, g) = (self.material.density, self.material.gravity);
         let (ggrid, gres) = (&self.grain_grid, &self.grains);
         fluid
             .external_force
@@ -525,21 +599,28 @@ impl Exchange {
             .enumerate()
             .for_each(|(i, f)| {
                 let mut sum = DVec3::ZERO;
+                let mut solid = 0.0;
                 if two_way {
                     let x = fx[i];
                     ggrid.for_each_candidate(x, |a, image| {
                         let a = a as usize;
-                        if a >= n || gres[a].shepard == 0.0 {
-                            return;
-                        }
                         let r2 = (x - (gx[a] + shifts[image.0 as usize])).length_squared();
                         let w = kernel.w_and_f(r2).0;
-                        if w > 0.0 {
+                        if w == 0.0 {
+                            return;
+                        }
+                        if porosity_buoyancy {
+                            // Ghosts included: Eq. 10's sum.
+                            solid += w * gvol[a];
+                            if a < n && gres[a].shepard > 0.0 {
+                                sum += (w / gres[a].shepard) * gres[a].drag;
+                            }
+                        } else if a < n && gres[a].shepard > 0.0 {
                             sum += (w / gres[a].shepard) * gres[a].force;
                         }
                     });
                 }
-                *f = -fvol[i] * sum;
+                *f = -fvol[i] * sum + (fvol[i] * solid * rho_f) * g;
             });
     }
 

@@ -87,7 +87,7 @@ pub use shape::{Shape, ShapeLibrary};
 pub use state::GrainState;
 pub use system::DemSystem;
 pub use timestep::CriticalStep;
-pub use wall::{Wall, WallMotion};
+pub use wall::{Servo, Wall, WallMotion};
 
 use crate::neighbor::GridError;
 

@@ -143,9 +143,39 @@ impl Pipeline {
         }
         state.time += dt;
         let t = state.time;
+        self.servo_walls(config, state);
         state.walls.iter_mut().for_each(|w| w.advance(t, dt));
         self.compute_forces(config, library, state, dt, Some(h));
         state.steps += 1;
+    }
+
+    /// Sets the velocity of each load-controlled wall from its push at the last force
+    /// evaluation (`wall::Servo`); a pass over the grain-wall table per such wall.
+    fn servo_walls(&self, config: &DemConfig, state: &mut DemState) {
+        let stride = state.wall_stride();
+        for w in 0..state.walls.len() {
+            if !matches!(state.walls[w].motion, super::WallMotion::Servo(_)) {
+                continue;
+            }
+            let (law, dt) = (&config.law, config.dt);
+            // A wall's mass is infinite: the dashpot's effective mass is the grain's.
+            let one = |m: f64| law.kn * dt + 2.0 * law.beta_n * (m * law.kn).sqrt();
+            let (sum, touching) = state
+                .wall_contacts
+                .iter()
+                .skip(w)
+                .step_by(stride)
+                .zip(&state.grains.mass)
+                .filter(|(c, _)| c.depth > 0.0)
+                .fold((0.0, 0usize), |(s, n), (_, &m)| (s + one(m), n + 1));
+            let response = if touching == 0 {
+                let grains = state.grains.len().max(1) as f64;
+                one(state.grains.mass.iter().sum::<f64>() / grains)
+            } else {
+                sum
+            };
+            state.walls[w].servo(self.wall_force[w], response);
+        }
     }
 
     /// The lanes of the SIMD sphere passes (see `sphere_lanes`), or `None` for the general

@@ -24,6 +24,40 @@ pub enum WallMotion {
     /// Harmonic displacement `u(t) = amplitude sin(2 pi frequency t)` (m, Hz) about the initial
     /// point; the velocity is its exact derivative, so that the wall does not drift.
     Harmonic { amplitude: DVec3, frequency: f64 },
+    /// Load control: the wall moves along its normal so that the grains push on it with a
+    /// prescribed stress ([`Servo`], PFC's servo-controlled wall).
+    Servo(Servo),
+}
+
+/// A load-controlled wall: the grains are to push on it with `stress` (Pa, compressive) over
+/// `area` (m^2, the box's cross-section for a plate across a periodic box). Before each step
+/// its speed along its normal becomes `relaxation (F_target - F) / sum_c (k_n dt + c_n,c)`,
+/// capped at `max_speed` (m/s), with `F` the grains' push at the last force evaluation and the
+/// sum over the grains touching it (at least one term): `k_n dt + c_n` is how much one
+/// contact's force changes over a step per unit speed of the wall, its spring's share and its
+/// dashpot's (`c_n = 2 beta_n sqrt(m k_n)`). Against a rigid packing the force error then
+/// shrinks by `1 - relaxation` per step. PFC's gain has the spring alone; with Table 1's
+/// dashpot and a step of 1e-7 s the dashpot's share is twenty times the spring's, and that
+/// gain made the wall oscillate. Against a packing that keeps settling at speed `v` the wall
+/// lags by `F - F_target = -v sum_c (k_n dt + c_n) / relaxation`: report [`Wall::velocity`]
+/// beside the force.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Servo {
+    pub stress: f64,
+    pub area: f64,
+    pub relaxation: f64,
+    pub max_speed: f64,
+}
+
+impl Servo {
+    /// The wall's speed along its normal (m/s) for the grains' push `push` (N) and the
+    /// touching contacts' summed response `response = sum_c (k_n dt + c_n,c)` (N s/m; one
+    /// contact's worth when none touches).
+    pub fn speed(&self, push: f64, response: f64) -> f64 {
+        let target = self.stress * self.area;
+        let v = self.relaxation * (target - push) / response;
+        v.clamp(-self.max_speed, self.max_speed)
+    }
 }
 
 /// A rigid plane.
@@ -65,6 +99,19 @@ impl Wall {
                 super::finite_vec("wall amplitude (m)", amplitude)?;
                 super::non_negative("wall frequency (Hz)", frequency)?;
             }
+            WallMotion::Servo(s) => {
+                super::non_negative("servo stress (Pa)", s.stress)?;
+                super::positive("servo area (m^2)", s.area)?;
+                super::positive("servo relaxation", s.relaxation)?;
+                if s.relaxation > 1.0 {
+                    return Err(DemError::Parameter {
+                        name: "servo relaxation",
+                        value: s.relaxation,
+                        allowed: "must lie in (0, 1]: above 1 the force error grows step by step",
+                    });
+                }
+                super::positive("servo max_speed (m/s)", s.max_speed)?;
+            }
         }
         let mut w = Wall {
             normal: normal / len,
@@ -93,6 +140,19 @@ impl Wall {
                 self.point = self.origin + amplitude * (om * t).sin();
                 self.velocity = amplitude * om * (om * t).cos();
             }
+            // The velocity was set by the servo before the step (`Wall::servo`).
+            WallMotion::Servo(_) => self.point += self.velocity * dt,
+        }
+    }
+
+    /// For a load-controlled wall, sets its velocity for the next step from the grains' push
+    /// `force` (N, the force the wall received) and the touching contacts' response (N s/m,
+    /// [`Servo::speed`]); other walls are left alone.
+    pub fn servo(&mut self, force: DVec3, response: f64) {
+        if let WallMotion::Servo(s) = self.motion {
+            // The grains push the wall against its normal.
+            let push = -force.dot(self.normal);
+            self.velocity = s.speed(push, response) * self.normal;
         }
     }
 }

@@ -9,14 +9,14 @@
 //! coupled: at that moment Eq. 25's buoyancy takes over exactly the weight removed, and the
 //! skeleton starts in equilibrium with its fluid.
 
-use crate::coupling::exchange::{ExchangeParams, MirrorPlane};
+use crate::coupling::exchange::{Buoyancy, ExchangeParams, MirrorPlane};
 use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
 use crate::domain::Domain;
 use crate::scenario::deposit::{Deposit, Resettled};
 use crate::scenario::fill::{
     fixed_base, fluid_at_pressure, hydrostatic, lattice_points, porosity_of,
 };
-use crate::sph::{BackgroundPressure, PressureForm, SphParams, Tait};
+use crate::sph::{BackgroundPressure, PressureForm, SphParams, Tait, free_surface};
 use crate::step::{CoupledConfig, CouplingError, GrainMotion, Simulation};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -36,15 +36,25 @@ pub struct Saturation {
     /// DEM steps of the buoyant re-settling, and its local damping.
     pub resettle_steps: u64,
     pub resettle_damping: f64,
-    /// Take the fluid's pair sums against the hydrostatic pressure below the free surface
-    /// ([`BackgroundPressure::Hydrostatic`]; on by default). Without it the pore fluid of a
-    /// deposit at 30 g is unstable (`sph::background` module doc); off is kept as a diagnostic.
+    /// Split the hydrostatic pressure below the free surface of the fluid's mass off the
+    /// fluid's pair sums ([`BackgroundPressure::Hydrostatic`]; on by default). Without it the
+    /// pore fluid of a deposit at 30 g is unstable (`sph::background` module doc); off is kept
+    /// as the diagnostic that shows it.
     #[serde(default = "yes")]
     pub hydrostatic_background: bool,
+    /// The weights of the buoyancy and its reaction ([`Buoyancy`]; Eq. 10's by default: with
+    /// Eq. 26's, the excess pore pressure at rest showed a grain-scale pattern of up to 63 Pa
+    /// at the top of the 1,200-block deposit, against 30 Pa with these).
+    #[serde(default = "porosity_weights")]
+    pub buoyancy: Buoyancy,
 }
 
 fn yes() -> bool {
     true
+}
+
+fn porosity_weights() -> Buoyancy {
+    Buoyancy::Porosity
 }
 
 impl Saturation {
@@ -60,6 +70,7 @@ impl Saturation {
             resettle_steps: 20_000,
             resettle_damping: 0.3,
             hydrostatic_background: true,
+            buoyancy: Buoyancy::Porosity,
         }
     }
 
@@ -96,7 +107,7 @@ impl Saturation {
         if done >= self.resettle_steps {
             return Ok(deposit.clone());
         }
-        let mut dem = self.grains(deposit, deposit.domain, gravity, self.resettle_damping)?;
+        let mut dem = self.grains(deposit, deposit.domain, gravity, self.resettle_damping, &[])?;
         dem.steps(self.resettle_steps - done);
         let mut state = dem.state().clone();
         state.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
@@ -116,15 +127,16 @@ impl Saturation {
         })
     }
 
-    /// The grains of `deposit` in `domain` over the fixed base wall z = 0, under `gravity`
-    /// with PFC local damping `damping`, this saturation's law and step, its contact history
-    /// restored.
+    /// The grains of `deposit` in `domain` over the fixed base wall z = 0 (and `extra` walls
+    /// after it), under `gravity` with PFC local damping `damping`, this saturation's law and
+    /// step, its contact history restored.
     fn grains(
         &self,
         deposit: &Deposit,
         domain: Domain,
         gravity: DVec3,
         damping: f64,
+        extra: &[Wall],
     ) -> Result<DemSystem, CouplingError> {
         let mut config = DemConfig::new(domain, self.dt_dem);
         config.law = self.law;
@@ -135,13 +147,15 @@ impl Saturation {
             config,
             deposit.library.clone(),
             deposit.state.clone(),
-            vec![base],
+            std::iter::once(base).chain(extra.iter().copied()).collect(),
         )?;
         dem.restore_contacts(&deposit.contacts)?;
         Ok(dem)
     }
 
-    /// The coupled system over `deposit` (grains `motion`), and the height of the free surface.
+    /// The coupled system over `deposit` (grains `motion`), and the height `z_s` (m) of the
+    /// free surface of its fluid's mass ([`free_surface`]), the reference of the excess pore
+    /// pressure.
     /// The deposit is first re-settled under its fluid's buoyancy ([`Saturation::resettle`]);
     /// the fluid fills the box from the base to `free_water` above the deposit's reported
     /// height (rounded up to a whole particle spacing), at hydrostatic pressure, with the
@@ -150,6 +164,17 @@ impl Saturation {
         &self,
         deposit: &Deposit,
         motion: GrainMotion,
+    ) -> Result<(Simulation, f64), CouplingError> {
+        self.build_with_walls(deposit, motion, &[])
+    }
+
+    /// As [`Saturation::build`], with `walls` for the grains beside the base (DEM walls 1..,
+    /// which the fluid does not see: a load plate, say).
+    pub fn build_with_walls(
+        &self,
+        deposit: &Deposit,
+        motion: GrainMotion,
+        walls: &[Wall],
     ) -> Result<(Simulation, f64), CouplingError> {
         let deposit = self.resettle(deposit)?;
         let g = self.sph.gravity;
@@ -164,22 +189,19 @@ impl Saturation {
             deposit.domain.periodic(),
         )
         .map_err(|e| CouplingError::Dem(e.into()))?;
-        let dem = self.grains(&deposit, domain, g, 0.0)?;
-        let params = SphParams {
+        let dem = self.grains(&deposit, domain, g, 0.0, walls)?;
+        let mut params = SphParams {
             form: PressureForm::Volume,
-            // The initial pressure below (`hydrostatic`) is this background.
-            background: if self.hydrostatic_background {
-                BackgroundPressure::Hydrostatic { surface }
-            } else {
-                self.sph.background
-            },
             ..self.sph
         };
         let mirrors = vec![MirrorPlane {
             point: DVec3::ZERO,
             normal: DVec3::Z,
         }];
-        let exchange = ExchangeParams::default();
+        let exchange = ExchangeParams {
+            buoyancy: self.buoyancy,
+            ..ExchangeParams::default()
+        };
         let points = lattice_points(&domain, dp, 0.0, surface);
         let porosity = porosity_of(&domain, &params, &dem, &points, exchange, &mirrors)?;
         let eos = Tait::new(params.rho0, params.c_s);
@@ -190,6 +212,26 @@ impl Saturation {
             &eos,
             hydrostatic(params.rho0, g, surface),
         )?;
+        // The free surface of the fluid's mass (`sph::free_surface`): the reference of the
+        // excess pore pressure, and the background's surface.
+        let solids: f64 = {
+            let st = dem.state();
+            let lib = dem.library();
+            st.shape
+                .iter()
+                .map(|&s| lib.shapes()[s as usize].volume())
+                .sum()
+        };
+        let lengths = domain.lengths();
+        let z_s = free_surface(
+            fluid.mass.iter().sum(),
+            params.rho0,
+            solids,
+            lengths.x * lengths.y,
+        );
+        if self.hydrostatic_background {
+            params.background = BackgroundPressure::Hydrostatic { surface: z_s };
+        }
         let walls = fixed_base(&domain, &params)?;
         let coupled = CoupledConfig {
             substeps: self.substeps,
@@ -198,7 +240,7 @@ impl Saturation {
             ..CoupledConfig::default()
         };
         let sim = Simulation::new(params, fluid, walls, dem, coupled, mirrors)?;
-        Ok((sim, surface))
+        Ok((sim, z_s))
     }
 }
 

@@ -8,7 +8,8 @@
 //! - [`wall`]: planar walls of dummy particles with a prescribed motion, Eqs. (14)-(17).
 //! - [`forces`]: the pair loops: momentum, Eqs. (7)-(9), continuity, Eq. (6)
 //!   (`forces::continuity`), and the kernel correction ([`forces::correction`]).
-//! - [`background`]: the background pressure the pair sums can be taken against.
+//! - [`background`]: the background pressure split off the pair sums, the free surface of a
+//!   fluid's mass and the excess pore pressure against it.
 //! - [`integrator`]: the time integrator (its step, the rate evaluations, the neighbour
 //!   lists, the porosity field's continuity) and the time-step limits.
 //!
@@ -60,10 +61,10 @@ pub mod state;
 pub mod testing;
 pub mod wall;
 
-pub use background::BackgroundPressure;
+pub use background::{BackgroundPressure, excess_pressure, free_surface};
 pub use eos::{GAMMA, Tait};
 pub use forces::{KernelCorrection, PressureForm};
-pub use integrator::{Solver, StepLimits};
+pub use integrator::{FluidForces, Solver, StepLimits};
 pub use kernel::Wendland;
 pub use state::FluidState;
 pub use wall::{ConstantAcceleration, ConstantVelocity, Fixed, PlanarWall, WallMotion, WallSet};
@@ -154,9 +155,9 @@ pub struct SphParams {
     /// ([`forces::correction`] module doc, `tests/sph_*.rs`). `Off` is the uncorrected scheme.
     #[serde(default)]
     pub correction: KernelCorrection,
-    /// The background pressure a particle's own pair terms are taken against
-    /// ([`BackgroundPressure`]; none by default). The saturated deposit needs the hydrostatic
-    /// one: without it its pore fluid is unstable ([`background`] module doc).
+    /// The background pressure split off the pair sums ([`BackgroundPressure`]; none by
+    /// default). The saturated deposit needs the hydrostatic one: without it its pore fluid
+    /// is unstable ([`background`] module doc).
     #[serde(default)]
     pub background: BackgroundPressure,
 }

@@ -6,6 +6,7 @@
 //! Each case returns a [`Summary`]: named checks with the measured value, the allowed range and
 //! whether it passed, so that the caller can print it and fail when a check fails.
 
+pub mod consolidation;
 pub mod deposit;
 pub mod porous_block;
 pub mod sedimentation;
@@ -35,8 +36,10 @@ pub const CASES: &[(&str, &str)] = &[
     ),
     (
         "static-deposit",
-        "a settled deposit of at least 2,000 blocks under its fluid at 30 g for 0.05 s: excess \
-         pore pressure within 2 % of sigma'_v plus a floor at every depth, no grain drifting \
+        "a settled deposit of at least 2,000 blocks under its fluid at 30 g for 0.05 s, at c_s \
+         500 and 1,000 m/s: excess pore pressure (against the free surface of the fluid's mass) \
+         within 2 % of sigma'_v plus 20 Pa at every depth, the same at both speeds, base load = \
+         weight of fluid and grains within 0.5 %, internal forces zero, no grain drifting \
          (--from DEPOSIT.json, default: the committed 300-block fixture tiled 3 x 3)",
     ),
 ];

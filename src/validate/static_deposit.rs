@@ -4,20 +4,35 @@
 //! Procedure: saturate ([`Saturation::build`], which re-settles the skeleton under its buoyant
 //! weight), relax the fluid with the grains held (velocities damped with a 0.2 ms time
 //! constant: a start-up procedure, not part of the model), then release the grains and run.
-//! At every fluid row inside the soil the excess pore pressure is the row's mean pressure
-//! minus its value at release; it must stay within 2 % of the initial vertical effective
-//! stress there, `sigma'_v(z)` = buoyant weight of the grains above `z` per unit area, plus a
-//! stated floor. Grains must not drift.
+//! Checks over the free run:
+//! - at every fluid row inside the soil the excess pore pressure, the row's mean of the SPH
+//!   pressure less `rho_f |g| (z_s - z)` with `z_s` the free surface of the fluid's mass
+//!   ([`crate::sph::free_surface`]; not the pressure at release, which would hide an offset
+//!   built before it), stays within 2 % of the initial vertical effective stress there,
+//!   `sigma'_v(z)` = buoyant weight of the grains above `z` per unit area, plus a stated floor
+//!   (20 Pa);
+//! - the base carries the weight of fluid and grains together within 0.5 %: the fluid's
+//!   container (its dummies and the background's exact gradient, [`crate::sph::FluidForces`])
+//!   plus the grains' base-wall contacts, averaged over the second half of the run;
+//! - the fluid's internal pair forces sum to zero (below 1e-12 of the weight);
+//! - grains do not drift (under 1 % of the mean diameter).
 
 use crate::io::IoError;
 use crate::io::csv::write_csv;
 use crate::io::plot::{Mark, Plot, Series, write_png};
 use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
+use crate::sph::excess_pressure;
 use crate::step::{CouplingError, GrainMotion, Simulation};
 use glam::DVec3;
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// The floor on the excess pore pressure (Pa) that the issue of record sets beside 2 % of
+/// `sigma'_v`: about 7 % of `rho_f |g| dp`, the hydrostatic pressure over one particle spacing.
+pub const FLOOR: f64 = 20.0;
+/// Allowed deviation of the base load from the weight of fluid and grains.
+pub const BASE_LOAD_TOLERANCE: f64 = 0.005;
 
 /// Durations (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,9 +43,8 @@ pub struct StaticRun {
     pub duration: f64,
     /// Record every this many steps.
     pub every: u64,
-    /// The floor on the excess pore pressure, as a fraction of `rho_f |g| dp` (the hydrostatic
-    /// pressure over one particle spacing, the SPH's own pressure resolution).
-    pub floor_fraction: f64,
+    /// The floor on the excess pore pressure (Pa).
+    pub floor: f64,
 }
 
 impl StaticRun {
@@ -40,7 +54,7 @@ impl StaticRun {
             relax: 0.002,
             duration: 0.05,
             every: 50,
-            floor_fraction: 0.01,
+            floor: FLOOR,
         }
     }
 }
@@ -54,6 +68,8 @@ pub struct DepthRow {
     pub sigma_v: f64,
     /// Largest `|excess pore pressure|` over the run (Pa).
     pub max_excess: f64,
+    /// Its mean over the run (Pa).
+    pub mean_excess: f64,
     /// The allowance `0.02 sigma_v + floor` (Pa).
     pub allowed: f64,
 }
@@ -72,6 +88,15 @@ pub struct StaticResult {
     pub max_speed: f64,
     /// Largest relative momentum imbalance of the exchange.
     pub max_imbalance: f64,
+    /// The free surface of the fluid's mass (m) and the speed of sound (m/s).
+    pub surface: f64,
+    pub sound_speed: f64,
+    /// Base load (fluid container plus grain-wall contacts) over the weight of fluid and
+    /// grains: mean over the run's second half, and the extremes of the records.
+    pub base_load: f64,
+    pub base_load_range: (f64, f64),
+    /// Largest `|sum of the fluid's internal pair forces|` over the weight.
+    pub max_internal: f64,
     /// Model time and steps of the free run; wall-clock share of SPH, exchange and DEM.
     pub time: f64,
     pub steps: u64,
@@ -85,13 +110,42 @@ impl StaticResult {
     pub fn passes(&self) -> bool {
         self.rows.iter().all(|r| r.max_excess <= r.allowed)
             && self.max_drift < 0.01 * self.mean_diameter
+            && (self.base_load - 1.0).abs() <= BASE_LOAD_TOLERANCE
+            && self.max_internal < 1e-12
     }
 }
 
-fn row_pressure(sim: &Simulation, rows: &[Vec<usize>]) -> Vec<f64> {
+/// Each row's mean excess pore pressure (Pa) against the free surface `surface` (m).
+pub(super) fn row_excess(sim: &Simulation, rows: &[Vec<usize>], surface: f64) -> Vec<f64> {
+    let f = sim.fluid();
+    let p = sim.solver().params();
     rows.iter()
-        .map(|r| r.iter().map(|&i| sim.fluid().pressure[i]).sum::<f64>() / r.len() as f64)
+        .map(|r| {
+            r.iter()
+                .map(|&i| {
+                    excess_pressure(f.pressure[i], f.position[i].z, p.rho0, p.gravity, surface)
+                })
+                .sum::<f64>()
+                / r.len().max(1) as f64
+        })
         .collect()
+}
+
+/// The base load over the weight of fluid and grains: the fluid's container
+/// ([`crate::sph::FluidForces::container`]) and the grains' base-wall contacts, along `-g`;
+/// and the fluid's internal pair forces over the weight.
+fn base_load(sim: &Simulation) -> (f64, f64) {
+    let g = sim.solver().params().gravity;
+    let up = -g.normalize_or_zero();
+    let weight = (sim.fluid().mass.iter().sum::<f64>()
+        + sim.dem().state().mass.iter().sum::<f64>())
+        * g.length();
+    let ff = sim.fluid_forces();
+    let grains: DVec3 = sim.dem().wall_forces().iter().map(|f| -*f).sum();
+    (
+        (ff.container() + grains).dot(up) / weight,
+        ff.internal.length() / weight,
+    )
 }
 
 /// What [`run`] reports while it goes: model time of the free run (s), and the largest ratio
@@ -113,7 +167,7 @@ pub fn run(
     plan: &StaticRun,
     progress: &mut dyn FnMut(&StaticProgress),
 ) -> Result<StaticResult, CouplingError> {
-    let (mut sim, _surface) = saturation.build(deposit, GrainMotion::Held)?;
+    let (mut sim, surface) = saturation.build(deposit, GrainMotion::Held)?;
     let damp = (-sim.dt() / 2e-4).exp();
     while sim.time() < plan.relax {
         sim.step()?;
@@ -144,29 +198,38 @@ pub fn run(
             .sum::<f64>()
             / st.len() as f64
     };
-    let p0 = row_pressure(&sim, &rows);
     let mut max_excess = vec![0.0f64; rows.len()];
+    let mut sum_excess = vec![0.0f64; rows.len()];
     let mut series = Vec::new();
     let mut max_imbalance: f64 = 0.0;
+    let (mut load_sum, mut load_n, mut load_range) = (0.0, 0u64, (f64::MAX, f64::MIN));
+    let mut max_internal: f64 = 0.0;
     let t0 = sim.time();
     let times0 = sim.stage_times();
     let steps0 = sim.steps();
     while sim.time() - t0 < plan.duration - 0.5 * sim.dt() {
         sim.step()?;
         max_imbalance = max_imbalance.max(super::sedimentation::imbalance(&sim));
-        let p = row_pressure(&sim, &rows);
+        let p = row_excess(&sim, &rows, surface);
         for k in 0..rows.len() {
-            max_excess[k] = max_excess[k].max((p[k] - p0[k]).abs());
+            max_excess[k] = max_excess[k].max(p[k].abs());
+            sum_excess[k] += p[k];
         }
         if (sim.steps() - steps0).is_multiple_of(plan.every) {
-            let mut r = vec![sim.time() - t0];
-            r.extend(p.iter().zip(&p0).map(|(a, b)| a - b));
+            let (load, internal) = base_load(&sim);
+            max_internal = max_internal.max(internal);
+            load_range = (load_range.0.min(load), load_range.1.max(load));
+            if sim.time() - t0 >= 0.5 * plan.duration {
+                load_sum += load;
+                load_n += 1;
+            }
+            let mut r = vec![sim.time() - t0, load];
+            r.extend(&p);
             series.push(r);
             if (sim.steps() - steps0).is_multiple_of(20 * plan.every) {
-                let floor = plan.floor_fraction * rho_f * g * dp;
                 let worst_ratio = (0..rows.len())
                     .filter(|&k| !rows[k].is_empty())
-                    .map(|k| max_excess[k] / (0.02 * sigma[k] + floor))
+                    .map(|k| max_excess[k] / (0.02 * sigma[k] + plan.floor))
                     .fold(0.0, f64::max);
                 let grain_speed = sim
                     .dem()
@@ -184,7 +247,8 @@ pub fn run(
             }
         }
     }
-    let floor = plan.floor_fraction * rho_f * g * dp;
+    let floor = plan.floor;
+    let steps_run = (sim.steps() - steps0).max(1) as f64;
     let st = sim.dem().state();
     let max_drift = (0..st.len())
         .map(|k| (sim.dem().unwrapped_position(k) - x0[k]).length())
@@ -206,6 +270,7 @@ pub fn run(
                 z: heights[k],
                 sigma_v: sigma[k],
                 max_excess: max_excess[k],
+                mean_excess: sum_excess[k] / steps_run,
                 allowed: 0.02 * sigma[k] + floor,
             })
             .collect(),
@@ -214,6 +279,11 @@ pub fn run(
         mean_diameter,
         max_speed,
         max_imbalance,
+        surface,
+        sound_speed: sim.solver().params().c_s,
+        base_load: load_sum / load_n.max(1) as f64,
+        base_load_range: load_range,
+        max_internal,
         time: sim.time() - t0,
         steps: sim.steps() - steps0,
         shares: [s / total, e / total, d / total],
@@ -223,7 +293,7 @@ pub fn run(
 
 /// The rows of fluid particles (by their height now, `dp` thick) wholly inside the soil, one
 /// spacing below the highest grain centroid: each row's mid-height (m) and its particles.
-fn soil_rows(sim: &Simulation, dp: f64) -> (Vec<f64>, Vec<Vec<usize>>) {
+pub(super) fn soil_rows(sim: &Simulation, dp: f64) -> (Vec<f64>, Vec<Vec<usize>>) {
     let top = sim
         .dem()
         .state()
@@ -251,7 +321,7 @@ fn soil_rows(sim: &Simulation, dp: f64) -> (Vec<f64>, Vec<Vec<usize>>) {
 }
 
 /// The buoyant weight (N) of the grains whose centroids lie above `z`: `(m - rho_f V) g`.
-fn buoyant_weight_above(sim: &Simulation, z: f64, g: f64, rho_f: f64) -> f64 {
+pub(super) fn buoyant_weight_above(sim: &Simulation, z: f64, g: f64, rho_f: f64) -> f64 {
     let st = sim.dem().state();
     let vol = sim.grain_volumes();
     (0..st.len())
@@ -265,15 +335,19 @@ pub fn table(r: &StaticResult) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "Static saturated deposit: {} grains, {} fluid particles, {:.3} s ({} steps); floor \
-         {:.1} Pa\n{:>8} {:>12} {:>14} {:>12} {:>6}",
+        "Static saturated deposit: {} grains, {} fluid particles, c_s {} m/s, {:.3} s ({} \
+         steps); free surface of the fluid's mass z_s = {:.3} mm; excess pore pressure against \
+         rho_f |g| (z_s - z), floor {:.1} Pa\n{:>8} {:>12} {:>14} {:>14} {:>12} {:>6}",
         r.grains,
         r.fluid_particles,
+        r.sound_speed,
         r.time,
         r.steps,
+        r.surface * 1e3,
         r.floor,
         "z (mm)",
         "sigma'_v Pa",
+        "mean du Pa",
         "max |du| Pa",
         "allowed Pa",
         "ok"
@@ -281,9 +355,10 @@ pub fn table(r: &StaticResult) -> String {
     for row in &r.rows {
         let _ = writeln!(
             s,
-            "{:>8.1} {:>12.1} {:>14.2} {:>12.1} {:>6}",
+            "{:>8.1} {:>12.1} {:>14.2} {:>14.2} {:>12.1} {:>6}",
             row.z * 1e3,
             row.sigma_v,
+            row.mean_excess,
             row.max_excess,
             row.allowed,
             if row.max_excess <= row.allowed {
@@ -293,6 +368,12 @@ pub fn table(r: &StaticResult) -> String {
             }
         );
     }
+    let _ = writeln!(
+        s,
+        "base load / weight of fluid and grains: {:.5} (mean over the second half; records \
+         {:.5} to {:.5}); fluid's internal forces / weight at most {:.1e}",
+        r.base_load, r.base_load_range.0, r.base_load_range.1, r.max_internal
+    );
     let _ = writeln!(
         s,
         "largest grain drift {:.3e} m ({:.3} % of the mean diameter), largest grain speed \
@@ -311,7 +392,7 @@ pub fn table(r: &StaticResult) -> String {
 
 /// Writes the CSV of excess pressure histories, a plot and the table into `out`.
 pub fn write(r: &StaticResult, out: &Path) -> Result<(), IoError> {
-    let mut header = vec!["t_s".to_string()];
+    let mut header = vec!["t_s".to_string(), "base_load_over_weight".to_string()];
     header.extend(
         r.rows
             .iter()
@@ -328,7 +409,7 @@ pub fn write(r: &StaticResult, out: &Path) -> Result<(), IoError> {
             points: r
                 .series
                 .iter()
-                .map(|s| (s[0], s[1 + k] / row.sigma_v.max(1e-300)))
+                .map(|s| (s[0], s[2 + k] / row.sigma_v.max(1e-300)))
                 .collect(),
             mark: Mark::Line,
             colour: k,
@@ -348,10 +429,10 @@ pub fn write(r: &StaticResult, out: &Path) -> Result<(), IoError> {
     std::fs::write(out.join("summary.txt"), table(r)).map_err(|e| IoError::new(out, e))
 }
 
-/// The case's checks.
+/// The case's checks on one run.
 pub fn summary(r: &StaticResult) -> super::Summary {
     let mut s = super::Summary {
-        case: "static-deposit".into(),
+        case: format!("static-deposit (c_s = {} m/s)", r.sound_speed),
         ..Default::default()
     };
     s.checks.push(super::Check {
@@ -374,6 +455,18 @@ pub fn summary(r: &StaticResult) -> super::Summary {
         });
     }
     s.checks.push(super::Check {
+        name: "base load / weight of fluid and grains (mean over the second half)".into(),
+        value: r.base_load,
+        lo: 1.0 - BASE_LOAD_TOLERANCE,
+        hi: 1.0 + BASE_LOAD_TOLERANCE,
+    });
+    s.checks.push(super::Check {
+        name: "largest |sum of the fluid's internal pair forces| / weight".into(),
+        value: r.max_internal,
+        lo: 0.0,
+        hi: 1e-12,
+    });
+    s.checks.push(super::Check {
         name: "largest grain drift / mean diameter".into(),
         value: r.max_drift / r.mean_diameter,
         lo: 0.0,
@@ -392,5 +485,46 @@ pub fn summary(r: &StaticResult) -> super::Summary {
     s.figures
         .push(("wall-clock share exchange".into(), r.shares[1]));
     s.figures.push(("wall-clock share DEM".into(), r.shares[2]));
+    s
+}
+
+/// The checks of runs at several speeds of sound (NOTES asks for one at twice the paper's):
+/// each run's own, and that the static result does not move: at every row the mean excess
+/// pore pressure of each run lies within the row's allowance of the first run's.
+pub fn summary_of_speeds(runs: &[StaticResult]) -> super::Summary {
+    let mut s = super::Summary {
+        case: "static-deposit".into(),
+        ..Default::default()
+    };
+    for r in runs {
+        let one = summary(r);
+        s.checks.extend(one.checks.into_iter().map(|mut c| {
+            c.name = format!("c_s {} m/s: {}", r.sound_speed, c.name);
+            c
+        }));
+        s.figures.extend(
+            one.figures
+                .into_iter()
+                .map(|(n, v)| (format!("c_s {} m/s: {n}", r.sound_speed), v)),
+        );
+    }
+    if let Some((first, rest)) = runs.split_first() {
+        for r in rest {
+            for (a, b) in first.rows.iter().zip(&r.rows) {
+                s.checks.push(super::Check {
+                    name: format!(
+                        "mean excess pore pressure at z = {:.1} mm, c_s {} against {} m/s: \
+                         difference (Pa)",
+                        a.z * 1e3,
+                        r.sound_speed,
+                        first.sound_speed
+                    ),
+                    value: b.mean_excess - a.mean_excess,
+                    lo: -a.allowed,
+                    hi: a.allowed,
+                });
+            }
+        }
+    }
     s
 }

@@ -3,6 +3,7 @@
 //! touch each at the time kinematics give, and throw it off elastically at twice its speed.
 
 use super::*;
+use crate::geometry::testing::random_block;
 
 #[test]
 fn a_piston_from_many_skins_away_hits_each_sphere_on_time_and_throws_it_at_twice_its_speed() {
@@ -84,5 +85,120 @@ fn more_walls_than_the_gather_keeps_bits_for_are_refused_by_name() {
     assert!(
         err.contains("65 walls") && err.contains("at most 64"),
         "{err}"
+    );
+}
+
+/// A load-controlled plate (`wall::Servo`) lowered from a gap onto three spheres resting on
+/// the base, gravity off: it must come to push with the target force within 1e-6 of it, the
+/// base must carry the same force (the spheres are at rest between the two), and each
+/// sphere's overlap at each wall must be its share of the force over `k_n`.
+#[test]
+fn a_servo_plate_holds_its_stress_on_resting_spheres() {
+    let r = 1e-3;
+    let mut lib = ShapeLibrary::new();
+    let s = lib.add_sphere(r).unwrap();
+    let dt = 1e-7;
+    let cfg = DemConfig::new(open_box(0.2), dt);
+    let grains: Vec<GrainInit> = (0..3)
+        .map(|k| GrainInit::at_rest(k, s, DVec3::new(-0.05 + 0.04 * k as f64, 0.0, r), 2650.0))
+        .collect();
+    let (area, stress) = (1e-4, 3e4); // 3 N in all, 1 N per sphere
+    let servo = Servo {
+        stress,
+        area,
+        relaxation: 0.5,
+        max_speed: 0.5,
+    };
+    let plate = Wall::new(
+        -DVec3::Z,
+        DVec3::new(0.0, 0.0, 2.0 * r + 1e-4),
+        WallMotion::Servo(servo),
+    )
+    .unwrap();
+    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap();
+    let mut law = elastic(5e5);
+    law.beta_n = 0.5;
+    let mut sys =
+        DemSystem::new(DemConfig { law, ..cfg }, lib, &grains, vec![plate, base]).unwrap();
+    sys.steps(40_000);
+    let target = stress * area;
+    let push = -sys.wall_forces()[0].dot(-DVec3::Z);
+    let base_load = -sys.wall_forces()[1].z;
+    eprintln!("plate push {push} N, base {base_load} N, target {target} N");
+    assert!((push - target).abs() < 1e-6 * target, "plate {push} N");
+    assert!(
+        (base_load - target).abs() < 1e-6 * target,
+        "base {base_load} N"
+    );
+    // Two springs in series per sphere, each compressed by its force over k_n.
+    let gap = sys.walls()[0].point.z;
+    let expected = 2.0 * r - 2.0 * (target / 3.0) / law.kn;
+    assert!(
+        (gap - expected).abs() < 1e-9,
+        "plate at {gap} m, springs say {expected} m"
+    );
+    // The servo refuses a relaxation that would make the force error grow.
+    let bad = Servo {
+        relaxation: 1.5,
+        ..servo
+    };
+    let e = Wall::new(-DVec3::Z, DVec3::ZERO, WallMotion::Servo(bad)).unwrap_err();
+    assert!(e.to_string().contains("servo relaxation"), "{e}");
+}
+
+/// The servo plate on blocks: three random blocks between the base and the plate, gravity
+/// off, the plate lowered from a gap. A block's face contact rocks (the face-contact issue),
+/// so the forces are compared as means over the last millisecond: the plate's push and the
+/// base's load must both be the target within 0.5 %.
+#[test]
+fn a_servo_plate_holds_its_stress_on_resting_blocks() {
+    let mut lib = ShapeLibrary::new();
+    let shapes: Vec<usize> = (0..3)
+        .map(|k| lib.add_block(principal(random_block(k, 40, 1e-3))).unwrap())
+        .collect();
+    let dt = 1e-7;
+    let cfg = DemConfig::new(open_box(0.2), dt);
+    let grains: Vec<GrainInit> = (0..3)
+        .map(|k| {
+            GrainInit::at_rest(
+                k as u64,
+                shapes[k],
+                DVec3::new(-0.05 + 0.04 * k as f64, 0.0, 1.2e-3),
+                2650.0,
+            )
+        })
+        .collect();
+    let (area, stress) = (1e-4, 3e4);
+    let servo = Servo {
+        stress,
+        area,
+        relaxation: 0.5,
+        max_speed: 0.5,
+    };
+    let plate = Wall::new(
+        -DVec3::Z,
+        DVec3::new(0.0, 0.0, 3e-3),
+        WallMotion::Servo(servo),
+    )
+    .unwrap();
+    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap();
+    let mut law = elastic(5e5);
+    law.beta_n = 0.5;
+    let mut sys =
+        DemSystem::new(DemConfig { law, ..cfg }, lib, &grains, vec![plate, base]).unwrap();
+    sys.steps(90_000);
+    let (mut push, mut base_load) = (0.0, 0.0);
+    let n = 10_000;
+    for _ in 0..n {
+        sys.step();
+        push += sys.wall_forces()[0].z / n as f64;
+        base_load -= sys.wall_forces()[1].z / n as f64;
+    }
+    let target = stress * area;
+    eprintln!("blocks: mean plate push {push} N, base {base_load} N, target {target} N");
+    assert!((push - target).abs() < 5e-3 * target, "plate {push} N");
+    assert!(
+        (base_load - target).abs() < 5e-3 * target,
+        "base {base_load} N"
     );
 }

@@ -31,7 +31,7 @@
 //! doc).
 //!
 //! Two refinements the paper does not have live in modules of their own: the background
-//! pressure that the volume form's pair sums can take a particle's own pressure against
+//! pressure split off the volume form's pair sums, its exact gradient added after the loop
 //! ([`super::background`], [`super::BackgroundPressure`], off by default: why the saturated
 //! deposit needs it, and what it costs), and the kernel correction of the operators
 //! ([`correction`], [`KernelCorrection`], on by default).
@@ -63,6 +63,7 @@ pub(crate) use correction::{correction_factor, moment_traces};
 use crate::domain::ImageShifts;
 use crate::lanes::F;
 use crate::neighbor::NeighborList;
+use crate::sph::background::BackgroundPressure;
 use crate::sph::kernel::Wendland;
 use glam::DVec3;
 use pairs::{kernel_lanes, lane_pair, length2, pair_factor, splat3};
@@ -103,10 +104,10 @@ pub(crate) struct Point {
     pub hc: f64,
     /// Half the viscous correction `cv_i / 2`, as `hc`.
     pub hcv: f64,
-    /// Twice the background pressure `2 P_b(x_i)` (Pa) that the particle's own pair sums are
-    /// taken against (`background` module doc); zero without a background, for the paper form
-    /// and for a dummy (which is never the particle whose rates are summed).
-    pub pb2: f64,
+    /// What the pair sums of the pressure gradient take: `pv` itself, less the background
+    /// pressure `P_b(x)` (Pa) in the volume form with a background (`background` module doc),
+    /// for fluid particles and dummies alike.
+    pub pe: f64,
 }
 
 /// Constants of the pair loop.
@@ -121,6 +122,10 @@ pub(crate) struct PairConstants {
     /// Uniform body acceleration `g` (m/s^2).
     pub gravity: DVec3,
     pub form: PressureForm,
+    /// The background pressure whose exact gradient the loop adds (`background` module doc),
+    /// and the reference density it is taken with (kg/m^3).
+    pub background: BackgroundPressure,
+    pub rho0: f64,
 }
 
 impl PressureForm {
@@ -189,7 +194,7 @@ fn rates<const VOLUME: bool>(
             let pi = points[i];
             let (hci, hcvi) = (F::splat(pi.hc), F::splat(pi.hcv));
             let pvi = F::splat(pi.pv);
-            let pb2 = F::splat(pi.pb2);
+            let pei = F::splat(pi.pe);
             let pvi_abs = pvi.abs();
             let pi_positive = pi.pv > 0.0;
             let inv_rsi = F::splat(pi.inv_rs);
@@ -212,10 +217,11 @@ fn rates<const VOLUME: bool>(
                 // Eq. (7) pressure term with the tensile correction of Eq. (9). In the volume
                 // form `m_j (P_i + P_j) / (rs_i rs_j) = V_j (P_i + P_j) / rs_i`; the common
                 // positive factor `1 / rs_i` does not change the sign tests of Eq. (9) and is
-                // applied after the loop. The pressure sum is taken against the background
-                // (`2 P_b,i`, `background` module doc), the tensile term's against zero.
+                // applied after the loop. The pressure sum takes the pressures less the
+                // background (`background` module doc), the tensile term the full ones.
                 let pvj = F([p0.pv, p1.pv]);
                 let sum = pvi + pvj;
+                let sum_e = pei + F([p0.pe, p1.pe]);
                 let tensile = F::splat(0.2) * (pvi_abs + pvj.abs());
                 let rij = if pi_positive {
                     pvj.gt(zero).select(F::splat(0.01) * sum, tensile)
@@ -226,7 +232,7 @@ fn rates<const VOLUME: bool>(
                 let ratio2 = ratio * ratio;
                 let fc = f * cp;
                 let mw = F([p0.mw, p1.mw]);
-                let pressure = (zero - mw) * ((sum - pb2) + rij * ratio2 * ratio2) * fc;
+                let pressure = (zero - mw) * (sum_e + rij * ratio2 * ratio2) * fc;
                 // Eq. (8): r . grad W = f r^2, so the term is
                 // `(mu_i + mu_j) V_j f r^2 / (r^2 + eta^2) / rs_i` times the velocity
                 // difference (`1 / rs_i` after the loop in the volume form). The moment terms
@@ -252,9 +258,55 @@ fn rates<const VOLUME: bool>(
             }
             let a = DVec3::new(ax.sum(), ay.sum(), az.sum());
             let (tr, trv) = (tr.sum(), trv.sum());
-            *a_out = if VOLUME { a * pi.inv_rs } else { a } + c.gravity;
+            // The background's gradient, exact (`background` module doc).
+            let b = c.background.gradient(c.rho0, c.gravity, pi.x.z) * -pi.inv_rs;
+            *a_out = if VOLUME { a * pi.inv_rs + b } else { a } + c.gravity;
             *m_out = [tr, trv, m_out[0], m_out[1]];
         });
+}
+
+/// The acceleration (m/s^2) that neighbour `pj` at `r = x_i - x_j` (m, image shift included)
+/// gives fluid point `pi`: the pressure, tensile and viscous terms of Eqs. (7)-(9) that the
+/// pair loop sums two at a time, one neighbour in plain scalar code; zero outside the kernel.
+/// `fluid_j` says whether `pj` is a fluid particle (a dummy takes `pi`'s correction factors).
+/// For a fluid pair, `m_i` times this is the negative of `m_j` times the reverse: the
+/// fluid's internal forces cancel pair by pair (`background` module doc).
+pub(crate) fn pair_acceleration(
+    pi: &Point,
+    pj: &Point,
+    r: DVec3,
+    fluid_j: bool,
+    kernel: &Wendland,
+    c: &PairConstants,
+) -> DVec3 {
+    let r2 = r.length_squared();
+    if r2 >= kernel.support2() {
+        return DVec3::ZERO;
+    }
+    let volume = c.form == PressureForm::Volume;
+    let (w, f) = kernel.w_and_f_inside(r2);
+    let (hc, hcv) = if fluid_j {
+        (pj.hc, pj.hcv)
+    } else {
+        (pi.hc, pi.hcv)
+    };
+    let (cp, cv) = (pi.hc + hc, pi.hcv + hcv);
+    let sum = pi.pv + pj.pv;
+    let rij = if pi.pv > 0.0 && pj.pv > 0.0 {
+        0.01 * sum
+    } else {
+        0.2 * (pi.pv.abs() + pj.pv.abs())
+    };
+    let ratio = w * c.inv_w_dp;
+    let pressure = -pj.mw * ((pi.pe + pj.pe) + rij * ratio.powi(4)) * f * cp;
+    let vj = if volume { pj.mw } else { pj.mw * pj.inv_rs };
+    let visc = c.mu_sum * cv * vj * f * r2 / (r2 + c.eta2);
+    // Both terms carry `1 / rs_i` in the volume form, the viscous one alone in the paper's.
+    if volume {
+        (pressure * r + visc * (pi.v_visc - pj.v_visc)) * pi.inv_rs
+    } else {
+        pressure * r + visc * pi.inv_rs * (pi.v_visc - pj.v_visc)
+    }
 }
 
 #[cfg(test)]
@@ -286,31 +338,18 @@ mod tests {
                     if r2 >= kernel.support2() {
                         continue;
                     }
-                    let (w, f) = kernel.w_and_f_inside(r2);
-                    let (hc, hcv) = if (nb.j as usize) < nf {
-                        (pj.hc, pj.hcv)
-                    } else {
-                        (pi.hc, pi.hcv)
-                    };
-                    let (cp, cv) = (pi.hc + hc, pi.hcv + hcv);
-                    let sum = pi.pv + pj.pv;
-                    let rij = if pi.pv > 0.0 && pj.pv > 0.0 {
-                        0.01 * sum
-                    } else {
-                        0.2 * (pi.pv.abs() + pj.pv.abs())
-                    };
-                    let ratio = w * c.inv_w_dp;
-                    let fc = f * cp;
-                    let pressure = -pj.mw * ((sum - pi.pb2) + rij * ratio.powi(4)) * fc;
+                    let fluid_j = (nb.j as usize) < nf;
+                    a += pair_acceleration(&pi, pj, r, fluid_j, kernel, c);
+                    let f = kernel.w_and_f_inside(r2).1;
+                    let hc = if fluid_j { pj.hc } else { pi.hc };
                     let vj = if volume { pj.mw } else { pj.mw * pj.inv_rs };
                     let vfg = vj * f * r2 / (r2 + c.eta2);
                     tr -= vj * f * r2;
                     trv -= vfg * r2;
-                    let visc = c.mu_sum * cv * vfg * if volume { 1.0 } else { pi.inv_rs };
-                    a += pressure * r + visc * (pi.v_visc - pj.v_visc);
-                    d += pj.mw * fc * (pi.v_cont - pj.v_cont).dot(r);
+                    d += pj.mw * f * (pi.hc + hc) * (pi.v_cont - pj.v_cont).dot(r);
                 }
-                let a = if volume { a * pi.inv_rs } else { a } + c.gravity;
+                let b = c.background.gradient(c.rho0, c.gravity, pi.x.z) * -pi.inv_rs;
+                let a = if volume { a + b } else { a } + c.gravity;
                 let d = if volume { d / pi.inv_rs } else { d };
                 (a, d, [tr, trv])
             })
@@ -390,11 +429,7 @@ mod tests {
                     pv: p,
                     hc: 0.5 * rng.random_range(0.95..1.1),
                     hcv: 0.5 * rng.random_range(0.95..1.1),
-                    pb2: if k < nf {
-                        rng.random_range(0.0..4e4)
-                    } else {
-                        0.0
-                    },
+                    pe: p,
                 }
             })
             .collect();
@@ -408,11 +443,7 @@ mod tests {
                     Point {
                         mw: form.mw(m, rs),
                         pv: form.pv(p.pv, rs),
-                        pb2: if form == PressureForm::Volume {
-                            p.pb2
-                        } else {
-                            0.0
-                        },
+                        pe: form.pv(p.pv, rs),
                         ..*p
                     }
                 })
@@ -423,6 +454,8 @@ mod tests {
                 inv_w_dp: 1.0 / kernel.w_and_f(dp * dp).0,
                 gravity: DVec3::new(0.0, 0.0, -294.3),
                 form,
+                background: BackgroundPressure::None,
+                rho0: 1000.0,
             };
             let mut acc = vec![DVec3::ZERO; nf];
             let mut moments = vec![[0.0; 4]; nf];
@@ -448,16 +481,39 @@ mod tests {
                 }
             }
             if form == PressureForm::Volume {
-                // The background changes the acceleration by `2 P_b,i G_i / rs_i` alone, with
-                // `G_i = sum_j V_j c_ij grad W` summed here by brute force over every point
-                // and image (`background` module doc); continuity does not read it.
-                let bare: Vec<Point> = points.iter().map(|p| Point { pb2: 0.0, ..*p }).collect();
-                let mut acc0 = vec![DVec3::ZERO; nf];
-                fluid_rates(&list, &bare, &shifts, &kernel, &c, &mut acc0, &mut moments);
+                // A background `b` changes the acceleration by
+                // `(1 / rs_i) sum_j V_j (b_i + b_j) c_ij grad W - grad b_i / rs_i`, summed
+                // here by brute force over every point and image (`background` module doc);
+                // the surface cuts the box, so that some points lie above it.
+                let bg = BackgroundPressure::Hydrostatic {
+                    surface: 0.6 * nz as f64 * dp,
+                };
+                let b = |p: &Point| bg.at(c.rho0, c.gravity, p.x.z);
+                let split: Vec<Point> = points
+                    .iter()
+                    .map(|p| Point {
+                        pe: p.pv - b(p),
+                        ..*p
+                    })
+                    .collect();
+                let cb = PairConstants {
+                    background: bg,
+                    ..c
+                };
+                let mut acc_b = vec![DVec3::ZERO; nf];
+                fluid_rates(
+                    &list,
+                    &split,
+                    &shifts,
+                    &kernel,
+                    &cb,
+                    &mut acc_b,
+                    &mut moments,
+                );
                 let mut largest = 0.0f64;
                 for i in 0..nf {
                     let pi = &points[i];
-                    let mut g = DVec3::ZERO;
+                    let mut sum = DVec3::ZERO;
                     for (j, pj) in points.iter().enumerate() {
                         // The images of the periodic x and y only.
                         for c in (0..27u8).filter(|&c| crate::domain::Image(c).periods()[2] == 0) {
@@ -468,12 +524,13 @@ mod tests {
                                 continue;
                             }
                             let cj = if j < nf { pj.hc } else { pi.hc };
-                            g += pj.mw * (pi.hc + cj) * kernel.w_and_f(r2).1 * r;
+                            sum +=
+                                pj.mw * (b(pi) + b(pj)) * (pi.hc + cj) * kernel.w_and_f(r2).1 * r;
                         }
                     }
-                    let expected = pi.pb2 * pi.inv_rs * g;
+                    let expected = (sum - bg.gradient(cb.rho0, cb.gravity, pi.x.z)) * pi.inv_rs;
                     largest = largest.max(expected.length());
-                    let change = acc[i] - acc0[i];
+                    let change = acc_b[i] - acc[i];
                     assert!(
                         (change - expected).length() < 1e-9 * expected.length().max(1.0),
                         "background {i}: {change} against {expected}"

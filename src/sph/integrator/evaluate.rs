@@ -69,7 +69,7 @@ impl Solver {
                     hc: 0.5,
                     hcv: 0.5,
                     // `validate` refuses a background with the paper form.
-                    pb2: 2.0 * background.at(rho0, g, self.points_x[i].z),
+                    pe: form.pv(*p, rs) - background.at(rho0, g, self.points_x[i].z),
                 };
             });
     }
@@ -101,7 +101,7 @@ impl Solver {
                         pv: f64::NAN,
                         hc: 0.5,
                         hcv: 0.5,
-                        pb2: 0.0,
+                        pe: f64::NAN,
                     };
                 });
         } else {
@@ -121,14 +121,20 @@ impl Solver {
                 &eos,
             );
             let walls_ref = &*walls;
+            let (background, rho0, g) = (
+                self.params.background,
+                self.params.rho0,
+                self.params.gravity,
+            );
             self.points[nf..]
                 .par_iter_mut()
                 .enumerate()
                 .for_each(|(k, pt)| {
                     let d = walls_ref.dummies()[k];
                     let rs = d.porosity * d.density;
+                    let x = self.points_x[nf + k];
                     *pt = Point {
-                        x: self.points_x[nf + k],
+                        x,
                         v_visc: d.velocity,
                         // Field mode: the dummy's superficial flux with its Eq. (14) velocity,
                         // the mirror of the fluid's as its pressure is (`integrator` module doc).
@@ -142,7 +148,7 @@ impl Solver {
                         pv: form.pv(d.pressure, rs),
                         hc: 0.5,
                         hcv: 0.5,
-                        pb2: 0.0,
+                        pe: form.pv(d.pressure, rs) - background.at(rho0, g, x.z),
                     };
                 });
         }

@@ -74,11 +74,13 @@
 //! the rates (the points, the kernel correction's factors, the pair loops) in `evaluate`; what
 //! a step refuses in `checks`.
 
+mod budget;
 mod checks;
 mod evaluate;
 mod limits;
 mod lists;
 
+pub use budget::FluidForces;
 pub use limits::StepLimits;
 
 use super::eos::Tait;
@@ -176,6 +178,8 @@ impl Solver {
             inv_w_dp: 1.0 / kernel.w(params.dp),
             gravity: params.gravity,
             form: params.form,
+            background: params.background,
+            rho0: params.rho0,
         };
         Ok(Solver {
             eos: Tait::new(params.rho0, params.c_s),
