@@ -2,6 +2,7 @@
 //! the closed-form porosity of a simple cubic packing, exact momentum balance.
 
 use super::*;
+use crate::coupling::DragModel;
 use crate::sph::Tait;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -179,6 +180,61 @@ fn momentum_given_to_the_fluid_is_the_opposite_of_the_grains() {
     assert!(fluid.external_force.iter().all(|f| *f == DVec3::ZERO));
     assert!(fluid.porosity.iter().all(|&n| n == 1.0));
     assert!(one_way.grains().iter().all(|g| g.porosity == 1.0));
+}
+
+#[test]
+fn porosity_weighted_buoyancy_matches_eq_10_and_conserves_momentum() {
+    // Buoyancy::Porosity: with fluid and grains at rest (no drag) each fluid particle receives
+    // exactly (1 - n_i) rho_f g V_i with n_i the brute-force Eq. 10 (ghosts included), and the
+    // grains feel the opposite in all, ghosts' share included; with slip, momentum still
+    // balances to round-off.
+    let d = deposit_box();
+    let mut rng = ChaCha8Rng::seed_from_u64(19);
+    let mut g = random_grains(&d, 500, &mut rng);
+    let mut fluid = random_fluid(&d, 700, &mut rng);
+    let params = ExchangeParams {
+        buoyancy: Buoyancy::Porosity,
+        ..ExchangeParams::default()
+    };
+    let mat = material();
+    let mut ex = Exchange::new(&d, mat, params, base()).unwrap();
+    let slip: Vec<DVec3> = fluid.velocity.clone();
+    fluid.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    g.v.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    let stats = ex.exchange(&mut fluid, &g.view()).unwrap();
+    assert_eq!(stats.floored, 0);
+    let mut worst = 0.0f64;
+    for i in 0..fluid.len() {
+        let v = fluid.mass[i] / fluid.superficial_density[i];
+        let n = brute_porosity(&d, fluid.position[i], &g, true);
+        let expect = (1.0 - n) * mat.density * v * mat.gravity;
+        worst =
+            worst.max((fluid.external_force[i] - expect).length() / expect.length().max(1e-300));
+    }
+    assert!(worst < 1e-12, "reaction against (1 - n) rho g V: {worst:e}");
+    let balance = |ex: &Exchange, fluid: &FluidState| {
+        let on_grains: DVec3 = ex.grains().iter().map(|c| c.force).sum();
+        let on_fluid: DVec3 = fluid.external_force.iter().copied().sum();
+        let scale: f64 = ex.grains().iter().map(|c| c.force.length()).sum();
+        (on_grains + on_fluid).length() / scale
+    };
+    assert!(balance(&ex, &fluid) < 1e-12, "{:e}", balance(&ex, &fluid));
+    // Ghosts carry part of it: a grain against the base feels more than its own Shepard sum.
+    let near_base = (0..g.x.len())
+        .filter(|&a| g.x[a].z < 0.004)
+        .map(|a| {
+            ex.grains()[a].force.z / (g.vol[a] * mat.density * -mat.gravity.z)
+                - ex.grains()[a].shepard
+        })
+        .fold(0.0f64, f64::max);
+    assert!(near_base > 0.05, "ghosts' share {near_base}");
+    fluid.velocity = slip;
+    ex.exchange(&mut fluid, &g.view()).unwrap();
+    assert!(
+        balance(&ex, &fluid) < 1e-12,
+        "with slip: {:e}",
+        balance(&ex, &fluid)
+    );
 }
 
 #[test]

@@ -10,9 +10,10 @@
 
 pub mod drag;
 pub mod exchange;
+mod exchange_params;
 
 pub use drag::{DragInput, DragLaw, DragModel, ErgunWenYu, kozeny_carman_permeability};
 pub use exchange::{
-    Exchange, ExchangeError, ExchangeParams, ExchangeStats, FluidMaterial, GrainCoupling,
+    Buoyancy, Exchange, ExchangeError, ExchangeParams, ExchangeStats, FluidMaterial, GrainCoupling,
     GrainsView, MirrorPlane,
 };
