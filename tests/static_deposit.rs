@@ -136,9 +136,11 @@ fn the_held_deposit_pore_fluid_does_not_speed_up() {
     // the fluid's largest speed must not grow from block to block over 40 ms. Without the
     // hydrostatic split of the pair sums (`sph::background` module doc) it grows at about
     // 65 /s (1.2e-6 s steps; about 70 /s at 0.6e-6, so not a time-step effect), and the full
-    // validation's grains then drifted: those runs are the controls that show this check can
-    // fail. They also show the mechanism: the growth is the same with Eq. 26's buoyancy
-    // weights and with Eq. 10's, which only lower the level it starts from.
+    // validation's grains then drifted: that run is the control that shows this check can
+    // fail. It also shows the mechanism: with the buoyancy weighted as Eq. 10, which removes
+    // the grain-scale imbalance of Eq. 26's weights, the growth starts from a level 1e5 lower
+    // but at the same rate (with Eq. 26's weights, measured once: 8.0e-5 to 2.0e-3 m/s over
+    // these blocks; `docs/decisions/0004`).
     let show = |v: &[f64]| {
         v.iter()
             .map(|x| format!("{x:.2e}"))
@@ -146,14 +148,11 @@ fn the_held_deposit_pore_fluid_does_not_speed_up() {
             .join(" ")
     };
     let with = held_block_maxima(true, Buoyancy::Porosity, 6);
-    let without = held_block_maxima(false, Buoyancy::Spread, 6);
-    let without_eq10 = held_block_maxima(false, Buoyancy::Porosity, 6);
+    let without = held_block_maxima(false, Buoyancy::Porosity, 6);
     println!(
-        "largest fluid speed per 5 ms block from 10 ms (m/s): with the split {}; without, \
-         Eq. 26's buoyancy {}; without, Eq. 10's {}",
+        "largest fluid speed per 5 ms block from 10 ms (m/s): with the split {}; without {}",
         show(&with),
-        show(&without),
-        show(&without_eq10)
+        show(&without)
     );
     let early = with[0].max(with[1]);
     assert!(
@@ -161,15 +160,10 @@ fn the_held_deposit_pore_fluid_does_not_speed_up() {
         "with the split the fluid speeds up: {}",
         show(&with)
     );
+    let lowest = without.iter().copied().fold(f64::INFINITY, f64::min);
     assert!(
-        without[5] > 2.0 * without[0],
+        without[5] > 2.0 * lowest,
         "the control without the split did not grow: {}",
         show(&without)
-    );
-    let lowest = without_eq10.iter().copied().fold(f64::INFINITY, f64::min);
-    assert!(
-        without_eq10[5] > 1.5 * lowest,
-        "the control without the split, Eq. 10's weights, did not grow: {}",
-        show(&without_eq10)
     );
 }

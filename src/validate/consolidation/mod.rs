@@ -28,17 +28,21 @@
 //!
 //! # Status: not a validation yet
 //!
-//! The runner works; the deposit it was tried on does not consolidate as Terzaghi's layer
-//! does, so no command runs it and nothing checks it against the series (the series itself
-//! is tested in [`terzaghi`]). On the committed 1,200-block deposit (`H` = 19.2 mm, `mu` =
-//! 1.8 Pa s, `q` = 10 kPa), the plate, held to 0.01-0.2 m/s, found a skeleton that gave way
-//! under 0.25-6 kPa: it kept settling at the plate's speed limit for milliseconds (one
-//! percent of `H` and more) while the grains under the top layer moved a tenth as far, and
-//! the base's excess pore pressure rose to several times the plate's stress, a contraction
-//! turned into pore pressure, then fell within 0.1 ms of its peak, about twenty times sooner
-//! than `c_v` from the Ergun conductivity allows. Both the loose top layer (bulk porosity 0.51
-//! to the plate) and the settling rate, which Darcy's law through that conductivity cannot
-//! drain, need explaining before this case can judge the pore pressure.
+//! The runner works; the committed deposit does not yet consolidate as Terzaghi's layer does,
+//! so no command runs it and nothing checks it against the series (the series itself is
+//! tested in [`terzaghi`]). What was measured on the 1,200-block deposit, `mu` = 1.8 Pa s,
+//! `c_s` = 500 m/s, `q` = 10 kPa over a 0.3 ms ramp, plate seated dry under 2 kPa for 30 ms:
+//! - unseated, the plate travelled most of a grain diameter at its speed limit under 0-600 Pa
+//!   before it carried any load (the packing's rough top); that is why it is seated first;
+//! - seated, the plate held 9.2-9.95 kPa after the ramp, `H` = 18.3 mm, porosity 0.486,
+//!   `k` = 2.0e-3 m/s, and the settlement's t50 and t90 came out 1.11 and 0.89 times
+//!   Terzaghi's with `M_oed` = 6.7 MPa from the settlement at 7 ms, which was still creeping;
+//! - but the base's excess pore pressure peaked at 5.3 kPa, about half of `u0 = q / (1 + n
+//!   M / K_f)` = 9.9 kPa, and had halved again 0.4 ms later: the undrained response, the
+//!   contraction-to-pore-pressure mechanism of liquefaction, is about half what it should be.
+//!   Its cause (drainage through the kernel's 10 mm support in an 18 mm column, the
+//!   porosity's smoothing by Eq. 10, or the coupling itself) is the next thing to find, on a
+//!   taller column.
 
 pub mod terzaghi;
 
@@ -68,6 +72,53 @@ pub struct ConsolidationPlan {
     pub every: u64,
     /// The plate's largest speed (m/s).
     pub max_speed: f64,
+    /// How long the plate is seated under the preload on the dry skeleton (s).
+    pub seat_time: f64,
+}
+
+/// `deposit` with a load plate seated on it: DEM only, under `g (1 - rho_f / rho_s)`, the
+/// plate `servo` started a bounding radius above the grains and run for `time` (s), then the
+/// grains brought to rest with their contact history kept. Returns the deposit and the
+/// plate's height (m).
+fn seat(
+    deposit: &Deposit,
+    saturation: &Saturation,
+    servo: Servo,
+    time: f64,
+) -> Result<(Deposit, f64), CouplingError> {
+    use crate::dem::{DemConfig, DemSystem};
+    let mut config = DemConfig::new(deposit.domain, saturation.dt_dem);
+    config.law = saturation.law;
+    config.gravity = saturation.buoyant_gravity(deposit);
+    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?;
+    let plate = Wall::new(
+        -DVec3::Z,
+        DVec3::new(0.0, 0.0, deposit.report.height + 1e-5),
+        WallMotion::Servo(servo),
+    )?;
+    let mut dem = DemSystem::from_state(
+        config,
+        deposit.library.clone(),
+        deposit.state.clone(),
+        vec![base, plate],
+    )?;
+    dem.restore_contacts(&deposit.contacts)?;
+    dem.steps((time / saturation.dt_dem).round() as u64);
+    let mut state = dem.state().clone();
+    state.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    state
+        .angular_velocity
+        .iter_mut()
+        .for_each(|v| *v = DVec3::ZERO);
+    let z = dem.walls()[1].point.z;
+    Ok((
+        Deposit {
+            state,
+            contacts: dem.saved_contacts(),
+            ..deposit.clone()
+        },
+        z,
+    ))
 }
 
 /// One record after loading began.
@@ -209,10 +260,17 @@ pub fn run(
     };
     // The approach under the preload is fast; the loading is held to `max_speed`.
     let servo = |stress| servo_at(stress, plan.max_speed);
+    // Seat the plate on the dry skeleton first, under the buoyant gravity the grains feel
+    // in their fluid (a lab oedometer's cap is seated before the cell is flooded): a random
+    // packing's surface is rough by about a grain, and the plate flattens it only after
+    // travelling most of a diameter, which in the fluid would be a loading of its own.
+    let seat_time = plan.seat_time;
+    let (seated, plate_z) = seat(deposit, saturation, servo_at(plan.preload, 0.05), seat_time)?;
+    let deposit = &seated;
     let plate = Wall::new(
         -DVec3::Z,
-        DVec3::new(0.0, 0.0, deposit.report.height + 1e-5),
-        WallMotion::Servo(servo(0.0)),
+        DVec3::new(0.0, 0.0, plate_z),
+        WallMotion::Servo(servo(plan.preload)),
     )?;
     let (mut sim, surface) = saturation.build_with_walls(deposit, GrainMotion::Held, &[plate])?;
     let damp = (-sim.dt() / 2e-4).exp();
@@ -221,14 +279,6 @@ pub fn run(
         sim.fluid_mut().velocity.iter_mut().for_each(|v| *v *= damp);
     }
     sim.set_grain_motion(GrainMotion::Free);
-    // The plate comes down fast until it carries half its preload (at most 5 ms: it starts
-    // within a bounding radius of the grains' top), then holds the preload at the loading's
-    // speed limit.
-    sim.dem_mut().walls_mut()[1].motion = WallMotion::Servo(servo_at(plan.preload, 0.2));
-    let t_pre = sim.time();
-    while sim.dem().wall_forces()[1].z < 0.5 * plan.preload * area && sim.time() - t_pre < 5e-3 {
-        sim.step()?;
-    }
     sim.dem_mut().walls_mut()[1].motion = WallMotion::Servo(servo(plan.preload));
     let t_pre = sim.time();
     while sim.time() - t_pre < plan.preload_time {
