@@ -153,11 +153,15 @@ fn static_deposit(
         resettle_steps: 60_000,
         ..Saturation::paper()
     };
-    // The paper's speed of sound, then twice it (NOTES): one DEM sub-step per SPH step keeps
-    // the porous CFL limit `0.25 h sqrt(n) / c_s` (0.8e-6 s at 1,000 m/s).
+    // The paper's speed of sound, then twice it (NOTES). At 1,000 m/s one step of 6e-7 s
+    // (DEM and SPH alike) keeps the porous CFL limit `0.25 h sqrt(n) / c_s` (0.8e-6 s), yet
+    // the free deposit was disturbed within 10 ms (grains at 1.7e-2 m/s, excess pressure
+    // 2.3 kPa); at 3e-7 s it stays as at 500 m/s. A limit of the coupled step that no check
+    // knows yet; the run takes the step that was shown to hold.
     let mut twice = paper;
     twice.sph.c_s *= 2.0;
     twice.substeps = 1;
+    twice.dt_dem = 3e-7;
     let mut runs = Vec::new();
     for saturation in [paper, twice] {
         println!("c_s = {} m/s:", saturation.sph.c_s);
