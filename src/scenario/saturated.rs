@@ -109,14 +109,8 @@ impl Saturation {
         }
         let mut dem = self.grains(deposit, deposit.domain, gravity, self.resettle_damping, &[])?;
         dem.steps(self.resettle_steps - done);
-        let mut state = dem.state().clone();
-        state.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
-        state
-            .angular_velocity
-            .iter_mut()
-            .for_each(|v| *v = DVec3::ZERO);
         Ok(Deposit {
-            state,
+            state: at_rest(&dem),
             contacts: dem.saved_contacts(),
             resettled: Some(Resettled {
                 steps: self.resettle_steps,
@@ -130,7 +124,7 @@ impl Saturation {
     /// The grains of `deposit` in `domain` over the fixed base wall z = 0 (and `extra` walls
     /// after it), under `gravity` with PFC local damping `damping`, this saturation's law and
     /// step, its contact history restored.
-    fn grains(
+    pub(crate) fn grains(
         &self,
         deposit: &Deposit,
         domain: Domain,
@@ -242,6 +236,17 @@ impl Saturation {
         let sim = Simulation::new(params, fluid, walls, dem, coupled, mirrors)?;
         Ok((sim, z_s))
     }
+}
+
+/// The grains of `dem` brought to rest: its state with every velocity zeroed.
+pub(crate) fn at_rest(dem: &DemSystem) -> crate::dem::GrainState {
+    let mut state = dem.state().clone();
+    state.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    state
+        .angular_velocity
+        .iter_mut()
+        .for_each(|v| *v = DVec3::ZERO);
+    state
 }
 
 /// `deposit` repeated `nx` x `ny` times across its periodic sides (a settled periodic deposit

@@ -88,6 +88,36 @@ fn more_walls_than_the_gather_keeps_bits_for_are_refused_by_name() {
     );
 }
 
+/// `grains` between the fixed base z = 0 and a servo plate (wall 0, normal -z) starting at
+/// height `z0` that is to push with `stress` over `area`; linear law with a dashpot of damping
+/// ratio 0.5. Returns the system, the plate's servo and the law.
+fn under_plate(
+    cfg: DemConfig,
+    lib: ShapeLibrary,
+    grains: &[GrainInit],
+    z0: f64,
+    stress: f64,
+    area: f64,
+) -> (DemSystem, Servo, ContactLaw) {
+    let servo = Servo {
+        stress,
+        area,
+        relaxation: 0.5,
+        max_speed: 0.5,
+    };
+    let plate = Wall::new(
+        -DVec3::Z,
+        DVec3::new(0.0, 0.0, z0),
+        WallMotion::Servo(servo),
+    )
+    .unwrap();
+    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap();
+    let mut law = elastic(5e5);
+    law.beta_n = 0.5;
+    let sys = DemSystem::new(DemConfig { law, ..cfg }, lib, grains, vec![plate, base]).unwrap();
+    (sys, servo, law)
+}
+
 /// A load-controlled plate (`wall::Servo`) lowered from a gap onto three spheres resting on
 /// the base, gravity off: it must come to push with the target force within 1e-6 of it, the
 /// base must carry the same force (the spheres are at rest between the two), and each
@@ -103,23 +133,7 @@ fn a_servo_plate_holds_its_stress_on_resting_spheres() {
         .map(|k| GrainInit::at_rest(k, s, DVec3::new(-0.05 + 0.04 * k as f64, 0.0, r), 2650.0))
         .collect();
     let (area, stress) = (1e-4, 3e4); // 3 N in all, 1 N per sphere
-    let servo = Servo {
-        stress,
-        area,
-        relaxation: 0.5,
-        max_speed: 0.5,
-    };
-    let plate = Wall::new(
-        -DVec3::Z,
-        DVec3::new(0.0, 0.0, 2.0 * r + 1e-4),
-        WallMotion::Servo(servo),
-    )
-    .unwrap();
-    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap();
-    let mut law = elastic(5e5);
-    law.beta_n = 0.5;
-    let mut sys =
-        DemSystem::new(DemConfig { law, ..cfg }, lib, &grains, vec![plate, base]).unwrap();
+    let (mut sys, servo, law) = under_plate(cfg, lib, &grains, 2.0 * r + 1e-4, stress, area);
     sys.steps(40_000);
     let target = stress * area;
     let push = -sys.wall_forces()[0].dot(-DVec3::Z);
@@ -169,23 +183,7 @@ fn a_servo_plate_holds_its_stress_on_resting_blocks() {
         })
         .collect();
     let (area, stress) = (1e-4, 3e4);
-    let servo = Servo {
-        stress,
-        area,
-        relaxation: 0.5,
-        max_speed: 0.5,
-    };
-    let plate = Wall::new(
-        -DVec3::Z,
-        DVec3::new(0.0, 0.0, 3e-3),
-        WallMotion::Servo(servo),
-    )
-    .unwrap();
-    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap();
-    let mut law = elastic(5e5);
-    law.beta_n = 0.5;
-    let mut sys =
-        DemSystem::new(DemConfig { law, ..cfg }, lib, &grains, vec![plate, base]).unwrap();
+    let (mut sys, _, _) = under_plate(cfg, lib, &grains, 3e-3, stress, area);
     sys.steps(90_000);
     let (mut push, mut base_load) = (0.0, 0.0);
     let n = 10_000;

@@ -86,30 +86,15 @@ fn seat(
     servo: Servo,
     time: f64,
 ) -> Result<(Deposit, f64), CouplingError> {
-    use crate::dem::{DemConfig, DemSystem};
-    let mut config = DemConfig::new(deposit.domain, saturation.dt_dem);
-    config.law = saturation.law;
-    config.gravity = saturation.buoyant_gravity(deposit);
-    let base = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed)?;
     let plate = Wall::new(
         -DVec3::Z,
         DVec3::new(0.0, 0.0, deposit.report.height + 1e-5),
         WallMotion::Servo(servo),
     )?;
-    let mut dem = DemSystem::from_state(
-        config,
-        deposit.library.clone(),
-        deposit.state.clone(),
-        vec![base, plate],
-    )?;
-    dem.restore_contacts(&deposit.contacts)?;
+    let gravity = saturation.buoyant_gravity(deposit);
+    let mut dem = saturation.grains(deposit, deposit.domain, gravity, 0.0, &[plate])?;
     dem.steps((time / saturation.dt_dem).round() as u64);
-    let mut state = dem.state().clone();
-    state.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
-    state
-        .angular_velocity
-        .iter_mut()
-        .for_each(|v| *v = DVec3::ZERO);
+    let state = crate::scenario::saturated::at_rest(&dem);
     let z = dem.walls()[1].point.z;
     Ok((
         Deposit {
