@@ -16,6 +16,12 @@
 //!   plus the grains' base-wall contacts, averaged over the second half of the run;
 //! - the fluid's internal pair forces sum to zero (below 1e-12 of the weight);
 //! - grains do not drift (under 1 % of the mean diameter).
+//!
+//! The command runs the case at the paper's speed of sound and at twice it, and checks that
+//! the rows' mean excess pressure does not move by more than their allowance
+//! ([`summary_of_speeds`]). At twice it the step is 3e-7 s: at 6e-7 s, inside the fluid's
+//! porous CFL limit, the free deposit was disturbed within 10 ms (grains at 1.7e-2 m/s,
+//! excess pressure 2.3 kPa), a stability limit of the coupled step that no check knows yet.
 
 use crate::io::IoError;
 use crate::io::csv::write_csv;
