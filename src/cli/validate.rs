@@ -156,8 +156,9 @@ fn static_deposit(
     // The paper's speed of sound, then twice it (NOTES). At 1,000 m/s one step of 6e-7 s
     // (DEM and SPH alike) keeps the porous CFL limit `0.25 h sqrt(n) / c_s` (0.8e-6 s), yet
     // the free deposit was disturbed within 10 ms (grains at 1.7e-2 m/s, excess pressure
-    // 2.3 kPa); at 3e-7 s it stays as at 500 m/s. A limit of the coupled step that no check
-    // knows yet; the run takes the step that was shown to hold.
+    // 2.3 kPa); at 3e-7 s its rows matched the 500 m/s run within 0.1 Pa over 5 ms, but a
+    // 20 ms run stopped with a fluid particle inside the base wall. Not yet stable: a limit
+    // of the coupled step that no check knows (`validate::static_deposit` module doc).
     let mut twice = paper;
     twice.sph.c_s *= 2.0;
     twice.substeps = 1;

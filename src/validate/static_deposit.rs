@@ -19,9 +19,11 @@
 //!
 //! The command runs the case at the paper's speed of sound and at twice it, and checks that
 //! the rows' mean excess pressure does not move by more than their allowance
-//! ([`summary_of_speeds`]). At twice it the step is 3e-7 s: at 6e-7 s, inside the fluid's
-//! porous CFL limit, the free deposit was disturbed within 10 ms (grains at 1.7e-2 m/s,
-//! excess pressure 2.3 kPa), a stability limit of the coupled step that no check knows yet.
+//! ([`summary_of_speeds`]). At twice it the coupled step is not yet stable, and no check
+//! knows its limit: at 6e-7 s, inside the fluid's porous CFL limit, the free 1,200-block
+//! deposit was disturbed within 10 ms (grains at 1.7e-2 m/s, excess pressure 2.3 kPa); at
+//! 3e-7 s (the step the command takes) its rows matched the 500 m/s run within 0.1 Pa over
+//! 5 ms, but a 20 ms run stopped with a fluid particle 10 um inside the base wall.
 
 use crate::io::IoError;
 use crate::io::csv::write_csv;
