@@ -538,6 +538,11 @@ impl Exchange {
                     let x = fx[i];
                     ggrid.for_each_candidate(x, |a, image| {
                         let a = a as usize;
+                        let wet = a < n && gres[a].shepard > 0.0;
+                        if !(wet || porosity_buoyancy) {
+                            // Eq. 26's weights: ghosts and dry grains give nothing.
+                            return;
+                        }
                         let r2 = (x - (gx[a] + shifts[image.0 as usize])).length_squared();
                         let w = kernel.w_and_f(r2).0;
                         if w == 0.0 {
@@ -546,10 +551,10 @@ impl Exchange {
                         if porosity_buoyancy {
                             // Ghosts included: Eq. 10's sum.
                             solid += w * gvol[a];
-                            if a < n && gres[a].shepard > 0.0 {
+                            if wet {
                                 sum += (w / gres[a].shepard) * gres[a].drag;
                             }
-                        } else if a < n && gres[a].shepard > 0.0 {
+                        } else {
                             sum += (w / gres[a].shepard) * gres[a].force;
                         }
                     });
