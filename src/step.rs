@@ -39,6 +39,7 @@ use crate::coupling::exchange::{
 };
 use crate::dem::{DemError, DemSystem};
 use crate::sph::{FluidForces, FluidState, Solver, SphError, SphParams, WallSet};
+use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
@@ -292,6 +293,22 @@ impl Simulation {
         self.config.grains = motion;
     }
 
+    /// Gravity (m/s^2), the one vector the grains, the fluid and Eq. 25's buoyancy feel.
+    pub fn gravity(&self) -> DVec3 {
+        self.dem.config().gravity
+    }
+
+    /// Sets gravity (m/s^2) for the grains, the fluid and Eq. 25's buoyancy together (a
+    /// g-level or a slope's tilt, `gravity::Gravity::vector`). Checked before anything
+    /// changes: a value the fluid refuses (its hydrostatic criterion) changes nothing.
+    pub fn set_gravity(&mut self, g: DVec3) -> Result<(), CouplingError> {
+        crate::dem::finite_vec("gravity (m/s^2)", g)?;
+        self.sph.set_gravity(g, &self.fluid)?;
+        self.exchange.set_gravity(g)?;
+        self.dem.set_gravity(g)?;
+        Ok(())
+    }
+
     /// Time per stage so far.
     pub fn stage_times(&self) -> StageTimes {
         self.times
@@ -325,12 +342,17 @@ impl Simulation {
         // 1. Eqs. 20-21 at the grains, Eqs. 19, 22-25 per grain, Eq. 26 onto the fluid.
         let stats = self.timed(Stage::Exchange, Self::interaction)?;
         self.timed(Stage::Exchange, |s| s.check_relaxation(&stats))?;
+        // One clock: the grains' last sub-step lands on the time bits the SPH step will give
+        // the fluid (`t + dt`, the same expression), so both bases see one time.
+        let t_end = self.fluid.time + self.dt();
         if free {
             // 2. N DEM sub-steps with the interaction forces held.
-            self.timed(Stage::Dem, Self::dem_substeps)?;
+            self.timed(Stage::Dem, |s| s.dem_substeps(t_end))?;
             // 3. Eq. 10 at the grains' new positions, which the fluid's end-of-step pressure
             //    must see (module doc).
             self.timed(Stage::Exchange, Self::porosity_pass)?;
+        } else {
+            self.dem.hold_to(t_end);
         }
         // 4. One SPH step with the reaction held.
         self.timed(Stage::Sph, Self::sph_step)?;
@@ -367,10 +389,10 @@ impl Simulation {
     }
 
     /// N DEM sub-steps with the exchange's forces in the grains' external slots.
-    fn dem_substeps(&mut self) -> Result<(), CouplingError> {
+    fn dem_substeps(&mut self, t_end: f64) -> Result<(), CouplingError> {
         let forces = self.exchange.grains().iter().map(|g| g.force);
         self.dem.set_external_forces(forces)?;
-        self.dem.steps(self.config.substeps as u64);
+        self.dem.advance_to(self.config.substeps as u64, t_end);
         Ok(())
     }
 

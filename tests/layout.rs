@@ -6,7 +6,7 @@
 //! | layer | modules | what they own |
 //! |---|---|---|
 //! | 0 | `lanes` | lane-wise `f64` arithmetic and its run-time width |
-//! | 1 | `geometry`, `domain` | pure geometry; the box and its periodic images |
+//! | 1 | `geometry`, `domain`, `gravity`, `shaking` | pure geometry; the box and its periodic images; gravity; the base motion |
 //! | 2 | `neighbor` | cell grids and pair lists |
 //! | 3 | `dem`, `sph` | the two phases, neither knowing the other |
 //! | 4 | `coupling` | Eqs. 10, 19-26 between them |
@@ -28,6 +28,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("lanes", 0),
     ("geometry", 1),
     ("domain", 1),
+    ("gravity", 1),
+    ("shaking", 1),
     ("neighbor", 2),
     ("dem", 3),
     ("sph", 3),
@@ -41,7 +43,7 @@ const LAYERS: &[(&str, u32)] = &[
 
 /// Modules that must not read or write files.
 const PHYSICS: &[&str] = &[
-    "lanes", "geometry", "domain", "neighbor", "dem", "sph", "coupling",
+    "lanes", "geometry", "domain", "gravity", "shaking", "neighbor", "dem", "sph", "coupling",
 ];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {

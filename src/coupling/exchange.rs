@@ -40,7 +40,9 @@
 //! Units: SI. Periodic images come from [`Domain`] through the cell grid.
 
 use super::drag::{DragInput, DragLaw};
-pub use super::exchange_params::{Buoyancy, ExchangeParams, FluidMaterial, MirrorPlane};
+pub use super::exchange_params::{
+    Buoyancy, ExchangeError, ExchangeParams, FluidMaterial, MirrorPlane,
+};
 use crate::domain::{Domain, Image};
 use crate::neighbor::CellGrid;
 use crate::sph::{FluidState, Wendland};
@@ -94,28 +96,6 @@ pub struct ExchangeStats {
     /// Shortest drag relaxation time of the fluid around a grain,
     /// `n_a rho_f V_a / ((1 - n_a) K_a)` (s), and the grain's index.
     pub fluid_relaxation: (f64, usize),
-}
-
-/// Errors of the exchange's set-up.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ExchangeError {
-    /// A parameter out of range.
-    #[error("coupling parameter `{key}` = {value}: {allowed}")]
-    BadParameter {
-        key: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
-    /// Slices of the grain view of different lengths.
-    #[error("grain field `{field}` has {got} entries, expected {expected}")]
-    LengthMismatch {
-        field: &'static str,
-        expected: usize,
-        got: usize,
-    },
-    /// The neighbour grid refused the box.
-    #[error("coupling neighbour grid: {0}")]
-    Grid(#[from] crate::neighbor::GridError),
 }
 
 /// Parameters and scratch buffers of the exchange (reused, so a step allocates nothing once
@@ -226,6 +206,20 @@ impl Exchange {
     /// The fluid constants.
     pub fn material(&self) -> &FluidMaterial {
         &self.material
+    }
+
+    /// Sets the gravity of Eq. 25's buoyancy (m/s^2), with the DEM's and the SPH's
+    /// (`step::Simulation::set_gravity`).
+    pub fn set_gravity(&mut self, gravity: DVec3) -> Result<(), ExchangeError> {
+        if !gravity.is_finite() {
+            return Err(ExchangeError::BadParameter {
+                key: "gravity",
+                value: gravity.max_element(),
+                allowed: "must be finite",
+            });
+        }
+        self.material.gravity = gravity;
+        Ok(())
     }
 
     /// Per-grain results of the last [`Exchange::exchange`].

@@ -76,3 +76,25 @@ pub struct MirrorPlane {
     pub point: DVec3,
     pub normal: DVec3,
 }
+
+/// Errors of the exchange's set-up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExchangeError {
+    /// A parameter out of range.
+    #[error("coupling parameter `{key}` = {value}: {allowed}")]
+    BadParameter {
+        key: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+    /// Slices of the grain view of different lengths.
+    #[error("grain field `{field}` has {got} entries, expected {expected}")]
+    LengthMismatch {
+        field: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    /// The neighbour grid refused the box.
+    #[error("coupling neighbour grid: {0}")]
+    Grid(#[from] crate::neighbor::GridError),
+}

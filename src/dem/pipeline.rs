@@ -127,6 +127,19 @@ impl Pipeline {
     /// fused with the drift, and the second is applied to each grain by the gather as soon
     /// as its force is summed: three passes over the grains per step instead of five.
     pub fn step(&mut self, config: &DemConfig, library: &ShapeLibrary, state: &mut DemState) {
+        let t = state.time + config.dt;
+        self.step_to(config, library, state, t);
+    }
+
+    /// [`Pipeline::step`], landing on the model time `t` (s), which the caller computed as the
+    /// step's end (a coupled loop that keeps one clock for the fluid and the grains).
+    pub fn step_to(
+        &mut self,
+        config: &DemConfig,
+        library: &ShapeLibrary,
+        state: &mut DemState,
+        t: f64,
+    ) {
         if !self.primed {
             self.compute_forces(config, library, state, 0.0, None);
             self.primed = true;
@@ -141,8 +154,7 @@ impl Pipeline {
             Some(lanes) => kick_drift_spheres(&mut state.grains, &self.kicks, h, dt, lanes),
             None => kick_drift(&mut state.grains, &self.kicks, h, dt),
         }
-        state.time += dt;
-        let t = state.time;
+        state.time = t;
         self.servo_walls(config, state);
         state.walls.iter_mut().for_each(|w| w.advance(t, dt));
         self.compute_forces(config, library, state, dt, Some(h));

@@ -163,6 +163,36 @@ impl DemSystem {
         }
     }
 
+    /// Advances `n >= 1` steps of `dt`, the last landing on model time `t_end` (s) exactly,
+    /// which must be `n dt` after the present time to round-off: the coupled loop's one
+    /// clock, so that the grains' walls and the fluid's see the same time bits.
+    pub fn advance_to(&mut self, n: u64, t_end: f64) {
+        debug_assert!(n >= 1);
+        debug_assert!(
+            (t_end - (self.state.time + n as f64 * self.config.dt)).abs() <= 1e-9 * self.config.dt,
+            "t_end {t_end} is not {n} steps of {} after {}",
+            self.config.dt,
+            self.state.time
+        );
+        for _ in 1..n {
+            self.step();
+        }
+        self.pipe
+            .step_to(&self.config, &self.library, &mut self.state, t_end);
+    }
+
+    /// Moves the clock to `t_end` (s) with the grains held where they are: the walls follow
+    /// their prescribed motion to that time, nothing else moves (the coupled loop with held
+    /// grains, whose clock must still run with the fluid's).
+    pub fn hold_to(&mut self, t_end: f64) {
+        let dt = t_end - self.state.time;
+        self.state.time = t_end;
+        self.state
+            .walls
+            .iter_mut()
+            .for_each(|w| w.advance(t_end, dt));
+    }
+
     /// The grains.
     pub fn state(&self) -> &GrainState {
         &self.state.grains

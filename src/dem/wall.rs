@@ -11,6 +11,7 @@
 use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::{DemError, GrainState, Shape, ShapeLibrary};
 use crate::geometry::overlap_block_wall::{WallPlane, WallScratch, overlap_block_wall};
+use crate::shaking::BaseMotion;
 use glam::{DMat3, DVec3};
 use serde::{Deserialize, Serialize};
 
@@ -21,9 +22,10 @@ pub enum WallMotion {
     Fixed,
     /// Constant velocity (m/s); set [`Wall::motion`] anew to drive it step by step.
     Velocity(DVec3),
-    /// Harmonic displacement `u(t) = amplitude sin(2 pi frequency t)` (m, Hz) about the initial
-    /// point; the velocity is its exact derivative, so that the wall does not drift.
-    Harmonic { amplitude: DVec3, frequency: f64 },
+    /// The shaking table's motion about the initial point ([`BaseMotion`]: the closed-form
+    /// integrals of the prescribed acceleration, starting from rest), the same signal the SPH
+    /// base follows.
+    Prescribed(BaseMotion),
     /// Load control: the wall moves along its normal so that the grains push on it with a
     /// prescribed stress ([`Servo`], PFC's servo-controlled wall).
     Servo(Servo),
@@ -92,12 +94,19 @@ impl Wall {
             WallMotion::Velocity(v) => {
                 super::finite_vec("wall velocity (m/s)", v)?;
             }
-            WallMotion::Harmonic {
-                amplitude,
-                frequency,
-            } => {
-                super::finite_vec("wall amplitude (m)", amplitude)?;
-                super::non_negative("wall frequency (Hz)", frequency)?;
+            WallMotion::Prescribed(m) => {
+                super::finite_vec("base motion direction", m.direction)?;
+                super::non_negative("base motion amplitude (m/s^2)", m.amplitude)?;
+                super::non_negative("base motion frequency (Hz)", m.frequency)?;
+                super::non_negative("base motion start (s)", m.start)?;
+                if !m.envelope.is_valid() {
+                    return Err(DemError::Parameter {
+                        name: "base motion envelope end (s)",
+                        value: m.envelope.ramp_down_end,
+                        allowed: "breakpoints must be finite with 0 <= ramp-up end <= hold end \
+                                  <= ramp-down end, and the end positive",
+                    });
+                }
             }
             WallMotion::Servo(s) => {
                 super::non_negative("servo stress (Pa)", s.stress)?;
@@ -132,13 +141,10 @@ impl Wall {
                 self.point += v * dt;
                 self.velocity = v;
             }
-            WallMotion::Harmonic {
-                amplitude,
-                frequency,
-            } => {
-                let om = std::f64::consts::TAU * frequency;
-                self.point = self.origin + amplitude * (om * t).sin();
-                self.velocity = amplitude * om * (om * t).cos();
+            WallMotion::Prescribed(m) => {
+                let [u, v, _] = m.vectors(t);
+                self.point = self.origin + u;
+                self.velocity = v;
             }
             // The velocity was set by the servo before the step (`Wall::servo`).
             WallMotion::Servo(_) => self.point += self.velocity * dt,

@@ -6,7 +6,7 @@ use crate::coupling::exchange::{Exchange, ExchangeParams, FluidMaterial, GrainsV
 use crate::dem::DemSystem;
 use crate::domain::Domain;
 use crate::sph::state::lattice;
-use crate::sph::{Fixed, FluidState, PlanarWall, SphError, SphParams, Tait, WallSet};
+use crate::sph::{Fixed, FluidState, PlanarWall, SphError, SphParams, Tait, WallMotion, WallSet};
 use crate::step::CouplingError;
 use glam::DVec3;
 
@@ -92,11 +92,20 @@ pub fn porosity_of(
 
 /// The fluid's fixed base wall at z = 0 (normal +z), with its dummy layers.
 pub fn fixed_base(domain: &Domain, params: &SphParams) -> Result<WallSet, SphError> {
+    moving_base(domain, params, Box::new(Fixed))
+}
+
+/// The fluid's base wall at z = 0 (normal +z) moving with `motion` (the shaking table's, say).
+pub fn moving_base(
+    domain: &Domain,
+    params: &SphParams,
+    motion: Box<dyn WallMotion>,
+) -> Result<WallSet, SphError> {
     WallSet::new(
         vec![PlanarWall {
             point: DVec3::ZERO,
             normal: DVec3::Z,
-            motion: Box::new(Fixed),
+            motion,
         }],
         domain,
         params,

@@ -14,8 +14,9 @@ use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
 use crate::domain::Domain;
 use crate::scenario::deposit::{Deposit, Resettled};
 use crate::scenario::fill::{
-    fixed_base, fluid_at_pressure, hydrostatic, lattice_points, porosity_of,
+    fluid_at_pressure, hydrostatic, lattice_points, moving_base, porosity_of,
 };
+use crate::shaking::BaseMotion;
 use crate::sph::{BackgroundPressure, PressureForm, SphParams, Tait, free_surface};
 use crate::step::{CoupledConfig, CouplingError, GrainMotion, Simulation};
 use glam::DVec3;
@@ -47,6 +48,10 @@ pub struct Saturation {
     /// at the top of the 1,200-block deposit, against 30 Pa with these).
     #[serde(default = "porosity_weights")]
     pub buoyancy: Buoyancy,
+    /// The base's motion, followed by the DEM base wall and the SPH base dummies alike (at rest
+    /// by default).
+    #[serde(default = "BaseMotion::none")]
+    pub base: BaseMotion,
 }
 
 fn yes() -> bool {
@@ -71,6 +76,7 @@ impl Saturation {
             resettle_damping: 0.3,
             hydrostatic_background: true,
             buoyancy: Buoyancy::Porosity,
+            base: BaseMotion::none(),
         }
     }
 
@@ -183,7 +189,8 @@ impl Saturation {
             deposit.domain.periodic(),
         )
         .map_err(|e| CouplingError::Dem(e.into()))?;
-        let dem = self.grains(&deposit, domain, g, 0.0, walls)?;
+        let mut dem = self.grains(&deposit, domain, g, 0.0, walls)?;
+        dem.walls_mut()[0].motion = WallMotion::Prescribed(self.base);
         let mut params = SphParams {
             form: PressureForm::Volume,
             ..self.sph
@@ -226,7 +233,7 @@ impl Saturation {
         if self.hydrostatic_background {
             params.background = BackgroundPressure::Hydrostatic { surface: z_s };
         }
-        let walls = fixed_base(&domain, &params)?;
+        let walls = moving_base(&domain, &params, Box::new(self.base))?;
         let coupled = CoupledConfig {
             substeps: self.substeps,
             grains: motion,

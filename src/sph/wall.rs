@@ -89,6 +89,20 @@ impl WallMotion for ConstantAcceleration {
     }
 }
 
+/// The shaking table's base motion (`shaking::BaseMotion`): the same closed-form signal the
+/// DEM base wall follows, so that both bases sit at the same place at the same time.
+impl WallMotion for crate::shaking::BaseMotion {
+    fn displacement(&self, t: f64) -> DVec3 {
+        self.vectors(t)[0]
+    }
+    fn velocity(&self, t: f64) -> DVec3 {
+        self.vectors(t)[1]
+    }
+    fn acceleration(&self, t: f64) -> DVec3 {
+        self.vectors(t)[2]
+    }
+}
+
 /// An infinite plane through `point` with unit `normal` (into the fluid), moving rigidly.
 #[derive(Debug)]
 pub struct PlanarWall {
@@ -248,6 +262,12 @@ impl WallSet {
     /// The dummies' derived state at the last evaluation.
     pub fn dummies(&self) -> &[Dummy] {
         &self.dummies
+    }
+
+    /// Wall `w`'s displacement from its initial place (m), velocity (m/s) and acceleration
+    /// (m/s^2) at the present time.
+    pub fn kinematics(&self, w: usize) -> [DVec3; 3] {
+        self.kinematics[w]
     }
 
     /// Sets every wall's kinematics to time `t`.

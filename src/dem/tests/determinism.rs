@@ -48,10 +48,7 @@ fn mixed_bed() -> DemSystem {
     let base = Wall::new(
         DVec3::Z,
         DVec3::ZERO,
-        WallMotion::Harmonic {
-            amplitude: DVec3::new(2e-5, 0.0, 0.0),
-            frequency: 90.0,
-        },
+        WallMotion::Prescribed(super::shaking_base(DVec3::new(2e-5, 0.0, 0.0), 90.0)),
     )
     .unwrap();
     DemSystem::new(cfg, lib, &grains, vec![base]).unwrap()

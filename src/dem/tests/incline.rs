@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::geometry::testing::cuboid;
+use crate::shaking::{BaseMotion, Envelope};
 
 /// Returns (displacement along x over the run, late acceleration along x, relative error of
 /// the wall force against the weight).
@@ -106,29 +107,29 @@ fn a_block_on_a_shaking_base_follows_it_when_friction_holds() {
     };
     cfg.gravity = DVec3::new(0.0, 0.0, -g);
     let (amp, f) = (1e-5, 90.0);
-    let wall = Wall::new(
-        DVec3::Z,
-        DVec3::ZERO,
-        WallMotion::Harmonic {
-            amplitude: DVec3::new(amp, 0.0, 0.0),
-            frequency: f,
-        },
-    )
-    .unwrap();
-    let z = h.z - m * g / k;
-    // Starting with the base's initial velocity, so that no slip is needed at the start.
     let om = std::f64::consts::TAU * f;
-    let grain = GrainInit {
-        velocity: DVec3::new(amp * om, 0.0, 0.0),
-        ..GrainInit::at_rest(0, c, DVec3::new(0.0, 0.0, z), rho)
+    // One period of ramp from rest, then the steady sine of displacement amplitude `amp`.
+    let shake = BaseMotion {
+        amplitude: amp * om * om,
+        frequency: f,
+        direction: DVec3::X,
+        envelope: Envelope {
+            ramp_up_end: 1.0 / f,
+            hold_end: 1.0,
+            ramp_down_end: 1.0,
+        },
+        start: 0.0,
     };
+    let wall = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Prescribed(shake)).unwrap();
+    let z = h.z - m * g / k;
+    let grain = GrainInit::at_rest(0, c, DVec3::new(0.0, 0.0, z), rho);
     let mut sys = DemSystem::new(cfg, lib, &[grain], vec![wall]).unwrap();
     let (mut worst_v, mut worst_f) = (0.0f64, 0.0f64);
     for _ in 0..(2.0 / f / 2e-7) as u64 {
         sys.step();
         let w = sys.walls()[0];
         worst_v = worst_v.max((sys.state().velocity[0].x - w.velocity.x).abs());
-        let a_wall = -amp * om * om * (om * sys.time()).sin();
+        let a_wall = shake.at(sys.time()).acceleration;
         // Force the wall receives: the block's weight and minus its inertial force.
         let want = DVec3::new(-m * a_wall, 0.0, -m * g);
         worst_f = worst_f.max((sys.wall_forces()[0] - want).length() / (m * g));

@@ -43,3 +43,21 @@ pub(super) fn elastic(kn: f64) -> ContactLaw {
         rolling: RollingModel::Off,
     }
 }
+
+/// A base shaken from `t = 0`, at full amplitude after a ramp of half a period (which leaves no
+/// drift, `shaking` module doc): displacement amplitude `amplitude` (m, its direction the
+/// shaking's) at `frequency` (Hz).
+fn shaking_base(amplitude: DVec3, frequency: f64) -> crate::shaking::BaseMotion {
+    let om = std::f64::consts::TAU * frequency;
+    crate::shaking::BaseMotion {
+        amplitude: amplitude.length() * om * om,
+        frequency,
+        direction: amplitude.normalize(),
+        envelope: crate::shaking::Envelope {
+            ramp_up_end: 0.5 / frequency,
+            hold_end: 1.0,
+            ramp_down_end: 1.0,
+        },
+        start: 0.0,
+    }
+}

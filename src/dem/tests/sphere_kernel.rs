@@ -52,10 +52,7 @@ fn sphere_bed(per_side: u64) -> DemSystem {
     let base = Wall::new(
         DVec3::Z,
         DVec3::ZERO,
-        WallMotion::Harmonic {
-            amplitude: DVec3::new(2e-5, 1e-5, 0.0),
-            frequency: 120.0,
-        },
+        WallMotion::Prescribed(super::shaking_base(DVec3::new(2e-5, 1e-5, 0.0), 120.0)),
     )
     .unwrap();
     DemSystem::new(cfg, lib, &grains, vec![base]).unwrap()

@@ -99,6 +99,32 @@ use rayon::prelude::*;
 /// itself is floored by whoever evaluates it; this only keeps `rs / n` finite).
 const POROSITY_MIN: f64 = 1e-3;
 
+/// The hydrostatic criterion `c_s^2 >= 100 |g| H`, `H` the fluid's extent along gravity plus
+/// one spacing.
+fn check_sound_speed(params: &SphParams, state: &FluidState) -> Result<(), SphError> {
+    let g = params.gravity.length();
+    if g > 0.0 && !state.is_empty() {
+        let dir = params.gravity / g;
+        let (lo, hi) = state
+            .position
+            .iter()
+            .map(|x| x.dot(dir))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| {
+                (l.min(s), h.max(s))
+            });
+        let height = hi - lo + params.dp;
+        let min = (100.0 * g * height).sqrt();
+        if params.c_s < min {
+            return Err(SphError::SoundSpeedTooLow {
+                c_s: params.c_s,
+                min,
+                height,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Which rates an evaluation computes (module doc): the density rate at the half step, or the
 /// accelerations at the end of the step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -149,26 +175,7 @@ impl Solver {
         state.validate()?;
         let kernel = Wendland::new(params.h);
         let grid = CellGrid::new(domain, kernel.support() + params.skin)?;
-        let g = params.gravity.length();
-        if g > 0.0 && !state.is_empty() {
-            let dir = params.gravity / g;
-            let (lo, hi) = state
-                .position
-                .iter()
-                .map(|x| x.dot(dir))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| {
-                    (l.min(s), h.max(s))
-                });
-            let height = hi - lo + params.dp;
-            let min = (100.0 * g * height).sqrt();
-            if params.c_s < min {
-                return Err(SphError::SoundSpeedTooLow {
-                    c_s: params.c_s,
-                    min,
-                    height,
-                });
-            }
-        }
+        check_sound_speed(&params, state)?;
         walls.move_to(state.time);
         check_walls(state, walls)?;
         let shifts = ImageShifts::new(domain);
@@ -202,6 +209,20 @@ impl Solver {
             body_acc: Vec::new(),
             rebuilds: 0,
         })
+    }
+
+    /// Sets gravity (m/s^2) for the steps to come (a g-level or a tilt changed during a run),
+    /// checking the hydrostatic criterion of [`Solver::new`] against `state` for it.
+    pub fn set_gravity(&mut self, gravity: DVec3, state: &FluidState) -> Result<(), SphError> {
+        let params = SphParams {
+            gravity,
+            ..self.params
+        };
+        params.validate()?;
+        check_sound_speed(&params, state)?;
+        self.params = params;
+        self.constants.gravity = gravity;
+        Ok(())
     }
 
     /// The parameters.
