@@ -18,7 +18,7 @@
 //! checkpoint must hold: [`dem::DemState`], [`sph::FluidState`]) and a pipeline of scratch
 //! and caches rebuilt from it ([`dem::Pipeline`], [`sph::Solver`]). Initial states of the named cases
 //! are built in [`scenario`]; files are read and written only in [`io`]; the paper's validation
-//! cases run in [`validate`]. The modules form layers, each importing only from those below
+//! cases run in [`validate`], its shaking-table experiment in [`experiment`]. The modules form layers, each importing only from those below
 //! (README, "Layout"; checked by `tests/layout.rs`).
 //!
 //! # Where the paper lives in the code
@@ -43,6 +43,9 @@
 //! | Sec. 4.1 | deposit preparation: loose lattice, settling, measurement | [`scenario::deposit`], [`validate::deposit`] |
 //! | Sec. 4 | a deposit under its pore fluid | [`scenario::saturated`], [`validate::static_deposit`] |
 //! | Eq. 32 (erratum) | Kozeny-Carman permeability | [`coupling::kozeny_carman_permeability`] |
+//! | Sec. 4 | base shaking: the signal and its closed-form integrals, one clock for both bases | [`shaking::BaseMotion`], [`step::Simulation::step`] |
+//! | Sec. 4 | g-level and slope, one gravity for grains, fluid and Eq. 25 | [`gravity::Gravity`], [`step::Simulation::set_gravity`] |
+//! | Sec. 4, Table 1 | the shaking-table experiment from one scenario file | [`scenario::shaking_table`], [`io::scenario`], [`experiment::run`] |
 //!
 //! # Contact geometry definitions (NOTES, "contact geometry choices")
 //! Block-block: contact point = centroid of the overlap volume; normal = area vector of the
@@ -54,6 +57,7 @@
 pub mod coupling;
 pub mod dem;
 pub mod domain;
+pub mod experiment;
 pub mod geometry;
 pub mod gravity;
 pub mod io;

@@ -31,6 +31,13 @@
 //! held (the porous block, the reference run of the sedimentation pressure): then the DEM is
 //! not advanced and the grains keep their positions and velocities.
 //!
+//! One clock: the fluid's time after a step is `t + dt_sph`, and the last DEM sub-step lands on
+//! those same bits ([`DemSystem::advance_to`]); with held grains the DEM's clock and walls still
+//! move to it ([`DemSystem::hold_to`]). So the DEM base wall and the SPH base dummies, which
+//! both follow `shaking::BaseMotion`, are at the same place at every step. Gravity has one
+//! owner at run time: [`Simulation::set_gravity`] sets the grains', the fluid's and Eq. 25's
+//! together.
+//!
 //! The coupling owns only the exchange: [`crate::sph`] and [`crate::dem`] do not know of each
 //! other. Units: SI.
 

@@ -13,7 +13,7 @@
 //! | 5 | `step` | the coupled loop |
 //! | 6 | `scenario` | initial states of the named cases, deposit building |
 //! | 7 | `io` | file formats: deposit, settings, checkpoints, CSV, plots |
-//! | 8 | `validate` | the paper's validation cases |
+//! | 8 | `validate`, `experiment` | the paper's validation cases; the shaking-table experiment |
 //! | 9 | `cli` | the command line (binary only) |
 //!
 //! A module's imports are the `crate::X` and `quicksand::X` paths in its files (comments
@@ -38,6 +38,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("scenario", 6),
     ("io", 7),
     ("validate", 8),
+    ("experiment", 8),
     ("cli", 9),
 ];
 

@@ -22,6 +22,13 @@ pub struct DepositArgs {
     pub config: Option<PathBuf>,
     #[command(flatten)]
     pub settings: DepositSettings,
+    /// Make the deposit of this scenario file (its `[deposit]` keys: settle dry, then
+    /// re-settle under buoyancy for `resettle_steps`), for the scenario's `deposit.file` to
+    /// start from; only `--out` may be given beside it.
+    #[arg(long, conflicts_with_all = ["config", "grains", "side_x", "side_y", "d_min", "d_max",
+        "sphericity", "seed", "g_level", "friction", "damping", "ke_ratio", "dt", "max_steps",
+        "resume"])]
+    pub scenario: Option<PathBuf>,
     /// Go on settling a saved deposit (a checkpoint, or a deposit saved without contact
     /// history) with its own settings; the other settings must not be given.
     #[arg(long, conflicts_with_all = ["config", "grains", "side_x", "side_y", "d_min", "d_max",
@@ -30,6 +37,9 @@ pub struct DepositArgs {
 }
 
 pub fn run(a: DepositArgs) -> CmdResult {
+    if let Some(path) = &a.scenario {
+        return from_scenario(path, a.settings.out.clone());
+    }
     let settings = match &a.config {
         Some(p) => {
             let file = read_config(p)?;
@@ -118,4 +128,54 @@ pub fn run(a: DepositArgs) -> CmdResult {
     } else {
         ExitCode::FAILURE
     })
+}
+
+/// `quicksand deposit --scenario FILE`: the scenario's deposit, settled and re-settled.
+fn from_scenario(path: &std::path::Path, out: Option<PathBuf>) -> CmdResult {
+    let file = quicksand::io::scenario::read(path)?;
+    let plan = &file.plan;
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("{}-deposit.json", plan.name)));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("output folder {}: {e}", dir.display()))?;
+    }
+    let spec = &plan.deposit;
+    println!(
+        "scenario {}: settling {} blocks in a {} x {} mm periodic box at {} g, then re-settling \
+         {} DEM steps under buoyancy",
+        path.display(),
+        spec.grains,
+        spec.side[0] * 1e3,
+        spec.side[1] * 1e3,
+        spec.g_level,
+        plan.saturation.resettle_steps
+    );
+    let t0 = std::time::Instant::now();
+    let mut bar = Settling::new(spec.max_steps, spec.ke_ratio);
+    let dry = spec.prepare_with(|p| bar.update(p))?;
+    bar.finish();
+    if dry.report.ke_ratio >= spec.ke_ratio {
+        deposit::save(&dry, &out)?;
+        println!(
+            "NOT settled after {} steps: wrote the state to {}",
+            dry.report.steps,
+            out.display()
+        );
+        return Ok(ExitCode::FAILURE);
+    }
+    let d = plan.saturation.resettle(&dry)?;
+    deposit::save(&d, &out)?;
+    let r = d.report;
+    println!(
+        "wrote {}: height {:.3} mm, porosity {:.4} (slab), coordination {:.3}, {} + {} steps, \
+         wall time {:.0} s",
+        out.display(),
+        r.height * 1e3,
+        r.porosity_slab.unwrap_or(r.porosity_bulk),
+        r.coordination,
+        r.steps,
+        plan.saturation.resettle_steps,
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,12 +1,12 @@
-//! Command line (clap derive). No subcommand runs the default scenario (for now the grain
-//! geometry demonstration); `deposit` settles a deposit and writes it; `resettle` re-settles
-//! one under its fluid's buoyancy; `validate <case>` runs a
-//! full-size validation case (see `quicksand::validate`).
+//! Command line (clap derive). `run SCENARIO` runs a shaking-table experiment, and no
+//! subcommand runs the default scenario (`scenarios/quick.toml`); `deposit` settles a deposit
+//! and writes it; `resettle` re-settles one under its fluid's buoyancy; `validate <case>` runs
+//! a full-size validation case (see `quicksand::validate`).
 
-mod demo;
 mod deposit;
 mod progress;
 mod resettle;
+mod run;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -26,8 +26,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a shaking-table experiment from a scenario file into a run folder.
+    Run(run::RunArgs),
     /// Settle a deposit of blocks under a g-level and write it to a file.
-    Deposit(deposit::DepositArgs),
+    Deposit(Box<deposit::DepositArgs>),
     /// Re-settle a saved deposit under its pore fluid's buoyancy (optionally tiled) and write it.
     Resettle(resettle::ResettleArgs),
     /// Run a full-size validation case and write its CSV and summary.
@@ -51,8 +53,12 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => demo::run(),
-        Some(Command::Deposit(a)) => deposit::run(a),
+        None => run::run(run::RunArgs {
+            scenario: run::DEFAULT_SCENARIO.into(),
+            out: None,
+        }),
+        Some(Command::Run(a)) => run::run(a),
+        Some(Command::Deposit(a)) => deposit::run(*a),
         Some(Command::Resettle(a)) => resettle::run(a),
         Some(Command::Validate {
             case,

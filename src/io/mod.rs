@@ -6,6 +6,7 @@ pub mod checkpoint;
 pub mod csv;
 pub mod deposit;
 pub mod plot;
+pub mod scenario;
 pub mod settings;
 
 /// A file that could not be written, with its path.

@@ -7,3 +7,4 @@ pub mod fill;
 pub mod porous_block;
 pub mod saturated;
 pub mod sedimentation;
+pub mod shaking_table;

@@ -52,6 +52,13 @@ pub struct Saturation {
     /// by default).
     #[serde(default = "BaseMotion::none")]
     pub base: BaseMotion,
+    /// Lowest porosity Eq. 10 may return ([`ExchangeParams::porosity_floor`]).
+    #[serde(default = "porosity_floor")]
+    pub porosity_floor: f64,
+}
+
+fn porosity_floor() -> f64 {
+    ExchangeParams::default().porosity_floor
 }
 
 fn yes() -> bool {
@@ -77,6 +84,7 @@ impl Saturation {
             hydrostatic_background: true,
             buoyancy: Buoyancy::Porosity,
             base: BaseMotion::none(),
+            porosity_floor: porosity_floor(),
         }
     }
 
@@ -201,6 +209,7 @@ impl Saturation {
         }];
         let exchange = ExchangeParams {
             buoyancy: self.buoyancy,
+            porosity_floor: self.porosity_floor,
             ..ExchangeParams::default()
         };
         let points = lattice_points(&domain, dp, 0.0, surface);

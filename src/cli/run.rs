@@ -1,0 +1,50 @@
+//! `quicksand run SCENARIO` (and the bare `quicksand`, which runs `scenarios/quick.toml`): the
+//! shaking-table experiment from one scenario file into a run folder
+//! (`quicksand::experiment`).
+
+use super::CmdResult;
+use clap::Args;
+use quicksand::experiment;
+use quicksand::io::scenario;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The scenario `cargo run --release` runs.
+pub const DEFAULT_SCENARIO: &str = "scenarios/quick.toml";
+
+/// Options of `quicksand run`.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// The scenario file (TOML, `format = "quicksand-scenario-1"`).
+    #[arg(default_value = DEFAULT_SCENARIO)]
+    pub scenario: PathBuf,
+    /// The run folder [default: out/<scenario name>/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(a: RunArgs) -> CmdResult {
+    if !a.scenario.exists() && a.scenario == Path::new(DEFAULT_SCENARIO) {
+        return Err(format!(
+            "the default scenario {DEFAULT_SCENARIO} is not here: run `quicksand` from the \
+             repository's root (where `cargo run --release` runs it), or give a scenario file"
+        )
+        .into());
+    }
+    let file = scenario::read(&a.scenario)?;
+    let folder = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(&file.plan.name));
+    let t0 = std::time::Instant::now();
+    let mut log = |line: &str| {
+        println!("[{:>6.0} s] {line}", t0.elapsed().as_secs_f64());
+    };
+    let summary = experiment::run(&file, &folder, &mut log)?;
+    println!(
+        "plots: {} (r_u), {} (excess pore pressure), {} (accelerations)",
+        summary.folder.join("ru.png").display(),
+        summary.folder.join("excess_pressure.png").display(),
+        summary.folder.join("acceleration.png").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,419 @@
+//! The shaking-table experiment of paper Section 4, from a checked scenario to the end of
+//! shaking: [`run`] takes the phases in order, each ending with its state saved in the run
+//! folder (`phases/`, deposit files that can start another scenario, as the paper reuses one
+//! deposit for the level and sloping cases and both amplitudes):
+//!
+//! 1. `deposit`: generate and settle dry ([`DepositSpec::prepare_with`]), or load the
+//!    scenario's saved deposit (its spec must be the scenario's);
+//! 2. `resettle`: bring it to rest under the buoyant weight `g (1 - rho_f / rho_s)`
+//!    ([`Saturation::resettle`](crate::scenario::saturated::Saturation::resettle); skipped when the file records it);
+//! 3. `saturate`: fill the pores and the free water with fluid at hydrostatic pressure
+//!    ([`Saturation::build`](crate::scenario::saturated::Saturation::build));
+//! 4. `relax`: the coupled system free, the base at rest, for the scenario's relaxation;
+//! 5. `shake`: the base follows its motion to the end of the envelope;
+//! 6. `dissipate`: the base at rest again, for the post-shaking time.
+//!
+//! The run folder holds the scenario as run (defaults filled in), a manifest (version, git
+//! revision, times, threads, steps per phase), the log, the phases' states and the time
+//! histories (`record`, `output`). The fluid's state is rebuilt by the saturation, not saved:
+//! resuming a coupled run mid-way is the checkpoint's job.
+
+pub mod manifest;
+pub mod output;
+pub mod record;
+
+use crate::io::DepositFileError;
+use crate::io::deposit as deposit_file;
+use crate::io::scenario::ScenarioFile;
+use crate::scenario::deposit::{Deposit, DepositSpec, measure};
+use crate::step::{CouplingError, GrainMotion, Simulation};
+use manifest::{Manifest, PhaseLog};
+use record::Recorder;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What stops an experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    #[error("{0}")]
+    Deposit(#[from] DepositFileError),
+    #[error("{phase}: {source}")]
+    Coupling {
+        phase: &'static str,
+        source: CouplingError,
+    },
+    #[error("{0}")]
+    Grains(#[from] crate::dem::DemError),
+    #[error("{0}")]
+    Io(#[from] crate::io::IoError),
+    /// The saved deposit was not made by the scenario's `[deposit]` keys.
+    #[error(
+        "deposit file {path} was made with {what}, the scenario's [deposit] says {want}: make \
+         it with `quicksand deposit` from this scenario, or set the keys to the file's"
+    )]
+    DepositMismatch {
+        path: String,
+        what: String,
+        want: String,
+    },
+    /// A depth below the deposit's base.
+    #[error(
+        "`output.depths_m` = {depth} m (prototype) lies below the deposit's base: its surface is \
+         {height} m (prototype) above the base"
+    )]
+    DepthBelowBase { depth: f64, height: f64 },
+}
+
+/// A line for the user: what the run does now.
+pub type Log<'a> = dyn FnMut(&str) + 'a;
+
+/// What a finished run reports.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    pub folder: PathBuf,
+    pub manifest: Manifest,
+    /// Per slab: prototype depth (m) and the largest `r_u` during the shaking and at the end.
+    pub peaks: Vec<(f64, f64, f64)>,
+}
+
+/// Runs the scenario `file` into the run folder `folder` (module doc), writing each line of
+/// the log to `log` and to `folder/run.log`.
+pub fn run(
+    file: &ScenarioFile,
+    folder: &Path,
+    log: &mut Log<'_>,
+) -> Result<Summary, ExperimentError> {
+    let plan = &file.plan;
+    let n = plan.scale();
+    let mut man = Manifest::start(file, folder)?;
+    let mut out = manifest::Logger::new(folder, log)?;
+    out.line(&format!(
+        "scenario {} ({}): {} g, slope {:.1} deg, base {} g at {} Hz (prototype), shaking {:.3} to \
+         {:.3} s model, end {:.3} s model ({:.2} s prototype)",
+        file.path.display(),
+        plan.name,
+        n,
+        plan.gravity.slope.to_degrees(),
+        plan.saturation.base.amplitude / (9.81 * n),
+        plan.saturation.base.frequency / n,
+        plan.relax_end,
+        plan.shaking_end,
+        plan.end,
+        plan.end * n
+    ))?;
+    // 1. The deposit.
+    let t0 = Instant::now();
+    let deposit = match file.deposit_path() {
+        Some(path) => {
+            let d = deposit_file::load(&path)?;
+            same_spec(&path, &d.spec, &plan.deposit)?;
+            let left = plan.saturation.resettle_steps
+                - plan
+                    .saturation
+                    .steps_done(&d)
+                    .min(plan.saturation.resettle_steps);
+            out.line(&predict(file, left).text())?;
+            out.line(&format!(
+                "deposit: {} grains from {} (height {:.2} mm, porosity {:.3})",
+                d.state.len(),
+                path.display(),
+                d.report.height * 1e3,
+                d.report.porosity_slab.unwrap_or(d.report.porosity_bulk)
+            ))?;
+            d
+        }
+        None => {
+            out.line(&predict(file, plan.saturation.resettle_steps).text())?;
+            out.line(&format!(
+                "deposit: generating and settling {} grains (up to {} DEM steps)",
+                plan.deposit.grains, plan.deposit.max_steps
+            ))?;
+            plan.deposit.prepare_with(|_| {})?
+        }
+    };
+    save(folder, "1-deposit", &deposit)?;
+    man.phase(PhaseLog::dem("deposit", &deposit, t0));
+    // 2. Buoyant re-settling.
+    let t0 = Instant::now();
+    let sat = plan.saturation;
+    let done = sat.steps_done(&deposit);
+    out.line(&format!(
+        "resettle: {} DEM steps under buoyant gravity ({} recorded by the deposit)",
+        sat.resettle_steps.saturating_sub(done),
+        done
+    ))?;
+    let deposit = sat
+        .resettle(&deposit)
+        .map_err(|e| coupling("resettle", e))?;
+    save(folder, "2-resettled", &deposit)?;
+    man.phase(PhaseLog::resettle(
+        &deposit,
+        sat.resettle_steps.saturating_sub(done),
+        t0,
+    ));
+    // 3. Saturation.
+    let t0 = Instant::now();
+    let (mut sim, z_s) = sat
+        .build(&deposit, GrainMotion::Free)
+        .map_err(|e| coupling("saturate", e))?;
+    let height = deposit.report.height;
+    for &d in &plan.depths {
+        if d >= height {
+            return Err(ExperimentError::DepthBelowBase {
+                depth: d * n,
+                height: height * n,
+            });
+        }
+    }
+    let mut rec = Recorder::new(&sim, height, &plan.depths, plan.slab, z_s);
+    let porosity = deposit
+        .report
+        .porosity_slab
+        .unwrap_or(deposit.report.porosity_bulk);
+    let dr = plan.drainage(height, porosity);
+    out.line(&format!(
+        "saturate: {} fluid particles, {} grains, free surface {:.2} mm; SPH step {:e} s ({} DEM \
+         sub-steps of {:e} s)",
+        sim.fluid().len(),
+        sim.dem().state().len(),
+        z_s * 1e3,
+        sim.dt(),
+        sat.substeps,
+        sat.dt_dem
+    ))?;
+    out.line(&format!(
+        "drainage: k {:.2e} m/s (Kozeny-Carman {:.2e}), c_v {:.3} m^2/s with M {:.0} MPa: \
+         0.85 H^2 / c_v = {:.1} ms model against a loading period of {:.1} ms ({:.1} periods)",
+        dr.conductivity,
+        dr.kozeny_carman,
+        dr.c_v,
+        plan.modulus / 1e6,
+        dr.time * 1e3,
+        dr.period * 1e3,
+        dr.time / dr.period
+    ))?;
+    for s in &rec.slabs {
+        out.line(&format!(
+            "  slab at {:.2} m prototype ({:.1} to {:.1} mm above the base): initial vertical \
+             effective stress {:.0} Pa",
+            s.depth * n,
+            s.z_lo * 1e3,
+            s.z_hi * 1e3,
+            s.stress
+        ))?;
+    }
+    man.phase(PhaseLog::coupled("saturate", &sim, 0, t0));
+    // 4-6. Relax, shake, dissipate.
+    let phases = [
+        ("relax", plan.relax_end, "3-relaxed"),
+        ("shake", plan.shaking_end, "4-shaken"),
+        ("dissipate", plan.end, "5-dissipated"),
+    ];
+    let mut next_record = 0.0;
+    for (phase, until, save_as) in phases {
+        let t0 = Instant::now();
+        let steps0 = sim.steps();
+        out.line(&format!(
+            "{phase}: to {:.4} s model ({:.3} s prototype), {} SPH steps",
+            until,
+            until * n,
+            ((until - sim.time()) / sim.dt()).ceil().max(0.0)
+        ))?;
+        let mut last_report = Instant::now();
+        while sim.time() < until - 0.5 * sim.dt() {
+            if let Err(e) = sim.step() {
+                // Keep what was computed.
+                let _ = output::write(folder, &rec, n);
+                return Err(coupling(phase, e));
+            }
+            if sim.time() >= next_record - 0.5 * sim.dt() {
+                rec.record(&sim, &sat.base);
+                next_record = sim.time() + plan.record_every;
+            }
+            if last_report.elapsed().as_secs_f64() > 20.0 {
+                last_report = Instant::now();
+                let rate = (sim.steps() - steps0) as f64 / t0.elapsed().as_secs_f64();
+                let left = ((until - sim.time()) / sim.dt()).max(0.0) / rate;
+                let ru = rec.records.last().map(|r| r.ru.clone()).unwrap_or_default();
+                out.line(&format!(
+                    "  {phase}: t {:.4} s model ({:.3} s prototype), {:.0} steps/s, {:.0} s left \
+                     in the phase; r_u {}",
+                    sim.time(),
+                    sim.time() * n,
+                    rate,
+                    left,
+                    ru.iter()
+                        .map(|v| format!("{v:.2}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                ))?;
+            }
+        }
+        output::write(folder, &rec, n)?;
+        if let Some(r) = rec.records.last() {
+            out.line(&format!(
+                "  {phase} end: free water's mean velocity along x {:.3e} m/s (downslope on a \
+                 slope), grains' largest speed {:.3e} m/s, surface grains {:.3e} m/s",
+                r.free_water_velocity, r.grain_speed_max, r.surface_velocity
+            ))?;
+        }
+        save(folder, save_as, &grains_of(&sim, &deposit))?;
+        man.phase(PhaseLog::coupled(phase, &sim, sim.steps() - steps0, t0));
+        out.line(&format!(
+            "{phase}: done in {:.1} s wall",
+            t0.elapsed().as_secs_f64()
+        ))?;
+    }
+    let peaks = (0..rec.slabs.len())
+        .map(|s| {
+            let last = rec.records.last().map_or(f64::NAN, |r| r.ru[s]);
+            (
+                rec.slabs[s].depth * n,
+                rec.peak_ru(s, plan.relax_end, plan.shaking_end),
+                last,
+            )
+        })
+        .collect::<Vec<_>>();
+    for (d, peak, last) in &peaks {
+        out.line(&format!(
+            "r_u at {d:.2} m prototype: peak {peak:.2} during the shaking, {last:.2} at the end"
+        ))?;
+    }
+    man.finish(folder)?;
+    out.line(&format!(
+        "wrote {} (wall time {:.0} s)",
+        folder.display(),
+        man.wall_seconds
+    ))?;
+    Ok(Summary {
+        folder: folder.to_path_buf(),
+        manifest: man,
+        peaks,
+    })
+}
+
+/// Grain-steps per second of the dry settling and of the coupled phases (DEM sub-steps times
+/// grains), measured on this machine by the quick scenario's run and its deposit (2,200
+/// blocks, 2 threads; `BENCHMARKS.md`): the basis of the predicted wall time.
+pub const SETTLING_RATE: f64 = 4.5e5;
+pub const COUPLED_RATE: f64 = 2.2e5;
+
+/// What a run will cost, predicted before it starts from its sizes and the measured rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    pub grains: usize,
+    /// Fluid particles, from the box and the deposit's height at porosity 0.45.
+    pub fluid: usize,
+    /// DEM steps of the settling (at most; 0 when the deposit is loaded) and re-settling, and
+    /// SPH steps of the coupled phases.
+    pub settle_steps: u64,
+    pub resettle_steps: u64,
+    pub coupled_steps: u64,
+    /// Predicted wall time (s).
+    pub wall: f64,
+}
+
+impl Prediction {
+    fn text(&self) -> String {
+        format!(
+            "sizes: {} grains, about {} fluid particles; at most {} DEM steps of settling and {} \
+             of re-settling, {} coupled steps; predicted wall time {:.1} h here (at {:.1e} \
+             grain-steps/s settling, {:.1e} coupled)",
+            self.grains,
+            self.fluid,
+            self.settle_steps,
+            self.resettle_steps,
+            self.coupled_steps,
+            self.wall / 3600.0,
+            SETTLING_RATE,
+            COUPLED_RATE
+        )
+    }
+}
+
+/// The prediction for `file` with `resettle_steps` of re-settling still to do.
+pub fn predict(file: &ScenarioFile, resettle_steps: u64) -> Prediction {
+    let plan = &file.plan;
+    let spec = &plan.deposit;
+    let sat = &plan.saturation;
+    let area = spec.side[0] * spec.side[1];
+    let height = spec.grains as f64 * spec.gradation.mean_grain_volume() / (area * 0.55);
+    let dp = sat.sph.dp;
+    let fluid = (area * (height + sat.free_water) / dp.powi(3)).round() as usize;
+    let settle_steps = if plan.deposit_file.is_some() {
+        0
+    } else {
+        spec.max_steps
+    };
+    let dt_sph = sat.dt_dem * sat.substeps as f64;
+    let coupled_steps = (plan.end / dt_sph).ceil() as u64;
+    let g = spec.grains as f64;
+    let wall = (settle_steps + resettle_steps) as f64 * g / SETTLING_RATE
+        + (coupled_steps * sat.substeps as u64) as f64 * g / COUPLED_RATE;
+    Prediction {
+        grains: spec.grains,
+        fluid,
+        settle_steps,
+        resettle_steps,
+        coupled_steps,
+        wall,
+    }
+}
+
+fn coupling(phase: &'static str, source: CouplingError) -> ExperimentError {
+    ExperimentError::Coupling { phase, source }
+}
+
+/// The grains of `sim` as a deposit file (the spec, shapes and re-settling record of `from`),
+/// measured afresh but for the energy ratio, which stays the settling's (the ratio of a
+/// coupled phase's kinetic energy to a settling's released energy means nothing).
+fn grains_of(sim: &Simulation, from: &Deposit) -> Deposit {
+    let dem = sim.dem();
+    Deposit {
+        domain: dem.config().domain,
+        state: dem.state().clone(),
+        report: measure(dem, dem.step_count(), from.report.ke_ratio),
+        contacts: dem.saved_contacts(),
+        ..from.clone()
+    }
+}
+
+fn save(folder: &Path, name: &str, d: &Deposit) -> Result<(), ExperimentError> {
+    let dir = folder.join("phases");
+    std::fs::create_dir_all(&dir).map_err(|e| crate::io::IoError::new(&dir, e))?;
+    deposit_file::save(d, &dir.join(format!("{name}.json")))?;
+    Ok(())
+}
+
+/// Refuses a saved deposit whose spec is not the scenario's, naming the first difference.
+fn same_spec(path: &Path, file: &DepositSpec, want: &DepositSpec) -> Result<(), ExperimentError> {
+    let f = |v: &dyn std::fmt::Debug| format!("{v:?}");
+    let fields = [
+        ("grains", f(&file.grains), f(&want.grains)),
+        ("sides (m)", f(&file.side), f(&want.side)),
+        ("gradation", f(&file.gradation), f(&want.gradation)),
+        ("sphericity", f(&file.sphericity), f(&want.sphericity)),
+        ("density (kg/m^3)", f(&file.density), f(&want.density)),
+        ("seed", f(&file.seed), f(&want.seed)),
+        ("g-level", f(&file.g_level), f(&want.g_level)),
+        ("contact law", f(&file.law), f(&want.law)),
+        (
+            "local damping",
+            f(&file.local_damping),
+            f(&want.local_damping),
+        ),
+        ("rest criterion", f(&file.ke_ratio), f(&want.ke_ratio)),
+        ("DEM step (s)", f(&file.dt), f(&want.dt)),
+        ("max steps", f(&file.max_steps), f(&want.max_steps)),
+    ];
+    for (name, a, b) in fields {
+        if a != b {
+            return Err(ExperimentError::DepositMismatch {
+                path: path.display().to_string(),
+                what: format!("{name} {a}"),
+                want: format!("{name} {b}"),
+            });
+        }
+    }
+    Ok(())
+}

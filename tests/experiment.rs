@@ -1,0 +1,219 @@
+//! The shaking-table experiment from a scenario file, reduced: the committed 1,200-block
+//! deposit (24 x 24 mm, 19 mm of soil) at 30 g, shaken at 50 Hz prototype (1.5 kHz in the
+//! model) through a whole short envelope. What it checks against references outside the run:
+//!
+//! - the run folder holds the scenario as run, the manifest with each phase's steps, the log,
+//!   the phases' states (each a deposit that can start another scenario) and the histories;
+//! - the base motion as recorded: the DEM wall and the SPH dummies at the same displacement
+//!   bit for bit, and the prototype columns equal to the signal written in prototype units
+//!   (0.25 g at 50 Hz under the prototype envelope), an independent formula of the scaling laws;
+//! - on a 2 degree slope with the base at rest, the free water flows downslope at about
+//!   `|g| sin 2 deg t` (NOTES "Setup facts").
+
+use quicksand::experiment;
+use quicksand::io;
+use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
+
+fn scenario(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let fixture =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/deposit_1200_resettled.json");
+    let text = format!(
+        "format = \"quicksand-scenario-1\"\nname = \"{name}\"\n[deposit]\nfile = {:?}\n\
+         grains = 1200\nside_x_mm = 24.0\nside_y_mm = 24.0\n{body}",
+        fixture.display().to_string()
+    );
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn column(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("out/tests")
+        .join(name)
+}
+
+#[test]
+fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_scaling_laws() {
+    let dir = out_dir("experiment-shake");
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = scenario(
+        &dir,
+        "short",
+        "[steps]\nrelax_ms = 0.3\n[shaking]\namplitude_g = 0.25\nfrequency_hz = 50.0\n\
+         ramp_up_end_s = 0.02\nhold_end_s = 0.04\nramp_down_end_s = 0.05\npost_shaking_s = 0.01\n\
+         [output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.3]\n",
+    );
+    let file = io::scenario::read(&path).unwrap();
+    let folder = dir.join("run");
+    let mut lines = Vec::new();
+    let summary =
+        experiment::run(&file, &folder, &mut |l: &str| lines.push(l.to_string())).unwrap();
+    for f in [
+        "scenario.toml",
+        "manifest.json",
+        "run.log",
+        "base_motion.csv",
+        "pore_pressure.csv",
+        "acceleration.csv",
+        "ru.png",
+        "excess_pressure.png",
+        "acceleration.png",
+    ] {
+        assert!(folder.join(f).is_file(), "{f} missing");
+    }
+    // The scenario as run reads back to the same plan.
+    let again = io::scenario::read(&folder.join("scenario.toml"));
+    assert!(again.is_ok(), "{:?}", again.err());
+    // Manifest: the phases in order, their steps.
+    let m = &summary.manifest;
+    let names: Vec<&str> = m.phases.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "deposit",
+            "resettle",
+            "saturate",
+            "relax",
+            "shake",
+            "dissipate"
+        ]
+    );
+    let dt = file.plan.saturation.dt_dem * file.plan.saturation.substeps as f64;
+    let shake = &m.phases[4];
+    let want = (file.plan.shaking_end - file.plan.relax_end) / dt;
+    assert!(
+        (shake.sph_steps as f64 - want).abs() <= 1.0,
+        "{} {want}",
+        shake.sph_steps
+    );
+    assert_eq!(shake.grain_steps, (shake.sph_steps * 2 * 1200) as f64);
+    // Every phase's state is a deposit of the scenario's spec: it can start another run.
+    for p in [
+        "1-deposit",
+        "2-resettled",
+        "3-relaxed",
+        "4-shaken",
+        "5-dissipated",
+    ] {
+        let d = io::deposit::load(&folder.join(format!("phases/{p}.json"))).unwrap();
+        assert_eq!(d.spec, file.plan.deposit, "{p}");
+        assert_eq!(d.state.len(), 1200);
+    }
+    // Base motion: one displacement for both phases, and the prototype columns.
+    let (h, rows) = table(&folder.join("base_motion.csv"));
+    let (tm, tp) = (column(&h, "time_model_s"), column(&h, "time_proto_s"));
+    let (um, dem, sph) = (
+        column(&h, "displacement_model_m"),
+        column(&h, "dem_base_displacement_model_m"),
+        column(&h, "sph_base_displacement_model_m"),
+    );
+    let (ag, up) = (
+        column(&h, "acceleration_proto_g"),
+        column(&h, "displacement_proto_m"),
+    );
+    // The prototype signal, written in prototype units: 0.25 g at 50 Hz, ramps at 0.02, 0.04
+    // and 0.05 s after the relaxation's 0.3 ms x 30.
+    let start = 0.3e-3 * 30.0;
+    let env = |t: f64| {
+        let s = t - start;
+        if s <= 0.0 || s >= 0.05 {
+            0.0
+        } else if s < 0.02 {
+            s / 0.02
+        } else if s <= 0.04 {
+            1.0
+        } else {
+            (0.05 - s) / 0.01
+        }
+    };
+    let (mut peak_u, mut shaken) = (0.0f64, 0);
+    for r in &rows {
+        assert_eq!(r[dem], r[um]);
+        assert_eq!(r[sph], r[um]);
+        assert!((r[tp] - 30.0 * r[tm]).abs() <= 1e-15 * r[tp]);
+        assert!((r[up] - 30.0 * r[um]).abs() <= 1e-15 * r[up].abs());
+        let a = 0.25 * env(r[tp]) * (TAU * 50.0 * (r[tp] - start)).sin();
+        assert!(
+            (r[ag] - a).abs() < 1e-9,
+            "t {}: {} g against {a} g",
+            r[tp],
+            r[ag]
+        );
+        let s = r[tp] - start;
+        if (0.02..0.04).contains(&s) {
+            peak_u = peak_u.max(r[up].abs());
+            shaken += 1;
+        }
+    }
+    assert!(shaken > 50);
+    // Displacement amplitude of the prototype's sine, A / w^2, sampled 55 times a period.
+    let amp = 0.25 * 9.81 / (TAU * 50.0).powi(2);
+    assert!((peak_u - amp).abs() < 0.01 * amp, "{peak_u} against {amp}");
+    // Pore pressure: one column pair per depth, finite.
+    let (h, rows) = table(&folder.join("pore_pressure.csv"));
+    assert_eq!(h.len(), 2 + 2 * 2, "{h:?}");
+    assert!(h.contains(&"ru_at_0.10m_proto".to_string()), "{h:?}");
+    assert!(rows.iter().all(|r| r.iter().all(|v| v.is_finite())));
+    assert_eq!(summary.peaks.len(), 2);
+}
+
+#[test]
+fn on_a_slope_the_free_water_flows_downslope() {
+    let dir = out_dir("experiment-slope");
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = scenario(
+        &dir,
+        "slope",
+        "resettle_steps = 2000\n[gravity]\nslope_deg = 2.0\n[steps]\nrelax_ms = 1.0\n[shaking]\namplitude_g = 0.0\n\
+         frequency_hz = 50.0\nramp_up_end_s = 0.0\nhold_end_s = 0.0\nramp_down_end_s = 0.01\n\
+         post_shaking_s = 0.0\n[output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.45]\n",
+    );
+    let file = io::scenario::read(&path).unwrap();
+    let folder = dir.join("run");
+    experiment::run(&file, &folder, &mut |_: &str| {}).unwrap();
+    let (h, rows) = table(&folder.join("acceleration.csv"));
+    let (t, v, g) = (
+        column(&h, "time_model_s"),
+        column(&h, "free_water_velocity_x_m_s"),
+        column(&h, "grain_speed_max_m_s"),
+    );
+    let last = rows.last().unwrap();
+    // The free water accelerates downslope at |g| sin 2 deg (10.3 m/s^2), slowed only near
+    // the soil below it.
+    let free = 294.3 * 2f64.to_radians().sin() * last[t];
+    assert!(
+        last[v] > 0.5 * free && last[v] < 1.05 * free,
+        "free water {} m/s against {free} m/s at t = {} s",
+        last[v],
+        last[t]
+    );
+    // The grains are reported, not asserted: under the tilt this loose skeleton creeps
+    // downslope (its deeper slab at about 2e-3 m/s after 1.25 ms, levelling off at about
+    // 5.5e-3 m/s after 3.4 ms in a 6 ms run, the surface layer at 1.5e-2 m/s): not at rest.
+    assert!(rows.iter().all(|r| r[g].is_finite()));
+}
