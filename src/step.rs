@@ -316,6 +316,13 @@ impl Simulation {
         Ok(())
     }
 
+    /// Checks the DEM step against the critical step of the present contacts (which shortens
+    /// as grains gain contacts).
+    pub fn check_time_step(&mut self) -> Result<(), CouplingError> {
+        self.dem.check_time_step()?;
+        Ok(())
+    }
+
     /// Time per stage so far.
     pub fn stage_times(&self) -> StageTimes {
         self.times

@@ -217,3 +217,39 @@ fn on_a_slope_the_free_water_flows_downslope() {
     // 5.5e-3 m/s after 3.4 ms in a 6 ms run, the surface layer at 1.5e-2 m/s): not at rest.
     assert!(rows.iter().all(|r| r[g].is_finite()));
 }
+
+#[test]
+fn the_stability_guard_names_a_runaway_grain_and_a_compressed_fluid_particle() {
+    use quicksand::experiment::guard::Guard;
+    use quicksand::scenario::saturated::Saturation;
+    use quicksand::step::GrainMotion;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/deposit_1200_resettled.json");
+    let d = io::deposit::load(&path).unwrap();
+    let sat = Saturation {
+        resettle_steps: 60_000,
+        ..Saturation::paper()
+    };
+    let (mut sim, _) = sat.build(&d, GrainMotion::Free).unwrap();
+    sim.step().unwrap();
+    let guard = Guard::for_run(&sim, 0.13);
+    assert_eq!(guard.check(&mut sim), None, "a deposit at rest passes");
+    // Twice the free fall over the box (about 12 m/s at 30 g over 60 mm) bounds a grain.
+    let v = sim.dem().state().velocity[7];
+    sim.dem_mut().state_mut().velocity[7] = glam::DVec3::new(0.0, 0.0, 2.0 * guard.speed_limit);
+    let e = guard.check(&mut sim).expect("a runaway grain");
+    let id = sim.dem().state().id[7];
+    assert!(
+        e.contains(&format!("grain id {id} ")) && e.contains("above the bound"),
+        "{e}"
+    );
+    sim.dem_mut().state_mut().velocity[7] = v;
+    // A fluid particle 3 % denser than rho_0 (7.7 MPa of Tait pressure at 500 m/s).
+    let rho = sim.fluid().density[11];
+    sim.fluid_mut().density[11] = 1.03 * rho;
+    let e = guard.check(&mut sim).expect("a compressed particle");
+    let id = sim.fluid().id[11];
+    assert!(
+        e.contains(&format!("fluid particle id {id} ")) && e.contains("bound 2 %"),
+        "{e}"
+    );
+}

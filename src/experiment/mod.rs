@@ -13,11 +13,15 @@
 //! 5. `shake`: the base follows its motion to the end of the envelope;
 //! 6. `dissipate`: the base at rest again, for the post-shaking time.
 //!
+//! At every record the stability guard checks the state (`guard`): a run that goes wrong stops
+//! with a diagnosis and its histories written.
+//!
 //! The run folder holds the scenario as run (defaults filled in), a manifest (version, git
 //! revision, times, threads, steps per phase), the log, the phases' states and the time
 //! histories (`record`, `output`). The fluid's state is rebuilt by the saturation, not saved:
 //! resuming a coupled run mid-way is the checkpoint's job.
 
+pub mod guard;
 pub mod manifest;
 pub mod output;
 pub mod record;
@@ -55,6 +59,16 @@ pub enum ExperimentError {
         path: String,
         what: String,
         want: String,
+    },
+    /// The stability guard stopped the run (`guard`); the histories up to it are written.
+    #[error(
+        "{phase}: the run became unstable at t = {time:.6} s model: {what}. The histories up to \
+         here are in the run folder"
+    )]
+    Unstable {
+        phase: &'static str,
+        time: f64,
+        what: String,
     },
     /// A depth below the deposit's base.
     #[error(
@@ -210,6 +224,7 @@ pub fn run(
         ("dissipate", plan.end, "5-dissipated"),
     ];
     let mut next_record = 0.0;
+    let guard = guard::Guard::for_run(&sim, sat.base.peaks().0);
     for (phase, until, save_as) in phases {
         let t0 = Instant::now();
         let steps0 = sim.steps();
@@ -229,6 +244,16 @@ pub fn run(
             if sim.time() >= next_record - 0.5 * sim.dt() {
                 rec.record(&sim, &sat.base);
                 next_record = sim.time() + plan.record_every;
+                if let Some(what) = guard.check(&mut sim) {
+                    output::write(folder, &rec, n)?;
+                    let e = ExperimentError::Unstable {
+                        phase,
+                        time: sim.time(),
+                        what,
+                    };
+                    out.line(&format!("stopped: {e}"))?;
+                    return Err(e);
+                }
             }
             if last_report.elapsed().as_secs_f64() > 20.0 {
                 last_report = Instant::now();
