@@ -124,6 +124,31 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
         assert_eq!(d.spec, file.plan.deposit, "{p}");
         assert_eq!(d.state.len(), 1200);
     }
+    // The shaken state starts another scenario (as the paper reuses one deposit): a short
+    // run from it, the base at rest.
+    let next = dir.join("next.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        &format!("file = {:?}", file.plan.deposit_file.clone().unwrap()),
+        &format!("file = {:?}", "run/phases/4-shaken.json"),
+    );
+    let text = text
+        .replace("amplitude_g = 0.25", "amplitude_g = 0.0")
+        .replace(
+            "ramp_up_end_s = 0.02\nhold_end_s = 0.04\nramp_down_end_s = 0.05",
+            "ramp_up_end_s = 0.0\nhold_end_s = 0.0\nramp_down_end_s = 0.01",
+        )
+        .replace("post_shaking_s = 0.01", "post_shaking_s = 0.0");
+    std::fs::write(&next, text).unwrap();
+    let again = io::scenario::read(&next).unwrap();
+    let from = experiment::run(&again, &dir.join("next"), &mut |_: &str| {}).unwrap();
+    assert_eq!(
+        from.manifest.phases[1].dem_steps, 0,
+        "no re-settling of a re-settled state"
+    );
+    assert!(
+        from.manifest.phases[4].sph_steps < 300,
+        "the short run is short"
+    );
     // Base motion: one displacement for both phases, and the prototype columns.
     let (h, rows) = table(&folder.join("base_motion.csv"));
     let (tm, tp) = (column(&h, "time_model_s"), column(&h, "time_proto_s"));
