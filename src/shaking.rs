@@ -12,8 +12,9 @@
 //! the hold's `-A cos(wt) / w`, a constant `A sin(wT) / (w^2 T)`: a mean velocity, which drifts
 //! the table away by that much per second of hold. It vanishes when `f T` is a whole number of
 //! half periods, and so does the velocity left after the ramp-down. So the breakpoints must
-//! lie on half periods ([`BaseMotion::drift`] is the mean velocity a choice leaves; the scenario
-//! refuses any but zero). The paper's envelope does: 4.5, 12 and 13 s at 3 to 6 Hz (prototype)
+//! lie on half periods, and neither ramp may be empty (a step to or from full amplitude leaves
+//! a velocity of order `A / w`): [`BaseMotion::drift`] is the mean velocity a choice leaves,
+//! and the scenario refuses any but zero. The paper's envelope does: 4.5, 12 and 13 s at 3 to 6 Hz (prototype)
 //! are all whole half periods. The displacement then keeps a constant offset of at most
 //! `4 A / (w^3 T)` during the hold (a shift of the centre, not a drift).
 

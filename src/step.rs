@@ -316,6 +316,17 @@ impl Simulation {
         Ok(())
     }
 
+    /// The buoyant weight (N) of the grains whose centroids lie above height `z` (m),
+    /// `sum (m_a - rho_f V_a) g` for gravity magnitude `g` (m/s^2) and fluid density `rho_f`:
+    /// over the cross-section, the vertical effective stress a deposit at rest carries there.
+    pub fn buoyant_weight_above(&self, z: f64, g: f64, rho_f: f64) -> f64 {
+        let st = self.dem.state();
+        (0..st.len())
+            .filter(|&a| st.position[a].z > z)
+            .map(|a| st.mass[a] * g - rho_f * self.volume[a] * g)
+            .sum::<f64>()
+    }
+
     /// Checks the DEM step against the critical step of the present contacts (which shortens
     /// as grains gain contacts).
     pub fn check_time_step(&mut self) -> Result<(), CouplingError> {

@@ -28,12 +28,11 @@ pub struct PhaseLog {
 }
 
 impl PhaseLog {
-    /// The dry deposit (its settling's steps, zero when loaded: the file's steps are not
-    /// this run's; `started` is when the phase began).
-    pub fn dem(name: &str, d: &Deposit, started: Instant) -> PhaseLog {
+    /// The dry deposit: its settling's steps if this run `generated` it, zero when loaded (the
+    /// file's steps are not this run's); `started` is when the phase began.
+    pub fn dem(name: &str, d: &Deposit, generated: bool, started: Instant) -> PhaseLog {
         let wall = started.elapsed().as_secs_f64();
-        // A loaded deposit takes well under a second; a generated one reports its steps.
-        let steps = if wall > 1.0 { d.report.steps } else { 0 };
+        let steps = if generated { d.report.steps } else { 0 };
         PhaseLog {
             name: name.to_string(),
             wall_seconds: wall,
@@ -86,6 +85,8 @@ pub struct Manifest {
     pub finished_utc: String,
     pub wall_seconds: f64,
     pub threads: usize,
+    /// `completed`, or the error that stopped the run.
+    pub outcome: String,
     pub phases: Vec<PhaseLog>,
     #[serde(skip)]
     started: Option<Instant>,
@@ -95,10 +96,17 @@ impl Manifest {
     /// Starts the run folder: creates it and writes the scenario as run.
     pub fn start(file: &ScenarioFile, folder: &Path) -> Result<Manifest, IoError> {
         std::fs::create_dir_all(folder).map_err(|e| IoError::new(folder, e))?;
-        let text = toml::to_string(&file.scenario).map_err(|e| IoError::new(folder, e))?;
+        // The deposit file as an absolute path, so that the copy runs from the run folder.
+        let mut scenario = file.scenario.clone();
+        if let Some(p) = file.deposit_path() {
+            let abs = std::fs::canonicalize(&p).unwrap_or(p);
+            scenario.deposit.file = abs.display().to_string();
+        }
+        let text = toml::to_string(&scenario).map_err(|e| IoError::new(folder, e))?;
         let path = folder.join("scenario.toml");
         let head = format!(
-            "# The scenario {} as run, every default filled in.\n",
+            "# The scenario {} as run, every default filled in (the deposit file's path made \
+             absolute).\n",
             file.path.display()
         );
         std::fs::write(&path, head + &text).map_err(|e| IoError::new(&path, e))?;
@@ -111,6 +119,7 @@ impl Manifest {
             finished_utc: String::new(),
             wall_seconds: 0.0,
             threads: rayon::current_num_threads(),
+            outcome: String::new(),
             phases: Vec::new(),
             started: Some(Instant::now()),
         })
@@ -120,8 +129,9 @@ impl Manifest {
         self.phases.push(p);
     }
 
-    /// Closes the run: end time, wall time, and the manifest written.
-    pub fn finish(&mut self, folder: &Path) -> Result<(), IoError> {
+    /// Closes the run with its `outcome`: end time, wall time, and the manifest written.
+    pub fn finish(&mut self, folder: &Path, outcome: &str) -> Result<(), IoError> {
+        self.outcome = outcome.to_string();
         self.finished_utc = utc_now();
         self.wall_seconds = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
         let path = folder.join("manifest.json");

@@ -97,10 +97,40 @@ pub fn run(
     folder: &Path,
     log: &mut Log<'_>,
 ) -> Result<Summary, ExperimentError> {
-    let plan = &file.plan;
-    let n = plan.scale();
     let mut man = Manifest::start(file, folder)?;
     let mut out = manifest::Logger::new(folder, log)?;
+    match phases(file, folder, &mut man, &mut out) {
+        Ok(peaks) => {
+            man.finish(folder, "completed")?;
+            out.line(&format!(
+                "wrote {} (wall time {:.0} s)",
+                folder.display(),
+                man.wall_seconds
+            ))?;
+            Ok(Summary {
+                folder: folder.to_path_buf(),
+                manifest: man,
+                peaks,
+            })
+        }
+        Err(e) => {
+            // The manifest and the log of a stopped run are what diagnoses it.
+            let _ = out.line(&format!("stopped: {e}"));
+            let _ = man.finish(folder, &e.to_string());
+            Err(e)
+        }
+    }
+}
+
+/// The phases of [`run`], logging to `out` and recording each in `man`; the peaks of `r_u`.
+fn phases(
+    file: &ScenarioFile,
+    folder: &Path,
+    man: &mut Manifest,
+    out: &mut manifest::Logger<'_, '_>,
+) -> Result<Vec<(f64, f64, f64)>, ExperimentError> {
+    let plan = &file.plan;
+    let n = plan.scale();
     out.line(&format!(
         "scenario {} ({}): {} g, slope {:.1} deg, base {} g at {} Hz (prototype), shaking {:.3} to \
          {:.3} s model, end {:.3} s model ({:.2} s prototype)",
@@ -108,7 +138,7 @@ pub fn run(
         plan.name,
         n,
         plan.gravity.slope.to_degrees(),
-        plan.saturation.base.amplitude / (9.81 * n),
+        plan.saturation.base.amplitude / (crate::gravity::STANDARD_GRAVITY * n),
         plan.saturation.base.frequency / n,
         plan.relax_end,
         plan.shaking_end,
@@ -146,7 +176,12 @@ pub fn run(
         }
     };
     save(folder, "1-deposit", &deposit)?;
-    man.phase(PhaseLog::dem("deposit", &deposit, t0));
+    man.phase(PhaseLog::dem(
+        "deposit",
+        &deposit,
+        file.deposit_path().is_none(),
+        t0,
+    ));
     // 2. Buoyant re-settling.
     let t0 = Instant::now();
     let sat = plan.saturation;
@@ -246,13 +281,11 @@ pub fn run(
                 next_record = sim.time() + plan.record_every;
                 if let Some(what) = guard.check(&mut sim) {
                     output::write(folder, &rec, n)?;
-                    let e = ExperimentError::Unstable {
+                    return Err(ExperimentError::Unstable {
                         phase,
                         time: sim.time(),
                         what,
-                    };
-                    out.line(&format!("stopped: {e}"))?;
-                    return Err(e);
+                    });
                 }
             }
             if last_report.elapsed().as_secs_f64() > 20.0 {
@@ -304,17 +337,7 @@ pub fn run(
             "r_u at {d:.2} m prototype: peak {peak:.2} during the shaking, {last:.2} at the end"
         ))?;
     }
-    man.finish(folder)?;
-    out.line(&format!(
-        "wrote {} (wall time {:.0} s)",
-        folder.display(),
-        man.wall_seconds
-    ))?;
-    Ok(Summary {
-        folder: folder.to_path_buf(),
-        manifest: man,
-        peaks,
-    })
+    Ok(peaks)
 }
 
 /// Grain-steps per second of the dry settling and of the coupled phases (DEM sub-steps times

@@ -10,8 +10,9 @@
 //!   buoyant weight of the grains whose centroids lie above it per unit area,
 //!   `sum m_a (1 - rho_f / rho_s) |g_z| / A`, at the saturation (NOTES' cross-check; the
 //!   contact-stress measurement comes with the measurement spheres).
-//! - Acceleration of a slab: the change of its grains' mean velocity between two records over
-//!   the time between them (a record-interval average, as an accelerometer's low-pass).
+//! - Acceleration of the surface layer: the central difference of its grains' mean velocity
+//!   over the records either side (an average over two record intervals, as an accelerometer's
+//!   low-pass).
 
 use crate::sph::excess_pressure;
 use crate::step::Simulation;
@@ -76,10 +77,8 @@ impl Recorder {
     /// Slabs of thickness `slab` (m) centred at `depths` (m) below `surface` (m, the deposit's
     /// height), their initial effective stress from the grains of `sim` as they are now.
     pub fn new(sim: &Simulation, surface: f64, depths: &[f64], slab: f64, z_s: f64) -> Recorder {
-        let st = sim.dem().state();
         let g = -sim.gravity().z;
         let rho_f = sim.solver().params().rho0;
-        let vol = sim.grain_volumes();
         let area = {
             let l = sim.dem().config().domain.lengths();
             l.x * l.y
@@ -88,11 +87,7 @@ impl Recorder {
             .iter()
             .map(|&d| {
                 let zc = surface - d;
-                let stress = (0..st.len())
-                    .filter(|&k| st.position[k].z > zc)
-                    .map(|k| (st.mass[k] - rho_f * vol[k]) * g)
-                    .sum::<f64>()
-                    / area;
+                let stress = sim.buoyant_weight_above(zc, g, rho_f) / area;
                 Slab {
                     depth: d,
                     z_lo: zc - 0.5 * slab,

@@ -256,6 +256,17 @@ mod tests {
                 &["output.record_every_s", "one SPH step"],
                 Some(4),
             ),
+            // Breakpoints on half periods that still drift: no ramp up, no ramp down.
+            (
+                "[shaking]\nramp_up_end_s = 0.0\n",
+                &["shaking.ramp_up_end_s", "ramp up from 0", "drifts"],
+                Some(4),
+            ),
+            (
+                "[shaking]\nramp_down_end_s = 12.0\n",
+                &["shaking.ramp_down_end_s", "ramp down", "drifts"],
+                Some(4),
+            ),
             // A default made invalid by another key: no line, said to be a default.
             (
                 "[fluid]\ndp_mm = 5.0\nh_mm = 13.0\n",

@@ -193,7 +193,7 @@ pub fn run(
     let (heights, rows) = soil_rows(&sim, dp);
     let sigma: Vec<f64> = heights
         .iter()
-        .map(|&z| buoyant_weight_above(&sim, z, g, rho_f) / area)
+        .map(|&z| sim.buoyant_weight_above(z, g, rho_f) / area)
         .collect();
     let x0: Vec<DVec3> = (0..st.len())
         .map(|k| sim.dem().unwrapped_position(k))
@@ -326,16 +326,6 @@ pub(super) fn soil_rows(sim: &Simulation, dp: f64) -> (Vec<f64>, Vec<Vec<usize>>
         heights[k] = (k as f64 + 0.5) * dp;
     }
     (heights, rows)
-}
-
-/// The buoyant weight (N) of the grains whose centroids lie above `z`: `(m - rho_f V) g`.
-pub(super) fn buoyant_weight_above(sim: &Simulation, z: f64, g: f64, rho_f: f64) -> f64 {
-    let st = sim.dem().state();
-    let vol = sim.grain_volumes();
-    (0..st.len())
-        .filter(|&a| st.position[a].z > z)
-        .map(|a| st.mass[a] * g - rho_f * vol[a] * g)
-        .sum::<f64>()
 }
 
 /// The comparison table as text.

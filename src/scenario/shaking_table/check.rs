@@ -244,6 +244,28 @@ impl Scenario {
             envelope,
             start: relax,
         };
+        // Breakpoints on half periods leave no drift but for two cases: no ramp-up (a step to
+        // full amplitude) and no ramp-down (a cut from full amplitude), each leaving the base a
+        // velocity of order A / w (`shaking` module doc).
+        let (v_peak, _) = base.peaks();
+        if base.drift().abs() > 1e-9 * v_peak {
+            let (key, t) = if marks[0] == 0.0 {
+                ("shaking.ramp_up_end_s", marks[0])
+            } else {
+                ("shaking.ramp_down_end_s", marks[2])
+            };
+            return Err(bad(
+                key,
+                t,
+                format!(
+                    "with a non-zero amplitude the envelope must ramp up from 0 and ramp down to \
+                     0 over at least half a period each (ramp_up_end_s > 0, ramp_down_end_s > \
+                     hold_end_s): a step leaves the base a mean velocity of {:.3e} m/s and it \
+                     drifts",
+                    base.drift().abs()
+                ),
+            ));
+        }
         let saturation = Saturation {
             sph: SphParams {
                 gravity: gravity.vector(),

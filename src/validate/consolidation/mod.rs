@@ -286,9 +286,7 @@ pub fn run(
     let heights: Vec<f64> = (0..nrows).map(|k| (k as f64 + 0.5) * dp).collect();
     let sigma_v: Vec<f64> = heights
         .iter()
-        .map(|&z| {
-            crate::validate::static_deposit::buoyant_weight_above(&sim, z, g, sph.rho0) / area
-        })
+        .map(|&z| sim.buoyant_weight_above(z, g, sph.rho0) / area)
         .collect();
     let (solids, harmonic) = {
         let st = sim.dem().state();
