@@ -20,6 +20,7 @@ pub fn run(
         "sedimentation" => sedimentation(&out)?,
         "porous-block" => porous_block(&out)?,
         "static-deposit" => static_deposit(&out, from)?,
+        "resting-deposit" => resting_deposit(&out, from)?,
         _ => {
             let known: Vec<String> = CASES.iter().map(|(n, d)| format!("  {n}: {d}")).collect();
             return Err(format!(
@@ -124,6 +125,26 @@ fn porous_block(out: &Path) -> Result<Summary, Box<dyn std::error::Error>> {
     case::write(&rows, out)?;
     let s = case::summary(&rows);
     s.write(out)?;
+    Ok(s)
+}
+
+fn resting_deposit(
+    out: &Path,
+    from: Option<PathBuf>,
+) -> Result<Summary, Box<dyn std::error::Error>> {
+    use validate::resting_deposit as case;
+    let path = from.unwrap_or_else(|| "fixtures/deposit_2000_24mm.json".into());
+    let d = io::deposit::load(&path)?;
+    println!(
+        "resting deposit {} ({} grains): {} s free under each normal model at half the settling \
+         step (the volumetric one after {} steps of re-settling under it), and under the depth \
+         law at the settling step",
+        path.display(),
+        d.state.len(),
+        case::FREE_TIME,
+        case::RESETTLE_STEPS
+    );
+    let s = case::run(&d, case::FREE_TIME, case::RESETTLE_STEPS, out)?;
     Ok(s)
 }
 

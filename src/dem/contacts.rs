@@ -17,7 +17,7 @@
 //! `UnsafeCell` by its one pair, whichever task holds it, and read only after the pass: no
 //! two threads touch an entry at once.
 
-use super::law::{ContactForce, ContactHistory, ContactKinematics};
+use super::law::{ContactForce, ContactHistory, ContactKinematics, NormalModel};
 use super::pairs::{ContactKey, PairInputs, PairOut, PairScratch, PairSlot, Share};
 use super::sphere_pairs::RowSet;
 use super::{GrainState, Shape};
@@ -150,11 +150,22 @@ impl ContactList {
         if n == 0 {
             return;
         }
+        // One instance of the pass per normal model: the depth law's pays nothing for the
+        // other's.
+        if inp.law.normal_model == NormalModel::Volume {
+            self.compute_as::<true>(inp, scratch);
+        } else {
+            self.compute_as::<false>(inp, scratch);
+        }
+    }
+
+    fn compute_as<const VOLUME: bool>(&mut self, inp: &PairInputs, scratch: &mut [PairScratch]) {
+        let n = self.slots.len();
         let shares = &self.shares[..];
         if scratch.len() == 1 {
             let sc = &mut scratch[0];
             for (slot, out) in self.slots.iter_mut().zip(self.out.iter_mut()) {
-                pair_force(slot, inp, sc, out, shares);
+                pair_force::<VOLUME>(slot, inp, sc, out, shares);
             }
             return;
         }
@@ -165,7 +176,7 @@ impl ContactList {
             .zip(scratch.par_iter_mut())
             .for_each(|((slots, outs), sc)| {
                 for (slot, out) in slots.iter_mut().zip(outs.iter_mut()) {
-                    pair_force(slot, inp, sc, out, shares);
+                    pair_force::<VOLUME>(slot, inp, sc, out, shares);
                 }
             });
     }
@@ -226,17 +237,47 @@ impl ContactList {
     }
 }
 
-/// The geometry of one pair's contact, in the world frame: unit normal from `a` to `b`, depth,
-/// and the contact point relative to `a`'s centroid and to `b`'s (taken from the shape that
-/// found it, not through the world point, so that no digits are lost to the positions).
+/// The geometry of one pair's contact, in the world frame.
+struct PairGeometry {
+    /// Unit normal from `a` to `b`.
+    normal: DVec3,
+    /// The normal spring's compression (m): the depth, or the overlap volume over `A_ref`.
+    depth: f64,
+    /// Tangent stiffness of the normal spring over `k_n`: 1, or `A / A_ref`.
+    stiffening: f64,
+    /// The overlap's spread about its centroid (m^2, `ContactKinematics::spread`).
+    spread: f64,
+    /// Contact point relative to `a`'s centroid and to `b`'s (taken from the shape that
+    /// found it, not through the world point, so that no digits are lost to the positions).
+    ra: DVec3,
+    rb: DVec3,
+}
+
+impl PairGeometry {
+    /// A contact of the depth law.
+    #[inline]
+    fn depth(normal: DVec3, depth: f64, ra: DVec3, rb: DVec3) -> PairGeometry {
+        PairGeometry {
+            normal,
+            depth,
+            stiffening: 1.0,
+            spread: 0.0,
+            ra,
+            rb,
+        }
+    }
+}
+
+/// The geometry of one pair's contact ([`PairGeometry`]); `VOLUME`: whether the law's normal
+/// model is [`NormalModel::Volume`].
 #[inline]
-fn pair_geometry(
+fn pair_geometry<const VOLUME: bool>(
     slot: &mut PairSlot,
     inp: &PairInputs,
     xa: DVec3,
     xb: DVec3,
     sc: &mut PairScratch,
-) -> Option<(DVec3, f64, DVec3, DVec3)> {
+) -> Option<PairGeometry> {
     let (a, b) = (slot.a as usize, slot.b as usize);
     let st = inp.state;
     let reach = inp.radii[a] + inp.radii[b];
@@ -247,14 +288,13 @@ fn pair_geometry(
     let (sra, srb) = (inp.sphere_r[a], inp.sphere_r[b]);
     if sra > 0.0 && srb > 0.0 {
         return contact_sphere_sphere(sra, srb, d)
-            .map(|c| (c.normal, c.depth, c.point, c.point - d));
+            .map(|c| PairGeometry::depth(c.normal, c.depth, c.point, c.point - d));
     }
     let sa = &inp.library.shapes()[st.shape[a] as usize];
     let sb = &inp.library.shapes()[st.shape[b] as usize];
     match (sa, sb) {
-        (Shape::Sphere(ra), Shape::Sphere(rb)) => {
-            contact_sphere_sphere(*ra, *rb, d).map(|c| (c.normal, c.depth, c.point, c.point - d))
-        }
+        (Shape::Sphere(ra), Shape::Sphere(rb)) => contact_sphere_sphere(*ra, *rb, d)
+            .map(|c| PairGeometry::depth(c.normal, c.depth, c.point, c.point - d)),
         (Shape::Block(pa), Shape::Block(pb)) => {
             let ra = inp.rot[a];
             // A provably separated pair costs its cache check only, not a relative pose.
@@ -289,21 +329,39 @@ fn pair_geometry(
             // The geometry keeps the overlap centroid inside the lens, down to vanishing
             // overlaps (geometry::overlap_block_block).
             let arm = ra * o.centroid;
-            Some((ra * o.normal, o.depth, arm, arm - d))
+            let normal = ra * o.normal;
+            Some(if VOLUME {
+                let a_ref = NormalModel::reference_area(pa.volume().min(pb.volume()));
+                PairGeometry {
+                    normal,
+                    depth: o.volume / a_ref,
+                    stiffening: o.area / a_ref,
+                    spread: o.area / (4.0 * std::f64::consts::PI),
+                    ra: arm,
+                    rb: arm - d,
+                }
+            } else {
+                PairGeometry::depth(normal, o.depth, arm, arm - d)
+            })
         }
         (Shape::Block(pa), Shape::Sphere(rb)) => {
             let ra = inp.rot[a];
             let c = ra.transpose() * d;
             let pc = contact_block_sphere(pa, *rb, c, &mut slot.hint)?;
             let arm = ra * pc.point;
-            Some((ra * pc.normal, pc.depth, arm, arm - d))
+            Some(PairGeometry::depth(ra * pc.normal, pc.depth, arm, arm - d))
         }
         (Shape::Sphere(ra_), Shape::Block(pb)) => {
             let rb = inp.rot[b];
             let c = rb.transpose() * (-d);
             let pc = contact_block_sphere(pb, *ra_, c, &mut slot.hint)?;
             let arm = rb * pc.point;
-            Some((-(rb * pc.normal), pc.depth, arm + d, arm))
+            Some(PairGeometry::depth(
+                -(rb * pc.normal),
+                pc.depth,
+                arm + d,
+                arm,
+            ))
         }
     }
 }
@@ -311,7 +369,7 @@ fn pair_geometry(
 /// One pair's force this step into `out` and into its grains' shares; resets the history of
 /// a pair that no longer touches.
 #[inline]
-fn pair_force(
+fn pair_force<const VOLUME: bool>(
     slot: &mut PairSlot,
     inp: &PairInputs,
     sc: &mut PairScratch,
@@ -322,7 +380,15 @@ fn pair_force(
     let st = inp.state;
     let xa = st.position[a];
     let xb = st.position[b] + inp.shifts.get(slot.image);
-    let Some((normal, depth, ra, rb)) = pair_geometry(slot, inp, xa, xb, sc) else {
+    let Some(PairGeometry {
+        normal,
+        depth,
+        stiffening,
+        spread,
+        ra,
+        rb,
+    }) = pair_geometry::<VOLUME>(slot, inp, xa, xb, sc)
+    else {
         if slot.live {
             slot.hist = ContactHistory::default();
             *out = PairOut::default();
@@ -345,8 +411,11 @@ fn pair_force(
         wrel: wb - wa,
         m_eff: slot.m_eff,
         r_roll: slot.r_roll,
+        stiffening,
+        spread,
     };
-    let ContactForce { force, moment, fn_ } = inp.law.evaluate(&kin, inp.dt, &mut slot.hist);
+    let ContactForce { force, moment, fn_ } =
+        inp.law.evaluate_as::<VOLUME>(&kin, inp.dt, &mut slot.hist);
     // SAFETY: these shares are this pair's, written by this task only (`Share`).
     unsafe {
         shares[slot.at_a as usize].store(-force, -ra.cross(force) - moment);
@@ -356,6 +425,7 @@ fn pair_force(
         force,
         fn_,
         depth,
+        stiffening,
         branch: ra,
         branch_b: rb,
     };

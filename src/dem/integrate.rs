@@ -79,7 +79,7 @@ pub fn kicks(s: &GrainState, h: f64, out: &mut Vec<Kick>) {
 
 // One grain's state in, one out: bundling the arguments would only rename them.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn kick_one(
     v: &mut DVec3,
     w: &mut DVec3,
@@ -153,7 +153,7 @@ pub(crate) struct Block<'a> {
 }
 
 /// [`kick_drift`] of grain `j` of a block.
-#[inline]
+#[inline(always)]
 pub(crate) fn kick_drift_one(b: &mut Block, j: usize, h: f64, dt: f64) {
     let g = Grain {
         x: &mut b.x[j],

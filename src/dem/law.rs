@@ -2,10 +2,14 @@
 //! grain-grain and grain-wall contacts (paper Section 2.2: the linear elastic contact model;
 //! Table 1 for the numbers).
 //!
-//! * **Normal**: a linear spring on the overlap depth, `F_n = k_n delta` (N, with `k_n` in N/m
-//!   and `delta` in m), plus a viscous dashpot `-c_n v_n` with `c_n = 2 beta_n sqrt(m_eff k_n)`
-//!   (`beta_n` the critical damping ratio, `m_eff = m1 m2 / (m1 + m2)`, the grain's mass
-//!   against a wall). By default the dashpot may pull near the end of a contact, as PFC's
+//! * **Normal**: a linear spring on the overlap, `F_n = k_n delta` (N, with `k_n` in N/m and
+//!   `delta` in m), where `delta` is the deepest point's depth (the paper's law,
+//!   [`NormalModel::Depth`]) or, for blocks, the overlap volume over a reference area
+//!   ([`NormalModel::Volume`], which derives from a potential: [`NormalModel`]); plus a viscous
+//!   dashpot `-c_n v_n` with `c_n = 2 beta_n sqrt(m_eff k_n)` (`beta_n` the critical damping
+//!   ratio, `m_eff = m1 m2 / (m1 + m2)`, the grain's mass against a wall; under
+//!   [`NormalModel::Volume`] `k_n` is the contact's tangent stiffness and the dashpot also
+//!   resists bending, [`NormalModel`]). By default the dashpot may pull near the end of a contact, as PFC's
 //!   default linear model does, so that an isolated collision has the restitution coefficient
 //!   `e = exp(-pi beta / sqrt(1 - beta^2))`; [`NormalDamping::NoTension`] clamps `F_n >= 0`.
 //! * **Tangential**: a linear spring `k_s` on the accumulated tangential displacement `s`
@@ -36,6 +40,69 @@ pub enum NormalDamping {
     NoTension,
 }
 
+/// What the normal spring of a block contact acts on. Both act at the overlap's centroid along
+/// the contact normal (`geometry::overlap_block_block`); spheres always take the depth.
+///
+/// # Why two
+/// The paper's law ([`NormalModel::Depth`]) is not the gradient of any energy: its magnitude
+/// follows the deepest vertex while its point of action follows the overlap's centroid. Rocking
+/// on a face, the deepest corner's depth grows with the tilt's magnitude, so the force swells
+/// twice per rocking period and, applied at the centroid, feeds the heave and the rocking:
+/// undamped, a box rocking on its face gains half its rocking energy in the first period
+/// (`dem/tests/rocking.rs`). [`NormalModel::Volume`] is the gradient of a potential. For a
+/// block against a wall of normal `n`, with `Omega` the part of the block beyond the plane and
+/// `g(x)` the depth of `x` beyond it, take `W = k_v integral_Omega g dV` (a Winkler foundation
+/// of modulus `k_v`, N/m^3). A rigid motion `dx = d + w x (x - c)` changes it by
+/// `dW = k_v integral_dOmega g (dx . n_out) dS`; `g` vanishes on the cut, so by the divergence
+/// theorem (`div dx = 0`, `grad g = -n`) `dW = -k_v integral_Omega n . dx dV`: the force on
+/// the block is `k_v V n` and its moment is that force applied at the centroid of `Omega`,
+/// exactly what this model applies. The same argument holds for a grain pair whose overlap
+/// lies under one face of one grain (a vertex in a face, two faces flat on each other: the
+/// normal is then that face's), `g` measured from the face's plane; for edge contacts the
+/// normal, an average over the overlap's boundary, is not exactly the potential's.
+///
+/// # Stiffness
+/// `k_v = k_n / A_ref`, with `A_ref = V_g^(2/3)` of the smaller grain of the pair (of the
+/// grain, against a wall): a face contact of area `A_ref` (a cube's face) carries the same
+/// load at the same depth as under [`NormalModel::Depth`]; a face of area `A` sits at
+/// `A_ref / A` of that depth, and a vertex in a face, whose overlap grows as the cube of its
+/// depth, sits much deeper (a settled deposit of near-spherical blocks sinks by about 2 % of
+/// its height when it changes to this model). The contact's tangent stiffness is
+/// `k_n A / A_ref`, `A` the overlap's area: the critical step takes it
+/// ([`super::timestep`]), and so does the dashpot, `c_n = 2 beta_n sqrt(m_eff k_n A / A_ref)`,
+/// so that `beta_n` is each contact's damping ratio.
+///
+/// # Dashpot
+/// The dashpot is spread over the overlap as the spring is. Its resultant is the dashpot at
+/// the centroid; its couple, `-c_n s w_b` with `w_b` the relative spin about axes in the
+/// contact plane and `s = A / (4 pi)` the mean square in-plane radius of a disc of the
+/// overlap's area, damps rocking, which the dashpot at the centroid alone leaves undamped (a
+/// face rocking about its centroid does not move it along the normal). Always dissipative,
+/// and a pure couple, so momentum and angular momentum stay conserved.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NormalModel {
+    /// `delta` = depth of the deepest point (paper Section 2.2).
+    #[default]
+    Depth,
+    /// `delta` = overlap volume / `A_ref`: a force that derives from a potential.
+    Volume,
+}
+
+impl NormalModel {
+    /// Whether this is the paper's [`NormalModel::Depth`].
+    pub fn is_depth(&self) -> bool {
+        *self == NormalModel::Depth
+    }
+
+    /// The reference area `A_ref` (m^2) of a block of volume `v` (m^3): `v^(2/3)`.
+    #[inline]
+    pub fn reference_area(v: f64) -> f64 {
+        let l = v.cbrt();
+        l * l
+    }
+}
+
 /// Rolling resistance; applied to sphere-sphere and sphere-wall contacts only.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum RollingModel {
@@ -50,6 +117,10 @@ pub enum RollingModel {
 pub struct ContactLaw {
     /// Normal stiffness (N/m).
     pub kn: f64,
+    /// What the normal spring of a block contact acts on; left out of files when it is the
+    /// paper's, so that files of the default law read and write as before.
+    #[serde(default, skip_serializing_if = "NormalModel::is_depth")]
+    pub normal_model: NormalModel,
     /// Shear stiffness (N/m).
     pub ks: f64,
     /// Coulomb friction coefficient.
@@ -70,6 +141,7 @@ impl ContactLaw {
     pub fn table1() -> ContactLaw {
         ContactLaw {
             kn: 5.0e5,
+            normal_model: NormalModel::Depth,
             ks: 5.0e5,
             mu: 0.5,
             beta_n: 0.1,
@@ -117,7 +189,8 @@ pub struct ContactHistory {
 pub struct ContactKinematics {
     /// Unit normal from body 1 toward body 2.
     pub normal: DVec3,
-    /// Overlap depth (m), > 0.
+    /// Compression of the normal spring (m), > 0: the overlap depth, or the overlap volume
+    /// over `A_ref` ([`NormalModel`]).
     pub depth: f64,
     /// Velocity of body 2's material point at the contact minus body 1's (m/s).
     pub vrel: DVec3,
@@ -127,6 +200,13 @@ pub struct ContactKinematics {
     pub m_eff: f64,
     /// Effective rolling radius (m); 0 for contacts without rolling resistance.
     pub r_roll: f64,
+    /// Tangent stiffness of the normal spring over `k_n`: 1 under [`NormalModel::Depth`],
+    /// `A / A_ref` under [`NormalModel::Volume`]; the normal dashpot's `c_n` takes it.
+    pub stiffening: f64,
+    /// Spread of the overlap about its centroid (m^2), `A / (4 pi)` (the in-plane mean square
+    /// radius of a disc of the overlap's area `A`) under [`NormalModel::Volume`], else 0: the
+    /// bending couple of the dashpot distributed over the overlap.
+    pub spread: f64,
 }
 
 /// What a contact exerts on body 2 (body 1 gets the opposite).
@@ -143,8 +223,25 @@ pub struct ContactForce {
 impl ContactLaw {
     /// The force of one contact over a step of `dt` (s), updating its history: the `W = 1`
     /// case of `ContactLaw::evaluate_lanes` (the law over lanes, crate-internal).
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(&self, k: &ContactKinematics, dt: f64, h: &mut ContactHistory) -> ContactForce {
+        // One instance per model, so that the depth law's reads neither `stiffening` nor
+        // `spread`.
+        if self.normal_model == NormalModel::Volume {
+            self.evaluate_as::<true>(k, dt, h)
+        } else {
+            self.evaluate_as::<false>(k, dt, h)
+        }
+    }
+
+    /// [`ContactLaw::evaluate`] for `VOLUME` = whether the model is [`NormalModel::Volume`].
+    #[inline]
+    pub(crate) fn evaluate_as<const VOLUME: bool>(
+        &self,
+        k: &ContactKinematics,
+        dt: f64,
+        h: &mut ContactHistory,
+    ) -> ContactForce {
         let kin = KinematicsLanes {
             normal: k.normal.into(),
             depth: F([k.depth]),
@@ -152,12 +249,14 @@ impl ContactLaw {
             wrel: k.wrel.into(),
             m_eff: F([k.m_eff]),
             r_roll: F([k.r_roll]),
+            stiffening: F([k.stiffening]),
+            spread: F([k.spread]),
         };
         let mut hl = HistoryLanes {
             shear: h.shear.into(),
             roll: h.roll.into(),
         };
-        let f = self.evaluate_lanes(&kin, dt, &mut hl);
+        let f = self.evaluate_lanes::<1, VOLUME>(&kin, dt, &mut hl);
         h.shear = hl.shear.lane(0);
         h.roll = hl.roll.lane(0);
         ContactForce {
@@ -172,8 +271,10 @@ impl ContactLaw {
     /// a lane's values are selects: both sides are computed where any lane needs the costly
     /// one (the Coulomb and rolling caps), and a division or square root of a side not taken
     /// may be infinite or NaN without harm.
+    /// `VOLUME`: whether the law is [`NormalModel::Volume`] (spheres, which always take the
+    /// depth, pass `false`).
     #[inline(always)]
-    pub(crate) fn evaluate_lanes<const W: usize>(
+    pub(crate) fn evaluate_lanes<const W: usize, const VOLUME: bool>(
         &self,
         k: &KinematicsLanes<W>,
         dt: f64,
@@ -183,8 +284,20 @@ impl ContactLaw {
         let zero = F::splat(0.0);
         let vn = k.vrel.dot(n);
         let mut fn_ = F::splat(self.kn) * k.depth;
+        let mut bend = None;
         if self.beta_n > 0.0 {
-            fn_ = fn_ - F::splat(2.0 * self.beta_n) * (k.m_eff * F::splat(self.kn)).sqrt() * vn;
+            let mut mk = k.m_eff * F::splat(self.kn);
+            if VOLUME {
+                mk = mk * k.stiffening;
+            }
+            let cn = F::splat(2.0 * self.beta_n) * mk.sqrt();
+            fn_ = fn_ - cn * vn;
+            if VOLUME {
+                // The dashpot spread over the overlap as the spring is: its resultant is the
+                // dashpot at the centroid, its couple resists bending (NormalModel).
+                let wb = k.wrel - n.scale(k.wrel.dot(n));
+                bend = Some(wb.scale(-(cn * k.spread)));
+            }
         }
         if self.normal_damping == NormalDamping::NoTension {
             fn_ = fn_.positive_part();
@@ -235,6 +348,9 @@ impl ContactLaw {
             h.roll = has.select3(m, h.roll);
             moment = has.select3(m, moment);
         }
+        if let Some(b) = bend {
+            moment = moment + b;
+        }
         ForceLanes {
             force: n.scale(fn_) + ft,
             moment,
@@ -252,6 +368,8 @@ pub(crate) struct KinematicsLanes<const W: usize> {
     pub wrel: V3<W>,
     pub m_eff: F<W>,
     pub r_roll: F<W>,
+    pub stiffening: F<W>,
+    pub spread: F<W>,
 }
 
 /// [`ContactHistory`] of `W` contacts.
@@ -294,6 +412,8 @@ mod tests {
             wrel: DVec3::ZERO,
             m_eff: 1e-5,
             r_roll: 0.0,
+            stiffening: 1.0,
+            spread: 0.0,
         }
     }
 
@@ -384,6 +504,8 @@ mod tests {
                     wrel: V3::default(),
                     m_eff: F::splat(0.0),
                     r_roll: F::splat(0.0),
+                    stiffening: F::splat(1.0),
+                    spread: F::splat(0.0),
                 };
                 let mut each = Vec::new();
                 for (l, hist) in scalar.iter_mut().enumerate() {
@@ -394,6 +516,8 @@ mod tests {
                         wrel: unit(&mut rng) * 500.0,
                         m_eff: 1e-5 * (0.5 + rng.random::<f64>()),
                         r_roll: if l == 7 { 0.0 } else { 5e-4 },
+                        stiffening: 1.0,
+                        spread: 0.0,
                     };
                     kin.normal.set(l, k.normal);
                     kin.depth.0[l] = k.depth;
@@ -408,7 +532,7 @@ mod tests {
                     }
                     each.push(law.evaluate(&k, 1e-6, hist));
                 }
-                let f = law.evaluate_lanes(&kin, 1e-6, &mut lanes);
+                let f = law.evaluate_lanes::<8, false>(&kin, 1e-6, &mut lanes);
                 for (l, e) in each.iter().enumerate() {
                     let bits = |v: DVec3| v.to_array().map(f64::to_bits);
                     assert_eq!(bits(f.force.lane(l)), bits(e.force), "{law:?} lane {l}");
@@ -427,6 +551,22 @@ mod tests {
             slid > 100 && rolled_cap > 100,
             "{slid} sliding, {rolled_cap} rolling"
         );
+    }
+
+    #[test]
+    fn the_normal_model_is_written_only_when_it_is_not_the_papers() {
+        let depth = serde_json::to_string(&ContactLaw::table1()).unwrap();
+        assert!(!depth.contains("normal_model"), "{depth}");
+        let volume = ContactLaw {
+            normal_model: NormalModel::Volume,
+            ..ContactLaw::table1()
+        };
+        let text = serde_json::to_string(&volume).unwrap();
+        assert!(text.contains("\"normal_model\":\"volume\""), "{text}");
+        let back: ContactLaw = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, volume);
+        let old: ContactLaw = serde_json::from_str(&depth).unwrap();
+        assert_eq!(old, ContactLaw::table1());
     }
 
     #[test]

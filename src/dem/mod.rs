@@ -79,7 +79,7 @@ mod tests;
 pub use config::{DemConfig, GrainInit, MAX_WALLS};
 pub use dem_state::DemState;
 pub use history::SavedContacts;
-pub use law::{ContactLaw, NormalDamping, RollingModel};
+pub use law::{ContactLaw, NormalDamping, NormalModel, RollingModel};
 pub use observe::ContactView;
 pub use pairs::ContactKey;
 pub use pipeline::Pipeline;

@@ -10,7 +10,10 @@ impl DemSystem {
         self.state.grains.kinetic_energy()
     }
 
-    /// Elastic energy stored in the normal and shear springs of all contacts (J).
+    /// Elastic energy stored in the normal and shear springs of all contacts (J). Under
+    /// [`super::NormalModel::Volume`] a normal spring's is estimated as `F^2 / (2 k)`, `k` its
+    /// tangent stiffness: exact for a face contact of uniform depth, two thirds of the
+    /// potential for a vertex in a face.
     pub fn elastic_energy(&self) -> f64 {
         let l = &self.config.law;
         let wl = self.config.wall_law.as_ref().unwrap_or(l);
@@ -19,12 +22,13 @@ impl DemSystem {
             let o = self.state.contacts.output(p);
             if o.depth > 0.0 {
                 let shear = self.state.contacts.history(p).shear;
-                e += 0.5 * l.kn * o.depth * o.depth + 0.5 * l.ks * shear.length_squared();
+                e += 0.5 * l.kn * o.depth * o.depth / o.stiffening
+                    + 0.5 * l.ks * shear.length_squared();
             }
         }
         for wc in &self.state.wall_contacts {
             if wc.depth > 0.0 {
-                e += 0.5 * wl.kn * wc.depth * wc.depth
+                e += 0.5 * wl.kn * wc.depth * wc.depth / wc.stiffening
                     + 0.5 * wl.ks * wc.hist.shear.length_squared();
             }
         }

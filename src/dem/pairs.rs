@@ -67,8 +67,12 @@ pub(crate) struct PairOut {
     pub force: DVec3,
     /// Signed normal force (N).
     pub fn_: f64,
-    /// Overlap depth (m), 0 when not touching.
+    /// Compression of the normal spring (m, [`super::law::ContactKinematics::depth`]), 0 when
+    /// not touching.
     pub depth: f64,
+    /// Tangent stiffness of the normal spring over `k_n`: 1, or `A / A_ref` under
+    /// [`super::NormalModel::Volume`].
+    pub stiffening: f64,
     /// Contact point (world, relative to `a`'s centroid) (m).
     pub branch: DVec3,
     /// Contact point relative to `b`'s centroid (m); the lever arms are the two lengths

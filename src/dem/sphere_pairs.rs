@@ -207,6 +207,7 @@ impl RowSet {
             force: get3(&rows.force, r),
             fn_: rows.fn_[r],
             depth: rows.depth[r],
+            stiffening: 1.0,
             branch: get3(&rows.arm_a, r),
             branch_b: get3(&rows.arm_b, r),
         }
@@ -409,8 +410,10 @@ unsafe fn group<const W: usize>(
         wrel: touch.select3(wb - wa, zero3),
         m_eff: col(&rows.m_eff, at),
         r_roll: col(&rows.r_roll, at),
+        stiffening: F::splat(1.0),
+        spread: F::splat(0.0),
     };
-    let f = law.evaluate_lanes(&kin, dt, &mut hist);
+    let f = law.evaluate_lanes::<_, false>(&kin, dt, &mut hist);
     let ta = -arm_a.cross(f.force) - f.moment;
     let tb = arm_b.cross(f.force) + f.moment;
     set3(&mut rows.shear, at, touch, hist.shear);

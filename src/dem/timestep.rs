@@ -94,11 +94,12 @@ impl DemSystem {
         c
     }
 
-    /// The critical step over the contacts of the last force evaluation (PFC's estimate).
+    /// The critical step over the contacts of the last force evaluation (PFC's estimate), each
+    /// contact's normal stiffness its tangent stiffness ([`super::NormalModel`]).
     pub fn critical_step(&self) -> CriticalStep {
         let g = &self.state.grains;
-        let kg = self.config.law.kn.max(self.config.law.ks);
-        let kw = self.config.wall_law.map_or(kg, |l| l.kn.max(l.ks));
+        let law = &self.config.law;
+        let wl = self.config.wall_law.as_ref().unwrap_or(law);
         let nw = self.state.walls.len();
         let stride = self.state.wall_stride();
         let contacts = &self.state.contacts;
@@ -109,14 +110,16 @@ impl DemSystem {
                 let o = contacts.output(p as usize);
                 if o.depth > 0.0 {
                     let arm = if is_b { o.branch_b } else { o.branch }.length();
-                    sk += kg;
-                    skr += kg * arm * arm;
+                    let k = (law.kn * o.stiffening).max(law.ks);
+                    sk += k;
+                    skr += k * arm * arm;
                 }
             }
             for wc in &self.state.wall_contacts[i * stride..][..nw] {
                 if wc.depth > 0.0 {
-                    sk += kw;
-                    skr += kw * wc.arm * wc.arm;
+                    let k = (wl.kn * wc.stiffening).max(wl.ks);
+                    sk += k;
+                    skr += k * wc.arm * wc.arm;
                 }
             }
             let imin = g.inertia[i].min_element();

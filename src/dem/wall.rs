@@ -8,7 +8,7 @@
 //! mass of the dashpot is the grain's. Contact history per (grain, wall) lives in a dense table,
 //! since there are few walls: no search, no allocation.
 
-use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
+use super::law::{ContactForce, ContactHistory, ContactKinematics, ContactLaw, NormalModel};
 use super::{DemError, GrainState, Shape, ShapeLibrary};
 use crate::geometry::overlap_block_wall::{WallPlane, WallScratch, overlap_block_wall};
 use crate::shaking::BaseMotion;
@@ -167,9 +167,13 @@ impl Wall {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct WallContact {
     pub hist: ContactHistory,
-    /// Overlap depth this step (m), 0 when not touching.
+    /// Compression of the normal spring this step (m, [`ContactKinematics::depth`]), 0 when
+    /// not touching.
     #[serde(skip)]
     pub depth: f64,
+    /// Tangent stiffness of the normal spring over `k_n` (1 under the depth law).
+    #[serde(skip)]
+    pub stiffening: f64,
     #[serde(skip)]
     pub fn_: f64,
     /// Force on the grain this step (N); the wall receives the opposite.
@@ -207,6 +211,31 @@ pub(crate) struct GrainWall<'a> {
     pub rot: &'a DMat3,
 }
 
+/// A grain touching a wall: the normal spring's compression (m), tangent stiffness over `k_n`,
+/// the overlap's spread (m^2, `ContactKinematics::spread`), the contact point (m) and the
+/// rolling radius (m, 0 for a block).
+struct Touch {
+    depth: f64,
+    stiffening: f64,
+    spread: f64,
+    point: DVec3,
+    r_roll: f64,
+}
+
+impl Touch {
+    /// A contact of the depth law.
+    #[inline]
+    fn depth(depth: f64, point: DVec3, r_roll: f64) -> Touch {
+        Touch {
+            depth,
+            stiffening: 1.0,
+            spread: 0.0,
+            point,
+            r_roll,
+        }
+    }
+}
+
 /// One grain against one wall: updates `wc` (force, torque on the grain, history) and says
 /// whether they touch. `live` says whether `wc` may hold anything but zeros: most (grain,
 /// wall) pairs of a box are far apart every step, and those cost a plane distance only, without
@@ -229,7 +258,7 @@ pub(crate) fn grain_wall(
     let height = n.dot(x - wall.point);
     let sphere = |r: f64| {
         let depth = r - height;
-        (depth > 0.0).then(|| (depth, x - n * (r - 0.5 * depth), r))
+        (depth > 0.0).then(|| Touch::depth(depth, x - n * (r - 0.5 * depth), r))
     };
     let hit = if height >= g.radius {
         if !*live {
@@ -247,12 +276,33 @@ pub(crate) fn grain_wall(
                     normal: rot.transpose() * n,
                     offset: n.dot(wall.point - x),
                 };
-                overlap_block_wall(p, plane, &mut wc.hint, scratch, None)
-                    .map(|o| (o.depth, x + *rot * o.centroid, 0.0))
+                overlap_block_wall(p, plane, &mut wc.hint, scratch, None).map(|o| {
+                    let point = x + *rot * o.centroid;
+                    match law.normal_model {
+                        NormalModel::Depth => Touch::depth(o.depth, point, 0.0),
+                        NormalModel::Volume => {
+                            let a_ref = NormalModel::reference_area(p.volume());
+                            Touch {
+                                depth: o.volume / a_ref,
+                                stiffening: o.area / a_ref,
+                                spread: o.area / (4.0 * std::f64::consts::PI),
+                                point,
+                                r_roll: 0.0,
+                            }
+                        }
+                    }
+                })
             }
         }
     };
-    let Some((depth, point, r_roll)) = hit else {
+    let Some(Touch {
+        depth,
+        stiffening,
+        spread,
+        point,
+        r_roll,
+    }) = hit
+    else {
         if *live {
             wc.release();
             *live = false;
@@ -268,11 +318,14 @@ pub(crate) fn grain_wall(
         wrel: g.w,
         m_eff: st.mass[g.k],
         r_roll,
+        stiffening,
+        spread,
     };
     let ContactForce { force, moment, fn_ } = law.evaluate(&kin, dt, &mut wc.hist);
     wc.force = force;
     wc.torque = r.cross(force) + moment;
     wc.depth = depth;
+    wc.stiffening = stiffening;
     wc.fn_ = fn_;
     wc.arm = r.length();
     true

@@ -136,6 +136,12 @@ mod tests {
                 None,
             ),
             ("[weather]\nrain = 1\n", &["unknown field `weather`"], None),
+            // An unknown choice: the choices are listed.
+            (
+                "[contact]\nnormal_force = \"sideways\"\n",
+                &["unknown variant `sideways`", "depth", "volume", "line 4"],
+                None,
+            ),
             // Wrong types.
             (
                 "[deposit]\ngrains = \"many\"\n",

@@ -9,6 +9,7 @@
 pub mod consolidation;
 pub mod deposit;
 pub mod porous_block;
+pub mod resting_deposit;
 pub mod sedimentation;
 pub mod static_deposit;
 
@@ -33,6 +34,13 @@ pub const CASES: &[(&str, &str)] = &[
         "paper Section 3.2: fully periodic 4.8 x 4.8 x 7.2 cm simple cubic packing, body \
          force 1 m/s^2, eight viscosities 1e-4..0.04 Pa s; friction factor within 10 % of \
          Ergun",
+    ),
+    (
+        "resting-deposit",
+        "a settled deposit left to itself under the paper's normal force and under the \
+         volumetric one (re-settled under it first): kinetic energy and base-load fluctuation \
+         of each, mean base load = weight within 0.5 % (--from DEPOSIT.json, default: the \
+         committed 2,000-block fixture)",
     ),
     (
         "static-deposit",

@@ -8,12 +8,11 @@ use crate::shaking::{BaseMotion, Envelope};
 /// Returns (displacement along x over the run, late acceleration along x, relative error of
 /// the wall force against the weight).
 ///
-/// Damping ratios 0.5 in both directions, not Table 1's 0.1 and 0: with Table 1's, the box
-/// never comes to rest on its face (a sustained rocking and shear oscillation of the single
-/// contact, whose normal force from the deepest vertex acts at the overlap centroid, makes the
-/// wall force swing by 20-50 % and the box creep by micro-slips, 4e-8 m in 20 ms at 10
-/// degrees). That is reported as an open problem; this test checks Coulomb's law, which does
-/// not depend on the damping.
+/// The paper's normal force (`NormalModel::Depth`) with damping ratios 0.5 in both directions,
+/// not Table 1's 0.1 and 0: with Table 1's, the box never comes to rest on its face (the
+/// depth law pumps energy into rocking, `NormalModel` doc; `resting.rs` shows the volumetric
+/// model at rest under Table 1's damping). This test checks Coulomb's law, which does not
+/// depend on the damping.
 fn slide(theta_deg: f64, mu: f64) -> (f64, f64, f64) {
     let g = 9.81;
     let th = theta_deg.to_radians();

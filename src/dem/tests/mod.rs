@@ -6,7 +6,9 @@ mod determinism;
 mod external;
 mod history;
 mod incline;
+mod resting;
 mod restitution;
+mod rocking;
 mod rotation;
 mod sphere_kernel;
 mod walls;
@@ -35,6 +37,7 @@ pub(super) fn principal(p: Polyhedron) -> Polyhedron {
 pub(super) fn elastic(kn: f64) -> ContactLaw {
     ContactLaw {
         kn,
+        normal_model: NormalModel::Depth,
         ks: kn,
         mu: 0.0,
         beta_n: 0.0,
@@ -59,5 +62,28 @@ fn shaking_base(amplitude: DVec3, frequency: f64) -> crate::shaking::BaseMotion 
             ramp_down_end: 1.0,
         },
         start: 0.0,
+    }
+}
+
+/// Half sides (m) of the 2 x 2 x 1 mm quartz box that rests on its 2 x 2 mm face in the
+/// incline, rocking and resting tests, and its density (kg/m^3).
+pub(super) const BOX_HALF: DVec3 = DVec3::new(1e-3, 1e-3, 0.5e-3);
+pub(super) const BOX_RHO: f64 = 2650.0;
+
+/// The box's mass (kg).
+pub(super) fn box_mass() -> f64 {
+    BOX_RHO * 8.0 * BOX_HALF.x * BOX_HALF.y * BOX_HALF.z
+}
+
+/// Normal stiffness (N/m) of the box's face on a plane under a law of normal stiffness `kn`:
+/// `kn`, or `k_v A = kn A / A_ref` under [`NormalModel::Volume`] (its face's area `A` is
+/// `2^(2/3) A_ref`).
+pub(super) fn box_face_stiffness(model: NormalModel, kn: f64) -> f64 {
+    match model {
+        NormalModel::Depth => kn,
+        NormalModel::Volume => {
+            let v = 8.0 * BOX_HALF.x * BOX_HALF.y * BOX_HALF.z;
+            kn * 4.0 * BOX_HALF.x * BOX_HALF.y / NormalModel::reference_area(v)
+        }
     }
 }

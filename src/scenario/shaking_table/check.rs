@@ -339,6 +339,7 @@ impl Scenario {
             beta_n,
             beta_s,
             rolling: RollingModel::Linear { mu_r },
+            normal_model: c.normal_force,
             ..ContactLaw::table1()
         })
     }

@@ -13,6 +13,7 @@
 
 mod check;
 
+use crate::dem::NormalModel;
 pub use check::{Drainage, Plan, ScenarioError};
 use serde::{Deserialize, Serialize};
 
@@ -129,6 +130,10 @@ pub struct ContactKeys {
     pub damping_shear: f64,
     /// Rolling friction coefficient (spheres only, Table 1).
     pub rolling_friction: f64,
+    /// What the normal spring of a block contact acts on: `"depth"`, the deepest point's depth
+    /// (the paper's), or `"volume"`, the overlap volume over `V^(2/3)` of the smaller grain (a
+    /// force that derives from a potential, [`crate::dem::NormalModel`]).
+    pub normal_force: NormalModel,
 }
 
 impl Default for ContactKeys {
@@ -140,6 +145,7 @@ impl Default for ContactKeys {
             damping_normal: 0.1,
             damping_shear: 0.0,
             rolling_friction: 0.2,
+            normal_force: NormalModel::Depth,
         }
     }
 }
