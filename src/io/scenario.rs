@@ -309,6 +309,16 @@ mod tests {
     }
 
     #[test]
+    fn the_normal_force_model_reaches_the_deposit_and_the_dynamic_law() {
+        use crate::dem::NormalModel;
+        let (_, plan) = parse(&format!("{BASE}[contact]\nnormal_force = \"volume\"\n")).unwrap();
+        assert_eq!(plan.deposit.law.normal_model, NormalModel::Volume);
+        assert_eq!(plan.saturation.law.normal_model, NormalModel::Volume);
+        let (_, plan) = parse(BASE).unwrap();
+        assert_eq!(plan.saturation.law.normal_model, NormalModel::Depth);
+    }
+
+    #[test]
     fn the_shipped_scenarios_read_and_check() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
         let mut names = Vec::new();
