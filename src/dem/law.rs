@@ -75,8 +75,8 @@ pub enum NormalDamping {
 /// # Dashpot
 /// The dashpot is spread over the overlap as the spring is. Its resultant is the dashpot at
 /// the centroid; its couple, `-c_n s w_b` with `w_b` the relative spin about axes in the
-/// contact plane and `s = A / (4 pi)` the mean square in-plane radius of a disc of the
-/// overlap's area, damps rocking, which the dashpot at the centroid alone leaves undamped (a
+/// contact plane and `s = A / (4 pi)` the mean square distance from a diameter over a disc
+/// of the overlap's area (a square face has `A / 12`), damps rocking, which the dashpot at the centroid alone leaves undamped (a
 /// face rocking about its centroid does not move it along the normal). Always dissipative,
 /// and a pure couple, so momentum and angular momentum stay conserved.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -203,9 +203,9 @@ pub struct ContactKinematics {
     /// Tangent stiffness of the normal spring over `k_n`: 1 under [`NormalModel::Depth`],
     /// `A / A_ref` under [`NormalModel::Volume`]; the normal dashpot's `c_n` takes it.
     pub stiffening: f64,
-    /// Spread of the overlap about its centroid (m^2), `A / (4 pi)` (the in-plane mean square
-    /// radius of a disc of the overlap's area `A`) under [`NormalModel::Volume`], else 0: the
-    /// bending couple of the dashpot distributed over the overlap.
+    /// Spread of the overlap about its centroid (m^2), `A / (4 pi)` (the mean square distance
+    /// from a diameter, over a disc of the overlap's area `A`) under [`NormalModel::Volume`],
+    /// else 0: the bending couple of the dashpot distributed over the overlap.
     pub spread: f64,
 }
 

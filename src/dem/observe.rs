@@ -36,7 +36,7 @@ impl DemSystem {
     }
 
     /// Grain-grain contacts touching at the last force evaluation: key, indices, force on
-    /// `b` (N), signed normal force (N), depth (m).
+    /// `b` (N), signed normal force (N), the normal spring's compression (m).
     pub fn contacts(&self) -> impl Iterator<Item = ContactView> + '_ {
         self.state
             .contacts
@@ -79,7 +79,8 @@ pub struct ContactView {
     pub force: DVec3,
     /// Signed normal force (N).
     pub normal_force: f64,
-    /// Overlap depth (m).
+    /// Compression of the normal spring (m): the overlap depth under the paper's normal force,
+    /// the overlap volume over `A_ref` under [`super::NormalModel::Volume`].
     pub depth: f64,
     /// Contact point relative to `a`'s centroid (m).
     pub branch: DVec3,

@@ -170,8 +170,12 @@ impl Pipeline {
                 continue;
             }
             let (law, dt) = (&config.law, config.dt);
-            // A wall's mass is infinite: the dashpot's effective mass is the grain's.
-            let one = |m: f64| law.kn * dt + 2.0 * law.beta_n * (m * law.kn).sqrt();
+            // A wall's mass is infinite: the dashpot's effective mass is the grain's. Each
+            // contact's stiffness is its tangent stiffness (`NormalModel`).
+            let one = |m: f64, stiffening: f64| {
+                let k = law.kn * stiffening;
+                k * dt + 2.0 * law.beta_n * (m * k).sqrt()
+            };
             let (sum, touching) = state
                 .wall_contacts
                 .iter()
@@ -179,10 +183,12 @@ impl Pipeline {
                 .step_by(stride)
                 .zip(&state.grains.mass)
                 .filter(|(c, _)| c.depth > 0.0)
-                .fold((0.0, 0usize), |(s, n), (_, &m)| (s + one(m), n + 1));
+                .fold((0.0, 0usize), |(s, n), (c, &m)| {
+                    (s + one(m, c.stiffening), n + 1)
+                });
             let response = if touching == 0 {
                 let grains = state.grains.len().max(1) as f64;
-                one(state.grains.mass.iter().sum::<f64>() / grains)
+                one(state.grains.mass.iter().sum::<f64>() / grains, 1.0)
             } else {
                 sum
             };

@@ -95,11 +95,29 @@ impl DemSystem {
     }
 
     /// The critical step over the contacts of the last force evaluation (PFC's estimate), each
-    /// contact's normal stiffness its tangent stiffness ([`super::NormalModel`]).
+    /// contact's normal stiffness its tangent stiffness ([`super::NormalModel`]). Under
+    /// [`super::NormalModel::Volume`] a contact also resists rocking, with stiffness about
+    /// `k s`, `s = A / (4 pi)` the spread of its overlap of area `A` (`ContactKinematics`):
+    /// the rotational sum takes `k (r^2 + s)`.
     pub fn critical_step(&self) -> CriticalStep {
         let g = &self.state.grains;
         let law = &self.config.law;
         let wl = self.config.wall_law.as_ref().unwrap_or(law);
+        let shapes = self.library.shapes();
+        // The rocking spread of a contact of tangent stiffness `stiffening` k_n between grains
+        // whose smaller volume is `v`: A = stiffening A_ref.
+        let spread = |volume: bool, stiffening: f64, v: f64| {
+            if volume {
+                stiffening * super::NormalModel::reference_area(v) / (4.0 * std::f64::consts::PI)
+            } else {
+                0.0
+            }
+        };
+        let vol = |k: usize| shapes[g.shape[k] as usize].volume();
+        let (pv, wv) = (
+            law.normal_model == super::NormalModel::Volume,
+            wl.normal_model == super::NormalModel::Volume,
+        );
         let nw = self.state.walls.len();
         let stride = self.state.wall_stride();
         let contacts = &self.state.contacts;
@@ -111,15 +129,17 @@ impl DemSystem {
                 if o.depth > 0.0 {
                     let arm = if is_b { o.branch_b } else { o.branch }.length();
                     let k = (law.kn * o.stiffening).max(law.ks);
+                    let slot = &contacts.slots[p as usize];
+                    let v = vol(slot.a as usize).min(vol(slot.b as usize));
                     sk += k;
-                    skr += k * arm * arm;
+                    skr += k * (arm * arm + spread(pv, o.stiffening, v));
                 }
             }
             for wc in &self.state.wall_contacts[i * stride..][..nw] {
                 if wc.depth > 0.0 {
                     let k = (wl.kn * wc.stiffening).max(wl.ks);
                     sk += k;
-                    skr += k * wc.arm * wc.arm;
+                    skr += k * (wc.arm * wc.arm + spread(wv, wc.stiffening, vol(i)));
                 }
             }
             let imin = g.inertia[i].min_element();

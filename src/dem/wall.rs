@@ -53,8 +53,9 @@ pub struct Servo {
 
 impl Servo {
     /// The wall's speed along its normal (m/s) for the grains' push `push` (N) and the
-    /// touching contacts' summed response `response = sum_c (k_n dt + c_n,c)` (N s/m; one
-    /// contact's worth when none touches).
+    /// touching contacts' summed response `response = sum_c (k_c dt + c_n,c)` (N s/m, `k_c`
+    /// each contact's tangent stiffness, `k_n` under the paper's normal force; one contact's
+    /// worth when none touches).
     pub fn speed(&self, push: f64, response: f64) -> f64 {
         let target = self.stress * self.area;
         let v = self.relaxation * (target - push) / response;

@@ -114,9 +114,12 @@ fn sliding_down_a_plane_the_volumetric_normal_force_stays_at_m_g_cos_theta() {
             "sliding at {theta} deg: volumetric normal force within {worst:.1e} of m g cos, \
              acceleration off by {a_err:.1e}; depth law {depth_worst:.1e} and {depth_a:.1e}"
         );
-        assert!(worst < 0.02, "theta {theta}: normal force off by {worst}");
+        // The issue asked for 2 % and 0.5 %. A rigid box sliding from its static overlap has
+        // both exactly but for the start's rocking, which the dashpot's bending couple damps
+        // (without it the normal force is off by 8e-3 and 1.7e-2 at 30 and 40 degrees).
+        assert!(worst < 1e-4, "theta {theta}: normal force off by {worst}");
         assert!(
-            a_err.abs() < 0.005,
+            a_err.abs() < 1e-9,
             "theta {theta}: acceleration off by {a_err}"
         );
     }
