@@ -166,3 +166,94 @@ fn the_volumetric_normal_force_conserves_a_rocking_blocks_energy_and_the_depth_l
         assert!(dep.drift[10] > 100.0 * vol.worst, "{}", dep.drift[10]);
     }
 }
+
+#[test]
+fn a_box_rocking_on_a_box_keeps_its_energy_under_the_volumetric_force() {
+    // The grain-pair path: a smaller box B (1.6 x 1.6 x 1 mm) rocks on box A's top face, A
+    // rests on the wall, undamped and frictionless. B's footprint lies inside A's top face, so
+    // the pair's overlap lies under that face and its potential is `k_v V g`, `g` the
+    // centroid's depth below the face, in A's frame, `k_v = k_n / A_ref` with B's `A_ref`
+    // (the smaller grain's; NormalModel). Two equal faces laid edge on edge would not do: the
+    // overlap would then reach A's side faces, where `g` is not zero, and the normal, an
+    // average over its boundary, would not be the face's (4 times the rocking energy off).
+    use crate::geometry::Pose;
+    use crate::geometry::overlap_block_block::{OverlapScratch, SlabOutcome, overlap_block_block};
+    let model = NormalModel::Volume;
+    let half_b = DVec3::new(0.8e-3, 0.8e-3, 0.5e-3);
+    let (block_a, block_b) = (cuboid(HALF), cuboid(half_b));
+    let mut lib = ShapeLibrary::new();
+    let sa = lib.add_block(block_a.clone()).unwrap();
+    let sb = lib.add_block(block_b.clone()).unwrap();
+    let vol = |h: DVec3| 8.0 * h.x * h.y * h.z;
+    let (ma, mb) = (BOX_RHO * vol(HALF), BOX_RHO * vol(half_b));
+    let (ref_a, ref_b) = (
+        NormalModel::reference_area(vol(HALF)),
+        NormalModel::reference_area(vol(half_b)),
+    );
+    // Face stiffnesses k_v A of the wall contact and of the pair.
+    let k_wall = K / ref_a * 4.0 * HALF.x * HALF.y;
+    let k_pair = K / ref_b * 4.0 * half_b.x * half_b.y;
+    let i_b = mb / 3.0 * (half_b.x * half_b.x + half_b.z * half_b.z);
+    let omega = (k_pair * half_b.x * half_b.x / 3.0 / i_b).sqrt();
+    let mut cfg = DemConfig::new(open_box(0.5), 0.005 / omega);
+    cfg.law = ContactLaw {
+        normal_model: model,
+        ..elastic(K)
+    };
+    cfg.gravity = DVec3::new(0.0, 0.0, -G);
+    let wall = Wall::new(DVec3::Z, DVec3::ZERO, WallMotion::Fixed).unwrap();
+    let za = HALF.z - (ma + mb) * G / k_wall;
+    let zb = za + HALF.z + half_b.z - mb * G / k_pair;
+    let w0 = 0.5 * mb * G / k_pair / half_b.x * omega;
+    let grains = [
+        GrainInit::at_rest(0, sa, DVec3::new(0.0, 0.0, za), BOX_RHO),
+        GrainInit {
+            angular_velocity: DVec3::new(0.0, w0, 0.0),
+            ..GrainInit::at_rest(1, sb, DVec3::new(0.0, 0.0, zb), BOX_RHO)
+        },
+    ];
+    let mut sys = DemSystem::new(cfg, lib, &grains, vec![wall]).unwrap();
+    let (mut ws, mut os) = (WallScratch::default(), OverlapScratch::new());
+    let (mut hint, mut hints) = (0, [0, 0]);
+    let mut energy = |sys: &DemSystem| {
+        let st = sys.state();
+        let pose = |k: usize| Pose {
+            rot: glam::DMat3::from_quat(st.orientation[k]),
+            pos: st.position[k],
+        };
+        let (pa, pb) = (pose(0), pose(1));
+        let n = pa.rot.transpose() * DVec3::Z;
+        let plane = WallPlane {
+            normal: n,
+            offset: -pa.pos.z,
+        };
+        let wall = overlap_block_wall(&block_a, plane, &mut hint, &mut ws, None).map_or(0.0, |o| {
+            K / ref_a * o.volume * (plane.offset - n.dot(o.centroid))
+        });
+        let rel = pa.relative(&pb);
+        let pair =
+            match overlap_block_block(&block_a, &block_b, &rel, DVec3::Z, &mut hints, &mut os) {
+                SlabOutcome::Overlapping(o) => K / ref_b * o.volume * (HALF.z - o.centroid.z),
+                _ => panic!("the boxes separated"),
+            };
+        st.kinetic_energy() + G * (ma * pa.pos.z + mb * pb.pos.z) + wall + pair
+    };
+    let e0 = energy(&sys);
+    let e_rock = 0.5 * i_b * w0 * w0;
+    let (mut worst, mut periods, mut last) = (0.0f64, 0, 0.0);
+    while periods < 50 {
+        sys.step();
+        worst = worst.max((energy(&sys) - e0).abs() / e_rock);
+        let tilt = (sys.state().orientation[1] * DVec3::Z).x;
+        if last <= 0.0 && tilt > 0.0 {
+            periods += 1;
+        }
+        last = tilt;
+        assert!(sys.step_count() < 1_000_000, "no rocking");
+    }
+    eprintln!(
+        "box on a box, volumetric: worst energy error {worst:.1e} of the rocking energy over 50 \
+         periods"
+    );
+    assert!(worst < 1e-4, "{worst}");
+}
