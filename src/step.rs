@@ -351,11 +351,12 @@ impl Simulation {
     }
 
     /// Advances one SPH step and its N DEM sub-steps (module doc: the loop, stage by stage).
-    /// A refused drag relaxation limit leaves the state as it was but for the derived porosity
-    /// and reaction fields. The fluid's own limits are checked inside the SPH step, after the
-    /// DEM sub-steps: a refusal there leaves the grains one step ahead of the fluid (to be
-    /// moved before the sub-steps); an error from inside the fluid step means the run
-    /// diverged.
+    /// A refused drag relaxation limit or fluid limit (CFL, viscous, body force) leaves the
+    /// state as it was but for the derived porosity and reaction fields: both are checked
+    /// before the DEM sub-steps. The SPH step checks its limits again with the porosity of
+    /// the grains' new positions; a refusal there (a limit crossed within this very step)
+    /// leaves the grains one step ahead of the fluid, and an error from inside the fluid step
+    /// means the run diverged: a run's last checkpoint is then its last good state.
     pub fn step(&mut self) -> Result<(), CouplingError> {
         let free = self.config.grains == GrainMotion::Free;
         // 0. Eq. 10 afresh when the field the fluid carries is not that of the present
@@ -367,6 +368,9 @@ impl Simulation {
         // 1. Eqs. 20-21 at the grains, Eqs. 19, 22-25 per grain, Eq. 26 onto the fluid.
         let stats = self.timed(Stage::Exchange, Self::interaction)?;
         self.timed(Stage::Exchange, |s| s.check_relaxation(&stats))?;
+        // The fluid's limits before the grains move, so that a refusal leaves both as they
+        // were (the SPH step checks them again with the porosity of the new positions).
+        self.sph.limits(&self.fluid).check(self.dt())?;
         // One clock: the grains' last sub-step lands on the time bits the SPH step will give
         // the fluid (`t + dt`, the same expression), so both bases see one time.
         let t_end = self.fluid.time + self.dt();
@@ -449,6 +453,79 @@ impl Simulation {
                 });
             }
         }
+        Ok(())
+    }
+}
+
+/// The exact state of a [`Simulation`] ([`Simulation::checkpoint`]): the grains' (with the
+/// DEM pipeline's memory, `dem::DemCheckpoint`), the fluid's (with its neighbour lists'
+/// anchors, so that a new solver rebuilds the lists it was using), the porosity field the
+/// fluid carries and the step count. The parameters are not in it: a checkpoint is restored
+/// into a simulation built as the first one was.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimCheckpoint {
+    dem: crate::dem::DemCheckpoint,
+    fluid: FluidState,
+    steps: u64,
+    floored: usize,
+    porosity_stale: bool,
+    last: Option<ExchangeStats>,
+}
+
+impl SimCheckpoint {
+    /// Model time (s) at the checkpoint.
+    pub fn time(&self) -> f64 {
+        self.fluid.time
+    }
+
+    /// SPH steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+}
+
+impl Simulation {
+    /// The exact state, from which [`Simulation::restore`] continues bit for bit.
+    pub fn checkpoint(&self) -> SimCheckpoint {
+        SimCheckpoint {
+            dem: self.dem.checkpoint(),
+            fluid: self.fluid.clone(),
+            steps: self.steps,
+            floored: self.floored,
+            porosity_stale: self.porosity_stale,
+            last: self.last,
+        }
+    }
+
+    /// Puts the state of `c` into this simulation, which must be built as the checkpointed
+    /// one was (the same parameters, grains and fluid particles) and not yet stepped: the
+    /// next step is the one the checkpointed simulation would have taken. A refusal leaves
+    /// the simulation as it was.
+    pub fn restore(&mut self, c: SimCheckpoint) -> Result<(), CouplingError> {
+        if self.steps != 0 {
+            return Err(DemError::State(
+                "a checkpoint is restored into a simulation that has not stepped yet".into(),
+            )
+            .into());
+        }
+        if c.fluid.id != self.fluid.id {
+            return Err(DemError::State(format!(
+                "checkpoint: its {} fluid particles are not this simulation's {}",
+                c.fluid.len(),
+                self.fluid.len()
+            ))
+            .into());
+        }
+        let domain = self.dem.config().domain;
+        // A new solver rebuilds, from the state's anchors, the lists it was using.
+        let solver = Solver::new(&domain, *self.sph.params(), &c.fluid, &mut self.walls)?;
+        self.dem.restore(c.dem)?;
+        self.sph = solver;
+        self.fluid = c.fluid;
+        self.steps = c.steps;
+        self.floored = c.floored;
+        self.porosity_stale = c.porosity_stale;
+        self.last = c.last;
         Ok(())
     }
 }

@@ -69,6 +69,7 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
          [output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.3]\n",
     );
     let file = io::scenario::read(&path).unwrap();
+    let told = experiment::check::check(&file).unwrap();
     let folder = dir.join("run");
     let mut lines = Vec::new();
     let summary =
@@ -112,6 +113,21 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
         shake.sph_steps
     );
     assert_eq!(shake.grain_steps, (shake.sph_steps * 2 * 1200) as f64);
+    // `quicksand check` told the steps the run counted, and the sizes it built.
+    let s = told.steps;
+    assert_eq!(
+        [s.relax, s.shake, s.dissipate],
+        [3, 4, 5].map(|p| m.phases[p].sph_steps),
+        "{s:?}"
+    );
+    assert_eq!((told.grains, told.counted), (1200, true));
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains(&format!("saturate: {} fluid particles", told.fluid))),
+        "{lines:?}"
+    );
+    assert!(told.problems.is_empty(), "{:?}", told.problems);
     // Every phase's state is a deposit of the scenario's spec: it can start another run.
     for p in [
         "1-deposit",
@@ -277,4 +293,91 @@ fn the_stability_guard_names_a_runaway_grain_and_a_compressed_fluid_particle() {
         e.contains(&format!("fluid particle id {id} ")) && e.contains("bound 2 %"),
         "{e}"
     );
+    sim.fluid_mut().density[11] = rho;
+    // An injected NaN: a grain's velocity.
+    let v3 = sim.dem().state().velocity[3];
+    sim.dem_mut().state_mut().velocity[3].y = f64::NAN;
+    let e = guard.check(&mut sim).expect("a NaN");
+    let id = sim.dem().state().id[3];
+    assert!(
+        e.contains(&format!("grain id {id} ")) && e.contains("NaN"),
+        "{e}"
+    );
+    sim.dem_mut().state_mut().velocity[3] = v3;
+    assert_eq!(
+        guard.check(&mut sim),
+        None,
+        "restored, the deposit passes again"
+    );
+    // A step made unstable: a grain in contact a million times lighter has a critical step
+    // a thousand times shorter than the run's.
+    let m = sim.dem().state().mass[5];
+    sim.dem_mut().state_mut().mass[5] = 1e-6 * m;
+    let e = guard.check(&mut sim).expect("an unstable step");
+    assert!(e.contains("DEM step no longer stable"), "{e}");
+}
+
+#[test]
+fn check_warns_of_each_doubtful_choice_and_names_the_limit_a_run_would_break() {
+    let dir = out_dir("experiment-check");
+    let _ = std::fs::remove_dir_all(&dir);
+    // `steps` holds the `[steps]` keys but for the relaxation; `hz` is the prototype frequency.
+    let path_of = |name: &str, fluid: &str, steps: &str, hz: f64| {
+        let body = format!(
+            "[fluid]\n{fluid}\n[steps]\nrelax_ms = 0.3\n{steps}\n[shaking]\namplitude_g = 0.25\n\
+             frequency_hz = {hz}\nramp_up_end_s = 0.01\nhold_end_s = 0.01\n\
+             ramp_down_end_s = 0.02\npost_shaking_s = 0.0\n[output]\ndepths_m = [0.1]\n\
+             [estimate]\nconstrained_modulus_mpa = 20.0\n"
+        );
+        scenario(&dir, name, &body)
+    };
+    let told = |name: &str, fluid: &str, steps: &str, hz: f64| {
+        let file = io::scenario::read(&path_of(name, fluid, steps, hz)).unwrap();
+        experiment::check::check(&file).unwrap()
+    };
+    let (fine, near) = ("dt_dem_s = 3e-7", "dt_dem_s = 6e-7");
+    // Clean: h 5 mm (2.5 mean diameters), K_f / n 560 MPa against 10 x 20 MPa, the 19 mm
+    // column draining in about 1.5 ms against a loading period of 0.33 ms (100 Hz prototype),
+    // the DEM step 0.4 of PFC's estimate.
+    let clean = told("clean", "", fine, 100.0);
+    assert!(clean.warnings.is_empty(), "{:?}", clean.warnings);
+    assert!(clean.problems.is_empty(), "{:?}", clean.problems);
+    let only = |c: &experiment::check::Check, what: &str| {
+        assert!(c.problems.is_empty(), "{:?}", c.problems);
+        assert_eq!(c.warnings.len(), 1, "{:?}", c.warnings);
+        assert!(c.warnings[0].contains(what), "{:?}", c.warnings);
+    };
+    // Each doubtful choice alone gets its warning.
+    only(
+        &told("soft", "sound_speed_m_s = 250.0", fine, 100.0),
+        "K_f / n = 1",
+    );
+    only(
+        &told("drains", "viscosity_pa_s = 0.1", fine, 100.0),
+        "drains",
+    );
+    only(&told("near", "", near, 100.0), "critical-step estimate");
+    // h 2.4 mm is 1.2 mean diameters, and its CFL limit 0.25 h sqrt(n_min) / c_s (about
+    // 7.8e-7 s) is below an SPH step of 3 x 3e-7 s: the check names it, and the run stops on
+    // it at its first coupled step.
+    let path = path_of(
+        "narrow",
+        "h_mm = 2.4\ndp_mm = 2.0",
+        "dt_dem_s = 3e-7\nsubsteps = 3",
+        100.0,
+    );
+    let file = io::scenario::read(&path).unwrap();
+    let c = experiment::check::check(&file).unwrap();
+    assert!(
+        c.warnings.iter().any(|w| w.contains("fluid.h_mm = 2.4 mm")),
+        "{:?}",
+        c.warnings
+    );
+    assert!(
+        !c.problems.is_empty() && c.problems.iter().all(|p| p.contains("CFL")),
+        "{:?}",
+        c.problems
+    );
+    let e = experiment::run(&file, &dir.join("narrow-run"), &mut |_: &str| {}).unwrap_err();
+    assert!(e.to_string().contains("CFL"), "{e}");
 }

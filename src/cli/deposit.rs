@@ -68,10 +68,7 @@ pub fn run(a: DepositArgs) -> CmdResult {
         }
     };
     // Fail on an unwritable output before the long run, not after it.
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("output folder {}: {e}", dir.display()))?;
-    }
+    quicksand::io::writable(&out)?;
     println!(
         "settling {} blocks (d_eq {}-{} mm, sphericity {}, seed {}) in a {} x {} mm periodic box \
          at {} g: dt {:e} s, friction {}, local damping {}, until kinetic / released potential \
@@ -135,10 +132,7 @@ fn from_scenario(path: &std::path::Path, out: Option<PathBuf>) -> CmdResult {
     let file = quicksand::io::scenario::read(path)?;
     let plan = &file.plan;
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{}-deposit.json", plan.name)));
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("output folder {}: {e}", dir.display()))?;
-    }
+    quicksand::io::writable(&out)?;
     let spec = &plan.deposit;
     println!(
         "scenario {}: settling {} blocks in a {} x {} mm periodic box at {} g, then re-settling \

@@ -1,8 +1,11 @@
 //! Command line (clap derive). `run SCENARIO` runs a shaking-table experiment, and no
-//! subcommand runs the default scenario (`scenarios/quick.toml`); `deposit` settles a deposit
+//! subcommand runs the default scenario (`scenarios/quick.toml`); `check SCENARIO` tells what
+//! a run will be without running it; `resume RUN_DIR` continues a stopped run from its last
+//! checkpoint; `deposit` settles a deposit
 //! and writes it; `resettle` re-settles one under its fluid's buoyancy; `validate <case>` runs
 //! a full-size validation case (see `quicksand::validate`).
 
+mod check;
 mod deposit;
 mod progress;
 mod resettle;
@@ -28,6 +31,11 @@ struct Cli {
 enum Command {
     /// Run a shaking-table experiment from a scenario file into a run folder.
     Run(run::RunArgs),
+    /// Resume a stopped run from its last checkpoint, to the same end as an unstopped run.
+    Resume(run::ResumeArgs),
+    /// Check a scenario without running it: sizes, time steps against their limits, steps per
+    /// phase, memory and predicted wall time.
+    Check(check::CheckArgs),
     /// Settle a deposit of blocks under a g-level and write it to a file.
     Deposit(Box<deposit::DepositArgs>),
     /// Re-settle a saved deposit under its pore fluid's buoyancy (optionally tiled) and write it.
@@ -58,6 +66,8 @@ pub fn main() -> ExitCode {
             out: None,
         }),
         Some(Command::Run(a)) => run::run(a),
+        Some(Command::Check(a)) => check::run(a),
+        Some(Command::Resume(a)) => run::resume(a),
         Some(Command::Deposit(a)) => deposit::run(*a),
         Some(Command::Resettle(a)) => resettle::run(a),
         Some(Command::Validate {

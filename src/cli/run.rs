@@ -35,11 +35,27 @@ pub fn run(a: RunArgs) -> CmdResult {
     let folder = a
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(&file.plan.name));
-    let t0 = std::time::Instant::now();
-    let mut log = |line: &str| {
-        println!("[{:>6.0} s] {line}", t0.elapsed().as_secs_f64());
-    };
-    let summary = experiment::run(&file, &folder, &mut log)?;
+    let mut watch = super::progress::Run::new();
+    let summary = experiment::run(&file, &folder, &mut watch)?;
+    drop(watch);
+    plots(&summary)
+}
+
+/// Options of `quicksand resume`.
+#[derive(Debug, Clone, Args)]
+pub struct ResumeArgs {
+    /// The run folder of a stopped `quicksand run`.
+    pub folder: PathBuf,
+}
+
+pub fn resume(a: ResumeArgs) -> CmdResult {
+    let mut watch = super::progress::Run::new();
+    let summary = experiment::resume(&a.folder, &mut watch)?;
+    drop(watch);
+    plots(&summary)
+}
+
+fn plots(summary: &experiment::Summary) -> CmdResult {
     println!(
         "plots: {} (r_u), {} (excess pore pressure), {} (accelerations)",
         summary.folder.join("ru.png").display(),

@@ -83,7 +83,7 @@ pub struct GrainCoupling {
 }
 
 /// Summary of one exchange.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ExchangeStats {
     /// Fluid particles whose Eq. 10 porosity fell below the floor.
     pub floored: usize,

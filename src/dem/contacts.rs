@@ -47,6 +47,26 @@ pub(crate) struct ContactList {
 }
 
 impl ContactList {
+    /// A list as a checkpoint holds it (`super::checkpoint`): slots with their CSR places and
+    /// last results, the CSR table; the per-step shares are allocated, the rows not in use.
+    pub fn restored(
+        slots: Vec<PairSlot>,
+        out: Vec<PairOut>,
+        csr_start: Vec<u32>,
+        csr: Vec<(u32, bool)>,
+    ) -> ContactList {
+        let mut shares = Vec::new();
+        shares.resize_with(csr.len(), Share::default);
+        ContactList {
+            slots,
+            out,
+            csr_start,
+            csr,
+            shares,
+            ..ContactList::default()
+        }
+    }
+
     /// Replaces the candidate pairs with `pairs` (grid order), carrying the state of pairs
     /// that were already candidates. Allocation-free once buffers have grown.
     /// `sphere_r`: sphere radius per grain (m), 0 for a block.

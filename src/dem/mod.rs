@@ -54,6 +54,7 @@
 //! `UnsafeCell`, and read only after the pair pass has joined), and no allocation in the
 //! step once buffers are warm.
 
+mod checkpoint;
 mod config;
 mod contacts;
 mod dem_state;
@@ -76,6 +77,7 @@ mod wall;
 #[cfg(test)]
 mod tests;
 
+pub use checkpoint::DemCheckpoint;
 pub use config::{DemConfig, GrainInit, MAX_WALLS};
 pub use dem_state::DemState;
 pub use history::SavedContacts;

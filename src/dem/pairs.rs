@@ -35,9 +35,7 @@ pub(crate) struct PairSlot {
     pub a: u32,
     pub b: u32,
     /// Positions of this pair's entries in the CSR table of `a` and of `b`.
-    #[serde(skip)]
     pub at_a: u32,
-    #[serde(skip)]
     pub at_b: u32,
     pub image: Image,
     /// Whether the pair's history or output may be non-zero; a pair that stays apart with
@@ -47,9 +45,7 @@ pub(crate) struct PairSlot {
     pub hint: u32,
     /// Effective mass `m_a m_b / (m_a + m_b)` (kg) and rolling radius `r_a r_b / (r_a + r_b)`
     /// of two spheres, else 0 (m): constants of the pair, set at each rebuild.
-    #[serde(skip)]
     pub m_eff: f64,
-    #[serde(skip)]
     pub r_roll: f64,
     pub hist: ContactHistory,
     pub key: ContactKey,
@@ -61,7 +57,7 @@ fn yes() -> bool {
 }
 
 /// What one pair did this step, for observers (the forces on grains go through [`Share`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct PairOut {
     /// Force on `b` (N); `a` gets the opposite.
     pub force: DVec3,

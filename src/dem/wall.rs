@@ -170,19 +170,13 @@ pub(crate) struct WallContact {
     pub hist: ContactHistory,
     /// Compression of the normal spring this step (m, [`ContactKinematics::depth`]), 0 when
     /// not touching.
-    #[serde(skip)]
     pub depth: f64,
     /// Tangent stiffness of the normal spring over `k_n` (1 under the depth law).
-    #[serde(skip)]
     pub stiffening: f64,
-    #[serde(skip)]
     pub fn_: f64,
     /// Force on the grain this step (N); the wall receives the opposite.
-    #[serde(skip)]
     pub force: DVec3,
-    #[serde(skip)]
     pub torque: DVec3,
-    #[serde(skip)]
     pub arm: f64,
     pub hint: u32,
 }

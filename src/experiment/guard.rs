@@ -10,7 +10,8 @@
 //! - every fluid particle's intrinsic density within `density_tolerance` (2 %) of the
 //!   reference: at c_s = 500 m/s 1 % is 2.6 MPa of Tait pressure, two hundred times the
 //!   effective stress at the base of the paper's column;
-//! - every pressure, position and velocity finite.
+//! - every pressure, position and velocity finite;
+//! - no fluid particle faster than `c_s / 10` (Eq. 13).
 
 use crate::step::Simulation;
 
@@ -70,6 +71,11 @@ impl Guard {
                     f.pressure[i]
                 ));
             }
+        }
+        // Eq. 13: the density error is about Mach^2; the paper keeps the Mach number at most
+        // 0.1.
+        if let Err(e) = sim.solver().check_mach(f) {
+            return Some(format!("Eq. 13's Mach limit: {e}"));
         }
         None
     }

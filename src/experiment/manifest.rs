@@ -13,7 +13,7 @@ use std::path::Path;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 /// One phase's work.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct PhaseLog {
     pub name: String,
     pub wall_seconds: f64,
@@ -88,6 +88,9 @@ pub struct Manifest {
     /// `completed`, or the error that stopped the run.
     pub outcome: String,
     pub phases: Vec<PhaseLog>,
+    /// When the run was resumed from a checkpoint (`quicksand resume`), if it was.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub resumed_utc: Vec<String>,
     #[serde(skip)]
     started: Option<Instant>,
 }
@@ -109,7 +112,15 @@ impl Manifest {
              absolute).\n",
             file.path.display()
         );
-        std::fs::write(&path, head + &text).map_err(|e| IoError::new(&path, e))?;
+        // A run started again from its own folder's scenario (a resume with no checkpoint)
+        // keeps the file as its first start wrote it.
+        let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if !same(&file.path, &path) {
+            std::fs::write(&path, head + &text).map_err(|e| IoError::new(&path, e))?;
+        }
         Ok(Manifest {
             program: env!("CARGO_PKG_NAME").to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
@@ -121,8 +132,29 @@ impl Manifest {
             threads: rayon::current_num_threads(),
             outcome: String::new(),
             phases: Vec::new(),
+            resumed_utc: Vec::new(),
             started: Some(Instant::now()),
         })
+    }
+
+    /// The manifest of a run resumed in `folder` (its scenario as run already there), with
+    /// the phases it finished before its checkpoint and the time it first started; its wall
+    /// time counts from now.
+    pub fn resume(folder: &Path, phases: Vec<PhaseLog>, started_utc: String) -> Manifest {
+        Manifest {
+            program: env!("CARGO_PKG_NAME").to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            git_revision: git_revision(),
+            scenario: folder.join("scenario.toml").display().to_string(),
+            started_utc,
+            finished_utc: String::new(),
+            wall_seconds: 0.0,
+            threads: rayon::current_num_threads(),
+            outcome: String::new(),
+            phases,
+            resumed_utc: vec![utc_now()],
+            started: Some(Instant::now()),
+        }
     }
 
     pub fn phase(&mut self, p: PhaseLog) {
@@ -154,8 +186,24 @@ impl<'a, 'b> Logger<'a, 'b> {
         Ok(Logger { file, path, user })
     }
 
+    /// The logger of a resumed run: `run.log` is appended to.
+    pub fn append(folder: &Path, user: &'a mut super::Log<'b>) -> Result<Self, IoError> {
+        let path = folder.join("run.log");
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(&path)
+            .map_err(|e| IoError::new(&path, e))?;
+        Ok(Logger { file, path, user })
+    }
+
+    /// Tells the user how the phase in hand stands (not logged).
+    pub fn progress(&mut self, p: &super::Progress<'_>) {
+        self.user.progress(p);
+    }
+
     pub fn line(&mut self, text: &str) -> Result<(), IoError> {
-        (self.user)(text);
+        self.user.line(text);
         writeln!(self.file, "{} {text}", utc_now())
             .and_then(|_| self.file.flush())
             .map_err(|e| IoError::new(&self.path, e))

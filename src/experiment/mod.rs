@@ -14,17 +14,31 @@
 //! 6. `dissipate`: the base at rest again, for the post-shaking time.
 //!
 //! At every record the stability guard checks the state (`guard`): a run that goes wrong stops
-//! with a diagnosis and its histories written.
+//! with a diagnosis, its histories and a ParaView frame of the state written. The coupled
+//! phases (`coupled`) write checkpoints as the scenario says; [`resume`] continues a stopped
+//! run from the last one to the same bits as a run that was not stopped. [`check::check`]
+//! tells what a run will be without running it.
 //!
 //! The run folder holds the scenario as run (defaults filled in), a manifest (version, git
-//! revision, times, threads, steps per phase), the log, the phases' states and the time
-//! histories (`record`, `output`). The fluid's state is rebuilt by the saturation, not saved:
-//! resuming a coupled run mid-way is the checkpoint's job.
+//! revision, times, threads, steps per phase), the log, the phases' states, the time
+//! histories (`record`, `output`), the ParaView frames (`frames`, `vtk/`) and the checkpoint.
+//! The user sees the run through a [`Watch`]: its lines, and the progress of each coupled
+//! phase.
 
+pub mod check;
+mod coupled;
+pub mod frames;
 pub mod guard;
 pub mod manifest;
 pub mod output;
 pub mod record;
+mod resume;
+mod watch;
+
+pub use coupled::{CHECKPOINT, RunCheckpoint};
+pub use resume::resume;
+
+pub use watch::{Log, Progress, Watch};
 
 use crate::io::DepositFileError;
 use crate::io::deposit as deposit_file;
@@ -70,6 +84,11 @@ pub enum ExperimentError {
         time: f64,
         what: String,
     },
+    #[error("{0}")]
+    Checkpoint(#[from] crate::io::framed::FramedError),
+    /// A run folder that cannot be resumed.
+    #[error("cannot resume {folder}: {why}")]
+    NotResumable { folder: String, why: String },
     /// A depth below the deposit's base.
     #[error(
         "`output.depths_m` = {depth} m (prototype) lies below the deposit's base: its surface is \
@@ -77,9 +96,6 @@ pub enum ExperimentError {
     )]
     DepthBelowBase { depth: f64, height: f64 },
 }
-
-/// A line for the user: what the run does now.
-pub type Log<'a> = dyn FnMut(&str) + 'a;
 
 /// What a finished run reports.
 #[derive(Debug, Clone)]
@@ -99,7 +115,19 @@ pub fn run(
 ) -> Result<Summary, ExperimentError> {
     let mut man = Manifest::start(file, folder)?;
     let mut out = manifest::Logger::new(folder, log)?;
-    match phases(file, folder, &mut man, &mut out) {
+    let result = phases(file, folder, &mut man, &mut out);
+    conclude(folder, man, &mut out, result)
+}
+
+/// Closes a run (or a resumed leg of one) with its outcome: the manifest written, the last
+/// line logged, the summary or the error that stopped it.
+fn conclude(
+    folder: &Path,
+    mut man: Manifest,
+    out: &mut manifest::Logger<'_, '_>,
+    result: Result<Vec<(f64, f64, f64)>, ExperimentError>,
+) -> Result<Summary, ExperimentError> {
+    match result {
         Ok(peaks) => {
             man.finish(folder, "completed")?;
             out.line(&format!(
@@ -202,7 +230,7 @@ fn phases(
     ));
     // 3. Saturation.
     let t0 = Instant::now();
-    let (mut sim, z_s) = sat
+    let (sim, z_s) = sat
         .build(&deposit, GrainMotion::Free)
         .map_err(|e| coupling("saturate", e))?;
     let height = deposit.report.height;
@@ -214,7 +242,7 @@ fn phases(
             });
         }
     }
-    let mut rec = Recorder::new(&sim, height, &plan.depths, plan.slab, z_s);
+    let rec = Recorder::new(&sim, height, &plan.depths, plan.slab, z_s);
     let porosity = deposit
         .report
         .porosity_slab
@@ -252,92 +280,21 @@ fn phases(
         ))?;
     }
     man.phase(PhaseLog::coupled("saturate", &sim, 0, t0));
+    let mut frames = frames::Frames::new(folder, plan.vtk_every, z_s, sat.sph.rho0)?;
+    frames.write(&sim)?;
     // 4-6. Relax, shake, dissipate.
-    let phases = [
-        ("relax", plan.relax_end, "3-relaxed"),
-        ("shake", plan.shaking_end, "4-shaken"),
-        ("dissipate", plan.end, "5-dissipated"),
-    ];
-    let mut next_record = 0.0;
-    let guard = guard::Guard::for_run(&sim, sat.base.peaks().0);
-    for (phase, until, save_as) in phases {
-        let t0 = Instant::now();
-        let steps0 = sim.steps();
-        out.line(&format!(
-            "{phase}: to {:.4} s model ({:.3} s prototype), {} SPH steps",
-            until,
-            until * n,
-            ((until - sim.time()) / sim.dt()).ceil().max(0.0)
-        ))?;
-        let mut last_report = Instant::now();
-        while sim.time() < until - 0.5 * sim.dt() {
-            if let Err(e) = sim.step() {
-                // Keep what was computed.
-                let _ = output::write(folder, &rec, n);
-                return Err(coupling(phase, e));
-            }
-            if sim.time() >= next_record - 0.5 * sim.dt() {
-                rec.record(&sim, &sat.base);
-                next_record = sim.time() + plan.record_every;
-                if let Some(what) = guard.check(&mut sim) {
-                    output::write(folder, &rec, n)?;
-                    return Err(ExperimentError::Unstable {
-                        phase,
-                        time: sim.time(),
-                        what,
-                    });
-                }
-            }
-            if last_report.elapsed().as_secs_f64() > 20.0 {
-                last_report = Instant::now();
-                let rate = (sim.steps() - steps0) as f64 / t0.elapsed().as_secs_f64();
-                let left = ((until - sim.time()) / sim.dt()).max(0.0) / rate;
-                let ru = rec.records.last().map(|r| r.ru.clone()).unwrap_or_default();
-                out.line(&format!(
-                    "  {phase}: t {:.4} s model ({:.3} s prototype), {:.0} steps/s, {:.0} s left \
-                     in the phase; r_u {}",
-                    sim.time(),
-                    sim.time() * n,
-                    rate,
-                    left,
-                    ru.iter()
-                        .map(|v| format!("{v:.2}"))
-                        .collect::<Vec<_>>()
-                        .join(" ")
-                ))?;
-            }
-        }
-        output::write(folder, &rec, n)?;
-        if let Some(r) = rec.records.last() {
-            out.line(&format!(
-                "  {phase} end: free water's mean velocity along x {:.3e} m/s (downslope on a \
-                 slope), grains' largest speed {:.3e} m/s, surface grains {:.3e} m/s",
-                r.free_water_velocity, r.grain_speed_max, r.surface_velocity
-            ))?;
-        }
-        save(folder, save_as, &grains_of(&sim, &deposit))?;
-        man.phase(PhaseLog::coupled(phase, &sim, sim.steps() - steps0, t0));
-        out.line(&format!(
-            "{phase}: done in {:.1} s wall",
-            t0.elapsed().as_secs_f64()
-        ))?;
-    }
-    let peaks = (0..rec.slabs.len())
-        .map(|s| {
-            let last = rec.records.last().map_or(f64::NAN, |r| r.ru[s]);
-            (
-                rec.slabs[s].depth * n,
-                rec.peak_ru(s, plan.relax_end, plan.shaking_end),
-                last,
-            )
-        })
-        .collect::<Vec<_>>();
-    for (d, peak, last) in &peaks {
-        out.line(&format!(
-            "r_u at {d:.2} m prototype: peak {peak:.2} during the shaking, {last:.2} at the end"
-        ))?;
-    }
-    Ok(peaks)
+    let c = coupled::Coupled {
+        sim,
+        rec,
+        frames,
+        at: coupled::Place {
+            phase: 0,
+            started: false,
+            steps0: 0,
+            next_record: 0.0,
+        },
+    };
+    coupled::run(file, folder, man, out, &deposit, c)
 }
 
 /// Grain-steps per second of the dry settling and of the coupled phases (DEM sub-steps times

@@ -18,7 +18,7 @@ use crate::sph::excess_pressure;
 use crate::step::Simulation;
 
 /// A horizontal slab `[z_lo, z_hi)` (m, model) at `depth` (m, model) below the surface.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Slab {
     pub depth: f64,
     pub z_lo: f64,
@@ -40,7 +40,7 @@ impl Slab {
 
 /// One record: model time, the base as the DEM and the SPH see it, and per slab the mean
 /// excess pore pressure, `r_u` and the grains' mean horizontal velocity.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Record {
     pub time: f64,
     /// The signal's acceleration, velocity and displacement along x (closed form).
@@ -61,7 +61,7 @@ pub struct Record {
 }
 
 /// The slabs of a run and what they record.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Recorder {
     pub slabs: Vec<Slab>,
     /// The surface layer: grains with centroids above this height (m).

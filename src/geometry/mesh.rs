@@ -203,6 +203,53 @@ fn check_shape(vertices: &[DVec3], faces: &[[u32; 3]], size: f64) -> Result<(), 
     Ok(())
 }
 
+/// The regular icosahedron with its 12 vertices on the unit sphere and its 20 triangles
+/// counter-clockwise seen from outside, written out by hand (so that it checks the hull in
+/// the tests rather than coming from it): a sphere's surface for output, and the seed of
+/// subdivided spheres.
+pub fn icosahedron() -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let v = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .map(|(x, y, z)| DVec3::new(x, y, z).normalize())
+    .to_vec();
+    let f = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    (v, f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,46 +268,7 @@ mod tests {
     /// A subdivided icosahedron with its vertices on the unit sphere; each level splits every
     /// triangle into four. Built by hand, so it is a check of the hull, not a product of it.
     fn icosphere(levels: u32) -> (Vec<DVec3>, Vec<[u32; 3]>) {
-        let t = (1.0 + 5f64.sqrt()) / 2.0;
-        let mut v: Vec<DVec3> = [
-            (-1.0, t, 0.0),
-            (1.0, t, 0.0),
-            (-1.0, -t, 0.0),
-            (1.0, -t, 0.0),
-            (0.0, -1.0, t),
-            (0.0, 1.0, t),
-            (0.0, -1.0, -t),
-            (0.0, 1.0, -t),
-            (t, 0.0, -1.0),
-            (t, 0.0, 1.0),
-            (-t, 0.0, -1.0),
-            (-t, 0.0, 1.0),
-        ]
-        .iter()
-        .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
-        .collect();
-        let mut f: Vec<[u32; 3]> = vec![
-            [0, 11, 5],
-            [0, 5, 1],
-            [0, 1, 7],
-            [0, 7, 10],
-            [0, 10, 11],
-            [1, 5, 9],
-            [5, 11, 4],
-            [11, 10, 2],
-            [10, 7, 6],
-            [7, 1, 8],
-            [3, 9, 4],
-            [3, 4, 2],
-            [3, 2, 6],
-            [3, 6, 8],
-            [3, 8, 9],
-            [4, 9, 5],
-            [2, 4, 11],
-            [6, 2, 10],
-            [8, 6, 7],
-            [9, 8, 1],
-        ];
+        let (mut v, mut f) = icosahedron();
         for _ in 0..levels {
             let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
             let mut next = Vec::with_capacity(4 * f.len());
@@ -404,5 +412,32 @@ mod tests {
             .collect();
         let p = Polyhedron::from_mesh(moved, f).unwrap();
         assert!((p.volume() - 1.0).abs() < 1e-11);
+    }
+
+    #[test]
+    fn the_icosahedron_is_closed_and_its_faces_point_outward() {
+        let (v, f) = icosahedron();
+        // Divergence theorem: sum over faces of (centroid . area-normal) / 3 is the volume,
+        // positive only if every face is counter-clockwise from outside; the exact volume of
+        // the unit-circumradius icosahedron is (5/12)(3 + sqrt 5) a^3, a = 4 / sqrt(10 + 2 sqrt 5).
+        let vol: f64 = f
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| v[i as usize]);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum();
+        let a = 4.0 / (10.0 + 2.0 * 5f64.sqrt()).sqrt();
+        let want = 5.0 / 12.0 * (3.0 + 5f64.sqrt()) * a.powi(3);
+        assert!((vol - want).abs() < 1e-12, "{vol} against {want}");
+        // Every edge is shared by exactly two faces, in opposite directions.
+        let mut edges = std::collections::HashMap::new();
+        for t in &f {
+            for k in 0..3 {
+                *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+            }
+        }
+        assert_eq!(edges.len(), 60);
+        assert!(edges.keys().all(|&(a, b)| edges.get(&(b, a)) == Some(&1)));
     }
 }

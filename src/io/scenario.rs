@@ -262,6 +262,29 @@ mod tests {
                 &["output.record_every_s", "one SPH step"],
                 Some(4),
             ),
+            (
+                "[output]\nvtk_every_s = 1e-7\n",
+                &[
+                    "output.vtk_every_s",
+                    "0 (no ParaView output)",
+                    "one SPH step",
+                ],
+                Some(4),
+            ),
+            (
+                "[output]\ncheckpoint_every_s = -1.0\n",
+                &["output.checkpoint_every_s", "-1", "one SPH step"],
+                Some(4),
+            ),
+            (
+                "[output]\ncheckpoint_wall_s = nan\n",
+                &[
+                    "output.checkpoint_wall_s",
+                    "NaN",
+                    "positive number of seconds",
+                ],
+                Some(4),
+            ),
             // Breakpoints on half periods that still drift: no ramp up, no ramp down.
             (
                 "[shaking]\nramp_up_end_s = 0.0\n",

@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 
 /// Blocks and spheres in a box periodic in x and y over a base wall, falling and colliding
 /// with friction, damping and local damping.
-fn mixed_bed() -> DemSystem {
+pub(super) fn mixed_bed() -> DemSystem {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let side = 0.012;
     let domain = Domain::new(

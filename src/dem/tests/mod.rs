@@ -1,6 +1,7 @@
 //! Tests of the DEM engine against independent references (closed forms, finely integrated
 //! ODEs, conservation laws). Slow full-length versions are `#[ignore]`d with the reason.
 
+mod checkpoint;
 mod collisions;
 mod determinism;
 mod external;

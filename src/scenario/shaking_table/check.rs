@@ -63,6 +63,11 @@ pub struct Plan {
     /// Depths of the slabs below the deposit's surface (m, model) and their thickness (m).
     pub depths: Vec<f64>,
     pub slab: f64,
+    /// Model time between ParaView frames (s), if any.
+    pub vtk_every: Option<f64>,
+    /// Model time (s) and wall time (s) between checkpoints, if any.
+    pub checkpoint_every: Option<f64>,
+    pub checkpoint_wall: Option<f64>,
     /// The skeleton's constrained modulus for the drainage estimate (Pa).
     pub modulus: f64,
 }
@@ -226,6 +231,24 @@ impl Scenario {
                 0.5 * self.fluid.dp_mm
             ),
         )? * 1e-3;
+        let vtk_every = need(
+            "output.vtk_every_s",
+            out.vtk_every_s,
+            out.vtk_every_s == 0.0 || out.vtk_every_s >= dt_sph,
+            format!("0 (no ParaView output) or at least one SPH step, {dt_sph:e} s (model)"),
+        )?;
+        let checkpoint_every = need(
+            "output.checkpoint_every_s",
+            out.checkpoint_every_s,
+            out.checkpoint_every_s == 0.0 || out.checkpoint_every_s >= dt_sph,
+            format!("0 (none by model time) or at least one SPH step, {dt_sph:e} s (model)"),
+        )?;
+        let checkpoint_wall = need(
+            "output.checkpoint_wall_s",
+            out.checkpoint_wall_s,
+            out.checkpoint_wall_s >= 0.0 && out.checkpoint_wall_s.is_finite(),
+            "0 (none by wall time) or a positive number of seconds",
+        )?;
         let modulus = need(
             "estimate.constrained_modulus_mpa",
             self.estimate.constrained_modulus_mpa,
@@ -297,6 +320,9 @@ impl Scenario {
             shaking_end: relax + envelope.ramp_down_end,
             end: relax + envelope.ramp_down_end + post / n,
             record_every,
+            vtk_every: (vtk_every > 0.0).then_some(vtk_every),
+            checkpoint_every: (checkpoint_every > 0.0).then_some(checkpoint_every),
+            checkpoint_wall: (checkpoint_wall > 0.0).then_some(checkpoint_wall),
             depths: out.depths_m.iter().map(|d| d / n).collect(),
             slab,
             modulus,

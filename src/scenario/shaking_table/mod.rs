@@ -281,6 +281,16 @@ pub struct OutputKeys {
     pub depths_m: Vec<f64>,
     /// Thickness of each slab (mm, model).
     pub slab_mm: f64,
+    /// Write a ParaView frame (grains, fluid, contacts; `io::vtk`) every this much model time
+    /// (s), from the saturated state on, and at the end; 0 writes none. A frame of 2,200 blocks is
+    /// about 9 MB.
+    pub vtk_every_s: f64,
+    /// Write a checkpoint of the coupled phases (`quicksand resume RUN_DIR` continues from
+    /// it, bit for bit) every this much model time (s); 0 writes none by model time.
+    pub checkpoint_every_s: f64,
+    /// ... and every this many seconds of wall time; 0 writes none by wall time. A
+    /// checkpoint does not change the run: any cadence gives the same results.
+    pub checkpoint_wall_s: f64,
 }
 
 impl Default for OutputKeys {
@@ -289,6 +299,9 @@ impl Default for OutputKeys {
             record_every_s: 0.0006,
             depths_m: vec![0.6, 1.8, 3.0, 4.2, 4.8],
             slab_mm: 8.0,
+            vtk_every_s: 0.0,
+            checkpoint_every_s: 0.0,
+            checkpoint_wall_s: 600.0,
         }
     }
 }
