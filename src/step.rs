@@ -72,16 +72,27 @@ pub struct CoupledConfig {
     /// Safety on the drag relaxation times: the step must not exceed `relaxation_safety` times
     /// the shortest of them (NOTES: "step at most half of it").
     pub relaxation_safety: f64,
+    /// An SPH step that the drag relaxation times do not allow is split into up to this many
+    /// equal coupled steps, each of `N` DEM sub-steps of `dt_dem / k`, instead of being
+    /// refused (a layer that densifies mid-run, whose drag grows, then slows the run there
+    /// rather than stopping it); 1 refuses it.
+    #[serde(default = "one")]
+    pub max_split: u32,
+}
+
+fn one() -> u32 {
+    1
 }
 
 impl Default for CoupledConfig {
-    /// N = 1, free grains, the default exchange, relaxation safety 0.5.
+    /// N = 1, free grains, the default exchange, relaxation safety 0.5, no splitting.
     fn default() -> Self {
         CoupledConfig {
             substeps: 1,
             grains: GrainMotion::Free,
             exchange: ExchangeParams::default(),
             relaxation_safety: 0.5,
+            max_split: 1,
         }
     }
 }
@@ -106,7 +117,8 @@ pub enum CouplingError {
     #[error(
         "SPH step {dt:e} s exceeds {safety} x the {which} drag relaxation time {tau:e} s \
          (at grain id {grain}): the explicitly held drag would overshoot. Use dt_sph <= {max:e} \
-         s (fewer DEM sub-steps or a smaller DEM step), or a lower viscosity"
+         s (fewer DEM sub-steps or a smaller DEM step), a lower viscosity, or let the step be \
+         split (max_split; the scenario key steps.max_split)"
     )]
     Relaxation {
         which: &'static str,
@@ -166,6 +178,8 @@ pub struct Simulation {
     porosity_stale: bool,
     times: StageTimes,
     steps: u64,
+    /// SPH steps split for the drag relaxation time, and the most ways one was split.
+    split: (u64, u32),
 }
 
 impl Simulation {
@@ -187,6 +201,14 @@ impl Simulation {
                 key: "substeps",
                 value: 0.0,
                 allowed: "must be at least 1",
+            });
+        }
+        if config.max_split == 0 {
+            return Err(CouplingError::BadOption {
+                key: "max_split",
+                value: 0.0,
+                allowed: "must be at least 1 (1: a step the drag relaxation time does not allow \
+                          is refused)",
             });
         }
         if !(config.relaxation_safety > 0.0 && config.relaxation_safety <= 1.0) {
@@ -227,6 +249,7 @@ impl Simulation {
             porosity_stale: true,
             times: StageTimes::default(),
             steps: 0,
+            split: (0, 1),
         };
         sim.dem.check_time_step()?;
         sim.sph.limits(&sim.fluid).check(sim.dt())?;
@@ -300,6 +323,20 @@ impl Simulation {
         self.config.grains = motion;
     }
 
+    /// Lets a step the drag relaxation times do not allow be split into up to `k` steps
+    /// ([`CoupledConfig::max_split`]; 1 refuses it).
+    pub fn set_max_split(&mut self, k: u32) -> Result<(), CouplingError> {
+        if k == 0 {
+            return Err(CouplingError::BadOption {
+                key: "max_split",
+                value: 0.0,
+                allowed: "must be at least 1",
+            });
+        }
+        self.config.max_split = k;
+        Ok(())
+    }
+
     /// Gravity (m/s^2), the one vector the grains, the fluid and Eq. 25's buoyancy feel.
     pub fn gravity(&self) -> DVec3 {
         self.dem.config().gravity
@@ -367,13 +404,27 @@ impl Simulation {
         }
         // 1. Eqs. 20-21 at the grains, Eqs. 19, 22-25 per grain, Eq. 26 onto the fluid.
         let stats = self.timed(Stage::Exchange, Self::interaction)?;
-        self.timed(Stage::Exchange, |s| s.check_relaxation(&stats))?;
+        let dt = self.dt();
+        let k = self.split_for(&stats, dt)?;
+        if k == 1 {
+            // One clock: the grains' last sub-step lands on the time bits the SPH step will
+            // give the fluid (`t + dt`, the same expression), so both bases see one time.
+            let t_end = self.fluid.time + dt;
+            self.advance(free, dt, t_end)?;
+        } else {
+            self.advance_split(free, dt, k)?;
+        }
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Stages 2-4 of a step of `dt` ending at `t_end`, the interaction forces computed: the
+    /// fluid's limits checked before anything moves, the DEM sub-steps (or the held grains'
+    /// clock), Eq. 10 at the new positions, the SPH step.
+    fn advance(&mut self, free: bool, dt: f64, t_end: f64) -> Result<(), CouplingError> {
         // The fluid's limits before the grains move, so that a refusal leaves both as they
         // were (the SPH step checks them again with the porosity of the new positions).
-        self.sph.limits(&self.fluid).check(self.dt())?;
-        // One clock: the grains' last sub-step lands on the time bits the SPH step will give
-        // the fluid (`t + dt`, the same expression), so both bases see one time.
-        let t_end = self.fluid.time + self.dt();
+        self.sph.limits(&self.fluid).check(dt)?;
         if free {
             // 2. N DEM sub-steps with the interaction forces held.
             self.timed(Stage::Dem, |s| s.dem_substeps(t_end))?;
@@ -384,9 +435,50 @@ impl Simulation {
             self.dem.hold_to(t_end);
         }
         // 4. One SPH step with the reaction held.
-        self.timed(Stage::Sph, Self::sph_step)?;
-        self.steps += 1;
+        self.timed(Stage::Sph, |s| s.sph_step(dt))
+    }
+
+    /// The step of `dt` as `k` coupled steps of `dt / k`, each with its own interaction
+    /// forces and `N` DEM sub-steps of `dt_dem / k`; the last lands on `t + dt` for both
+    /// phases. The first reuses the interaction just computed (the same positions).
+    fn advance_split(&mut self, free: bool, dt: f64, k: u32) -> Result<(), CouplingError> {
+        let t0 = self.fluid.time;
+        let dt_dem = self.dem.config().dt;
+        let sub = dt / k as f64;
+        self.dem.set_time_step_unchecked(dt_dem / k as f64);
+        let mut result = Ok(());
+        for j in 0..k {
+            if j > 0 {
+                if !free {
+                    result = self.timed(Stage::Exchange, Self::porosity_pass);
+                }
+                if result.is_ok() {
+                    result = self
+                        .timed(Stage::Exchange, Self::interaction)
+                        .and_then(|st| self.split_for(&st, sub).map(|_| ()));
+                }
+            }
+            let t_end = if j + 1 == k {
+                t0 + dt
+            } else {
+                self.fluid.time + sub
+            };
+            result = result.and_then(|_| self.advance(free, sub, t_end));
+            if result.is_err() {
+                break;
+            }
+            self.fluid.time = t_end;
+        }
+        self.dem.set_time_step_unchecked(dt_dem);
+        result?;
+        self.split = (self.split.0 + 1, self.split.1.max(k));
         Ok(())
+    }
+
+    /// SPH steps split for the drag relaxation time so far, and the most ways one was split
+    /// (1: none was).
+    pub fn split_steps(&self) -> (u64, u32) {
+        self.split
     }
 
     /// Runs one stage, adding its wall-clock time to `stage`'s.
@@ -426,14 +518,15 @@ impl Simulation {
     }
 
     /// One SPH step of `N dt_dem`.
-    fn sph_step(&mut self) -> Result<(), CouplingError> {
-        let dt = self.dt();
+    fn sph_step(&mut self, dt: f64) -> Result<(), CouplingError> {
         self.sph.step(&mut self.fluid, &mut self.walls, dt)?;
         Ok(())
     }
 
-    fn check_relaxation(&self, stats: &ExchangeStats) -> Result<(), CouplingError> {
-        let dt = self.dt();
+    /// Into how many equal steps a step of `dt` must be split for the drag relaxation times of
+    /// `stats` (1: none), or the refusal naming the binding one when that is more than
+    /// `max_split`.
+    fn split_for(&self, stats: &ExchangeStats, dt: f64) -> Result<u32, CouplingError> {
         let safety = self.config.relaxation_safety;
         let free = self.config.grains == GrainMotion::Free;
         let grain = if free {
@@ -441,19 +534,24 @@ impl Simulation {
         } else {
             (f64::INFINITY, 0)
         };
+        let mut k = 1u32;
         for (which, (tau, a)) in [("fluid", stats.fluid_relaxation), ("grain", grain)] {
             if dt > safety * tau {
-                return Err(CouplingError::Relaxation {
-                    which,
-                    dt,
-                    tau,
-                    safety,
-                    max: safety * tau,
-                    grain: self.dem.state().id[a],
-                });
+                let need = (dt / (safety * tau)).ceil();
+                if need > self.config.max_split as f64 {
+                    return Err(CouplingError::Relaxation {
+                        which,
+                        dt,
+                        tau,
+                        safety,
+                        max: safety * tau,
+                        grain: self.dem.state().id[a],
+                    });
+                }
+                k = k.max(need as u32);
             }
         }
-        Ok(())
+        Ok(k)
     }
 }
 
@@ -470,6 +568,13 @@ pub struct SimCheckpoint {
     floored: usize,
     porosity_stale: bool,
     last: Option<ExchangeStats>,
+    split: (u64, u32),
+    /// What a run may change after it is built: the grains' motion, gravity; and what it
+    /// must not have changed, checked on restore: the DEM step and local damping.
+    grains: GrainMotion,
+    gravity: DVec3,
+    dt_dem: f64,
+    local_damping: f64,
 }
 
 impl SimCheckpoint {
@@ -481,6 +586,11 @@ impl SimCheckpoint {
     /// SPH steps taken.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// Number of grains.
+    pub fn grains(&self) -> usize {
+        self.dem.len()
     }
 }
 
@@ -494,6 +604,11 @@ impl Simulation {
             floored: self.floored,
             porosity_stale: self.porosity_stale,
             last: self.last,
+            split: self.split,
+            grains: self.config.grains,
+            gravity: self.gravity(),
+            dt_dem: self.dem.config().dt,
+            local_damping: self.dem.config().local_damping,
         }
     }
 
@@ -516,16 +631,35 @@ impl Simulation {
             ))
             .into());
         }
-        let domain = self.dem.config().domain;
+        let cfg = self.dem.config();
+        if c.dt_dem.to_bits() != cfg.dt.to_bits() || c.local_damping != cfg.local_damping {
+            return Err(DemError::State(format!(
+                "checkpoint: taken at a DEM step of {:e} s and local damping {}, this \
+                 simulation has {:e} s and {}",
+                c.dt_dem, c.local_damping, cfg.dt, cfg.local_damping
+            ))
+            .into());
+        }
+        // Everything that can refuse runs on copies first; a refusal changes nothing.
+        let domain = cfg.domain;
+        let mut dem = self.dem.clone();
+        dem.restore(c.dem)?;
+        if c.gravity != self.gravity() {
+            // Checked before it changes anything (`set_gravity`).
+            self.set_gravity(c.gravity)?;
+            dem.set_gravity(c.gravity)?;
+        }
         // A new solver rebuilds, from the state's anchors, the lists it was using.
         let solver = Solver::new(&domain, *self.sph.params(), &c.fluid, &mut self.walls)?;
-        self.dem.restore(c.dem)?;
+        self.dem = dem;
         self.sph = solver;
         self.fluid = c.fluid;
+        self.config.grains = c.grains;
         self.steps = c.steps;
         self.floored = c.floored;
         self.porosity_stale = c.porosity_stale;
         self.last = c.last;
+        self.split = c.split;
         Ok(())
     }
 }

@@ -74,6 +74,71 @@ fn a_step_beyond_the_drag_relaxation_time_is_refused_by_name() {
 }
 
 #[test]
+fn a_step_beyond_the_drag_relaxation_time_is_split_into_the_steps_it_needs() {
+    // The step refused above (2e-5 s, above half the smallest grain's relaxation time
+    // 2.2e-5 s), split instead: two coupled steps of 1e-5 s, each with its own interaction
+    // forces and 40 DEM sub-steps of 2.5e-7 s. That is exactly the run whose SPH step is
+    // 1e-5 s with 40 DEM sub-steps of 2.5e-7 s, which needs no split: the two must agree
+    // step for step.
+    let split_case = Sedimentation {
+        substeps: 40,
+        ..Sedimentation::paper()
+    };
+    let fine_case = Sedimentation {
+        dt_dem: 2.5e-7,
+        ..split_case.clone()
+    };
+    let mut split = split_case.build(GrainMotion::Free).unwrap();
+    split.set_max_split(16).unwrap();
+    let mut fine = fine_case.build(GrainMotion::Free).unwrap();
+    let state = |sim: &quicksand::step::Simulation| {
+        let g = sim.dem().state();
+        let f = sim.fluid();
+        (
+            g.position.clone(),
+            g.velocity.clone(),
+            f.velocity.clone(),
+            f.density.clone(),
+        )
+    };
+    for step in 0..60 {
+        split.step().unwrap();
+        fine.step().unwrap();
+        fine.step().unwrap();
+        let (a, b) = (state(&split), state(&fine));
+        let close = |x: &[glam::DVec3], y: &[glam::DVec3], scale: f64| {
+            x.iter()
+                .zip(y)
+                .all(|(p, q)| (*p - *q).length() <= 1e-12 * scale)
+        };
+        assert!(close(&a.0, &b.0, 0.05), "step {step}: grain positions");
+        assert!(close(&a.1, &b.1, 1e-3), "step {step}: grain velocities");
+        assert!(close(&a.2, &b.2, 1e-3), "step {step}: fluid velocities");
+        assert!(
+            a.3.iter()
+                .zip(&b.3)
+                .all(|(p, q)| (p - q).abs() <= 1e-12 * p),
+            "step {step}: fluid densities"
+        );
+        assert!(
+            (split.time() - fine.time()).abs() <= 1e-15,
+            "step {step}: clocks"
+        );
+    }
+    assert_eq!(split.split_steps(), (60, 2), "every step split in two");
+    assert_eq!(fine.split_steps(), (0, 1));
+    // One clock: grains and fluid end each split step on the same time bits.
+    assert_eq!(split.dem().time().to_bits(), split.time().to_bits());
+    // Split past what is allowed: refused by name, as without splitting.
+    let mut tight = split_case.build(GrainMotion::Free).unwrap();
+    tight.set_max_split(1).unwrap();
+    assert!(matches!(
+        tight.step().unwrap_err(),
+        CouplingError::Relaxation { .. }
+    ));
+}
+
+#[test]
 fn a_step_beyond_the_fluid_cfl_limit_is_refused_at_build() {
     // 400 sub-steps: 2e-4 s against the CFL limit 0.25 h / c_s = 2.5e-5 s.
     let case = Sedimentation {

@@ -357,6 +357,24 @@ fn check_warns_of_each_doubtful_choice_and_names_the_limit_a_run_would_break() {
         "drains",
     );
     only(&told("near", "", near, 100.0), "critical-step estimate");
+    // A pore fluid ten times as viscous: the fluid's drag relaxation time is below twice
+    // the SPH step, so the run will split steps (16 ways allowed by default) ...
+    only(
+        &told("viscous", "viscosity_pa_s = 6.0", fine, 100.0),
+        "splits such steps 2 ways",
+    );
+    // ... and with splitting off, the check names the limit the run would stop on.
+    let stop = told(
+        "viscous-unsplit",
+        "viscosity_pa_s = 6.0",
+        "dt_dem_s = 3e-7\nmax_split = 1",
+        100.0,
+    );
+    assert!(
+        stop.problems.len() == 1 && stop.problems[0].contains("drag relaxation time"),
+        "{:?}",
+        stop.problems
+    );
     // h 2.4 mm is 1.2 mean diameters, and its CFL limit 0.25 h sqrt(n_min) / c_s (about
     // 7.8e-7 s) is below an SPH step of 3 x 3e-7 s: the check names it, and the run stops on
     // it at its first coupled step.

@@ -4,13 +4,13 @@
 //! `QUICKSAND_FUZZ_SECONDS=600 cargo test --release --test scenario_fuzz -- --ignored`.
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use quicksand::io::scenario;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// Mutated files that were accepted (the rest were refused).
-static ACCEPTED: AtomicU32 = AtomicU32::new(0);
+static ACCEPTED: AtomicU64 = AtomicU64::new(0);
 
 const HOSTILE: &[&str] = &[
     "-1",
@@ -124,22 +124,31 @@ fn case(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-fn fuzz(cases: u32, budget: Duration) -> u32 {
+/// Runs batches of `cases` mutated files, each batch from its own seed, until `budget` has
+/// passed (at least one batch); the number of files tried.
+fn fuzz(cases: u32, budget: Duration) -> u64 {
     let text = base();
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
     let t0 = Instant::now();
-    let mut ran = 0;
+    let mut ran = 0u64;
+    let mut batch = 0u64;
     while ran == 0 || t0.elapsed() < budget {
+        // A runner counts its cases once: a fresh one, on a fresh seed, per batch.
+        let mut seed = [0u8; 32];
+        seed[..8].copy_from_slice(&batch.to_le_bytes());
+        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed);
+        let config = Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let mut runner = TestRunner::new_with_rng(config, rng);
         runner
             .run(&proptest::collection::vec(mutation(), 1..6), |muts| {
                 case(&apply(&text, &muts))
             })
             .unwrap();
-        ran += cases;
+        ran += cases as u64;
+        batch += 1;
     }
     ran
 }

@@ -69,11 +69,13 @@ impl DemSystem {
         let c = &self.state.contacts;
         let mut slots = c.slots.clone();
         c.rows.clone().give_back(&mut slots);
+        // While rows are in use the last results are theirs.
+        let out = (0..slots.len()).map(|p| c.output(p)).collect();
         DemCheckpoint {
             grains: self.state.grains.clone(),
             walls: self.state.walls.clone(),
             slots,
-            out: c.out.clone(),
+            out,
             csr_start: c.csr_start.clone(),
             csr: c.csr.clone(),
             wall_contacts: self.state.wall_contacts.clone(),
@@ -107,7 +109,21 @@ impl DemSystem {
         }
         let stride = nw.max(1);
         let pairs = c.slots.len();
-        let consistent = c.out.len() == pairs
+        let csr_ok = c.csr_start.windows(2).all(|w| w[0] <= w[1])
+            && c.csr_start.first() == Some(&0)
+            && c.slots.iter().enumerate().all(|(p, s)| {
+                let within = |k: u32, at: u32| {
+                    let k = k as usize;
+                    k + 1 < c.csr_start.len() && (c.csr_start[k]..c.csr_start[k + 1]).contains(&at)
+                };
+                c.csr.get(s.at_a as usize) == Some(&(p as u32, false))
+                    && c.csr.get(s.at_b as usize) == Some(&(p as u32, true))
+                    && within(s.a, s.at_a)
+                    && within(s.b, s.at_b)
+            });
+        let consistent = csr_ok
+            && c.grains.check_lengths().is_ok()
+            && c.out.len() == pairs
             && c.csr_start.len() == n + 1
             && c.csr_start
                 .last()

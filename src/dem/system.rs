@@ -146,6 +146,13 @@ impl DemSystem {
         Ok(())
     }
 
+    /// Sets the time step (s) without the critical-step check: for a coupled step split into
+    /// shorter ones and back (`step::Simulation`), where the shorter step is safer and the
+    /// longer one was checked before.
+    pub(crate) fn set_time_step_unchecked(&mut self, dt: f64) {
+        self.config.dt = dt;
+    }
+
     /// Checks the current step against the current contacts' critical step.
     pub fn check_time_step(&mut self) -> Result<(), DemError> {
         self.set_time_step(self.config.dt)

@@ -26,11 +26,12 @@ use std::time::Instant;
 /// Coupled steps taken to measure the limits and the rate of a loaded deposit.
 const PROBE_STEPS: u64 = 6;
 
-/// Resident bytes per grain of a saturated deposit (its share of the fluid, about 0.16 fluid
-/// particles a grain at the paper's spacing, included), measured by this command on the quick
-/// scenario (2,200 grains, 350 fluid particles): the memory estimate of scenarios that generate
-/// their deposit.
-pub const BYTES_PER_GRAIN: f64 = 1.76e4;
+/// Resident bytes per grain of a saturated deposit stepped (its share of the fluid, about 0.16
+/// fluid particles a grain at the paper's spacing, and of the program, included): this
+/// command's peak on the quick scenario, 65 MiB for 2,200 grains and 350 fluid particles
+/// (the run itself peaked at 142 MB with its histories and ParaView frames): the memory
+/// estimate of scenarios that generate their deposit.
+pub const BYTES_PER_GRAIN: f64 = 3.1e4;
 
 /// The kernel-averaged porosity at which the limits of a deposit not yet made are estimated:
 /// the lowest a settled deposit's fluid particles see is about 0.42 (the quick scenario's).
@@ -53,6 +54,9 @@ pub struct Limit {
     pub what: String,
     pub step: f64,
     pub limit: f64,
+    /// Into how many steps the run may split a step above the limit (`steps.max_split` for
+    /// the drag relaxation times, 1 for the others: refused).
+    pub splits: u32,
 }
 
 impl Limit {
@@ -83,8 +87,9 @@ pub struct Check {
     pub counted: bool,
     pub steps: PhaseSteps,
     pub limits: Vec<Limit>,
-    /// Resident memory (bytes): measured growth while the saturated state was built, or the
-    /// estimate from [`BYTES_PER_GRAIN`].
+    /// Resident memory (bytes): the check's own peak with the saturated state stepped (the
+    /// program and the state a run's coupled phases hold), or the estimate from
+    /// [`BYTES_PER_GRAIN`].
     pub memory: f64,
     pub memory_measured: bool,
     pub prediction: Prediction,
@@ -136,9 +141,24 @@ pub fn check(file: &ScenarioFile) -> Result<Check, ExperimentError> {
             (sizes, estimated_limits(file), sat.resettle_steps, n, height)
         }
     };
+    for l in limits
+        .iter()
+        .filter(|l| l.ratio() > 1.0 && l.ratio() <= l.splits as f64)
+    {
+        warnings.push(format!(
+            "{}: the step {:.3e} s is {:.2} times the limit {:.3e} s; the run splits such steps \
+             {} ways (steps.max_split allows {}), which costs that many coupled steps each",
+            l.what,
+            l.step,
+            l.ratio(),
+            l.limit,
+            l.ratio().ceil(),
+            l.splits
+        ));
+    }
     let broken: Vec<String> = limits
         .iter()
-        .filter(|l| l.ratio() > 1.0)
+        .filter(|l| l.ratio() > l.splits as f64)
         .map(|l| {
             format!(
                 "{}: the step {:.3e} s is {:.2} times the limit {:.3e} s; the run would stop",
@@ -157,8 +177,14 @@ pub fn check(file: &ScenarioFile) -> Result<Check, ExperimentError> {
     doubts(file, porosity, height, &mut warnings);
     let mut prediction = predict(file, resettle_left);
     prediction.fluid = sizes.fluid;
+    // The phases chained as the run's loop steps them.
     let dt_sph = sat.dt_dem * sat.substeps as f64;
-    let sph_steps = |from: f64, to: f64| ((to - from) / dt_sph - 1e-9).ceil().max(0.0) as u64;
+    let mut t = 0.0;
+    let mut sph_steps = |_: f64, to: f64| {
+        let k = super::coupled::steps_to(t, to, dt_sph);
+        t += k as f64 * dt_sph;
+        k
+    };
     Ok(Check {
         grains: sizes.grains,
         fluid: sizes.fluid,
@@ -229,9 +255,7 @@ fn probe(
         resettle_steps: 0,
         ..*sat
     };
-    let rss0 = resident_bytes();
     let (mut sim, _) = as_loaded.build(d, GrainMotion::Free)?;
-    let rss1 = resident_bytes();
     let mut t0 = Instant::now();
     let mut refused = None;
     for k in 0..PROBE_STEPS {
@@ -246,9 +270,11 @@ fn probe(
     let wall = t0.elapsed().as_secs_f64();
     let grains = sim.dem().state().len();
     let fluid = sim.fluid().len();
-    let (memory, memory_measured) = match (rss0, rss1) {
-        (Some(a), Some(b)) if b > a => ((b - a) as f64, true),
-        _ => (BYTES_PER_GRAIN * grains as f64, false),
+    // The check's own peak: the program and the saturated state after its steps, which a
+    // run's coupled phases hold too.
+    let (memory, memory_measured) = match peak_resident_bytes() {
+        Some(b) => (b as f64, true),
+        None => (BYTES_PER_GRAIN * grains as f64, false),
     };
     let c = sim.dem().critical_step();
     limits.push(Limit {
@@ -259,6 +285,7 @@ fn probe(
         ),
         step: dt,
         limit: c.critical,
+        splits: 1,
     });
     if dt > CRITICAL_SHARE * c.critical && dt <= c.critical {
         warnings.push(format!(
@@ -274,7 +301,7 @@ fn probe(
     let l = sim.solver().limits(sim.fluid());
     fluid_limits(limits, dt_sph, l.cfl, l.viscous, l.body_force, "present");
     if let Some(x) = sim.last_exchange() {
-        let safety = sim.config().relaxation_safety;
+        let safety = (sim.config().relaxation_safety, sat.max_split);
         let (tg, tf) = (x.grain_relaxation.0, x.fluid_relaxation.0);
         relaxation_limits(limits, dt_sph, safety, tg, tf, "the deposit's grains");
     }
@@ -311,11 +338,13 @@ fn estimated_limits(file: &ScenarioFile) -> Vec<Limit> {
         ),
         step: dt,
         limit: (m_min / (6.0 * sat.law.kn)).sqrt(),
+        splits: 1,
     });
     limits.push(Limit {
         what: "settling step against the same".into(),
         step: spec.dt,
         limit: (m_min / (6.0 * spec.law.kn)).sqrt(),
+        splits: 1,
     });
     let n = ESTIMATE_POROSITY;
     let viscous = if sph.mu > 0.0 {
@@ -337,7 +366,7 @@ fn estimated_limits(file: &ScenarioFile) -> Vec<Limit> {
     relaxation_limits(
         &mut limits,
         dt_sph,
-        CoupledConfig::default().relaxation_safety,
+        (CoupledConfig::default().relaxation_safety, sat.max_split),
         m_min / k,
         n * sph.rho0 * v_min / ((1.0 - n) * k),
         "the smallest grain at porosity 0.4",
@@ -364,14 +393,17 @@ fn fluid_limits(limits: &mut Vec<Limit>, dt: f64, cfl: f64, visc: f64, body: f64
             what,
             step: dt,
             limit,
+            splits: 1,
         });
     }
 }
 
+/// The drag relaxation limits, `safety` times the grain's and the fluid's relaxation times
+/// (s), a step above them split into up to `splits`.
 fn relaxation_limits(
     limits: &mut Vec<Limit>,
     dt: f64,
-    safety: f64,
+    (safety, splits): (f64, u32),
     grain: f64,
     fluid: f64,
     of: &str,
@@ -381,6 +413,7 @@ fn relaxation_limits(
             what: format!("SPH step against {safety} x {what} drag relaxation time ({of})"),
             step: dt,
             limit: safety * tau,
+            splits,
         });
     }
 }
@@ -432,11 +465,12 @@ fn doubts(file: &ScenarioFile, n: f64, height: f64, warnings: &mut Vec<String>) 
     }
 }
 
-/// This process's resident memory (bytes), from `/proc/self/statm` where there is one.
-fn resident_bytes() -> Option<u64> {
-    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
-    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
-    Some(pages * 4096)
+/// This process's peak resident memory (bytes), from `/proc/self/status` where there is one.
+fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 impl Check {
@@ -476,7 +510,13 @@ impl Check {
         );
         t += "\ntime steps (step / limit):\n";
         for l in &self.limits {
-            let mark = if l.ratio() > 1.0 { "  BROKEN" } else { "" };
+            let mark = if l.ratio() > l.splits as f64 {
+                "  BROKEN".to_string()
+            } else if l.ratio() > 1.0 {
+                format!("  split {} ways", l.ratio().ceil())
+            } else {
+                String::new()
+            };
             t += &format!(
                 "  {:5.3}  {:.3e} s / {:.3e} s  {}{mark}\n",
                 l.ratio(),
@@ -493,9 +533,9 @@ impl Check {
             "\nmemory: {:.0} MiB ({})\n",
             self.memory / 1048576.0,
             if self.memory_measured {
-                "measured while the saturated state was built"
+                "the check's peak, with the saturated state stepped"
             } else {
-                "estimated from the quick scenario's bytes per grain"
+                "estimated from the quick scenario's check, per grain"
             }
         );
         if self.frames > 0 {

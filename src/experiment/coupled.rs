@@ -62,6 +62,9 @@ pub(super) struct Coupled {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunCheckpoint {
     format: String,
+    /// The program's version that wrote it: postcard's encoding does not describe itself,
+    /// so another version's layout is refused rather than decoded into shifted fields.
+    version: String,
     /// The text of the run folder's `scenario.toml` when the run began.
     pub(super) scenario: String,
     pub(super) started_utc: String,
@@ -92,6 +95,12 @@ impl RunCheckpoint {
     pub(super) fn check(&self, scenario: &str, path: &Path) -> Result<(), ExperimentError> {
         let why = if self.format != FORMAT {
             format!("its format is {}, this program reads {FORMAT}", self.format)
+        } else if self.version != env!("CARGO_PKG_VERSION") {
+            format!(
+                "it was written by quicksand {}, this is {}",
+                self.version,
+                env!("CARGO_PKG_VERSION")
+            )
         } else if self.scenario != scenario {
             "the run folder's scenario.toml is not the one the checkpoint was taken with".into()
         } else {
@@ -102,6 +111,39 @@ impl RunCheckpoint {
             why,
         })
     }
+}
+
+impl RunCheckpoint {
+    /// Refuses a checkpoint whose histories or frames do not fit the plan's slabs and the
+    /// grains (a damaged or foreign file that passed its checksum).
+    pub(super) fn fits(
+        &self,
+        plan: &crate::scenario::shaking_table::Plan,
+        folder: &Path,
+    ) -> Result<(), ExperimentError> {
+        let slabs = plan.depths.len();
+        let ok = self.rec.slabs.len() == slabs
+            && self.rec.records.iter().all(|r| {
+                r.ru.len() == slabs && r.excess.len() == slabs && r.velocity.len() == slabs
+            })
+            && self.frames.fits(self.sim.grains())
+            && self.at.phase <= PHASES.len();
+        if ok {
+            return Ok(());
+        }
+        Err(ExperimentError::NotResumable {
+            folder: folder.display().to_string(),
+            why: "its checkpoint's histories or frames do not fit the scenario's slabs or its \
+                  grains (a damaged or foreign file)"
+                .into(),
+        })
+    }
+}
+
+/// SPH steps of `dt` (s) the phase loop takes from model time `from` to `until` (s): it steps
+/// while `t < until - dt / 2`.
+pub(super) fn steps_to(from: f64, until: f64, dt: f64) -> u64 {
+    ((until - from) / dt - 0.5).ceil().max(0.0) as u64
 }
 
 /// When the next checkpoint is due.
@@ -141,6 +183,7 @@ fn write_checkpoint(
     output::write(folder, &c.rec, n)?;
     let ck = RunCheckpoint {
         format: FORMAT.to_string(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
         scenario: scenario.to_string(),
         started_utc: man.started_utc.clone(),
         at: c.at,
@@ -189,13 +232,14 @@ pub(super) fn run(
                 "{phase}: to {:.4} s model ({:.3} s prototype), {} SPH steps",
                 until,
                 until * n,
-                ((until - c.sim.time()) / c.sim.dt()).ceil().max(0.0)
+                steps_to(c.sim.time(), until, c.sim.dt())
             ))?;
             if phase == "shake" {
                 c.frames.set_reference(&c.sim);
             }
         }
         let steps0 = c.at.steps0;
+        let split0 = c.sim.split_steps().0;
         let mut last_report = Instant::now();
         let mut last_progress = Instant::now();
         let leg0 = c.sim.steps();
@@ -204,8 +248,7 @@ pub(super) fn run(
             start: c.sim.time(),
             until,
             steps0,
-            total: (c.sim.steps() - steps0)
-                + ((until - c.sim.time()) / c.sim.dt()).ceil().max(0.0) as u64,
+            total: (c.sim.steps() - steps0) + steps_to(c.sim.time(), until, c.sim.dt()),
             scale: n,
         };
         while c.sim.time() < until - 0.5 * c.sim.dt() {
@@ -266,6 +309,14 @@ pub(super) fn run(
                 "  {phase} end: free water's mean velocity along x {:.3e} m/s (downslope on a \
                  slope), grains' largest speed {:.3e} m/s, surface grains {:.3e} m/s",
                 r.free_water_velocity, r.grain_speed_max, r.surface_velocity
+            ))?;
+        }
+        let (split, ways) = c.sim.split_steps();
+        if split > split0 {
+            out.line(&format!(
+                "  {phase}: {} SPH steps split for the drag relaxation time (the most ways so \
+                 far: {ways})",
+                split - split0
             ))?;
         }
         save(folder, save_as, &grains_of(&c.sim, deposit))?;

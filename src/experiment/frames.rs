@@ -18,6 +18,13 @@ pub struct FramesState {
     reference: Option<Vec<DVec3>>,
 }
 
+impl FramesState {
+    /// Whether it fits a run of `grains` grains.
+    pub fn fits(&self, grains: usize) -> bool {
+        self.reference.as_ref().is_none_or(|r| r.len() == grains)
+    }
+}
+
 /// The frames of one run (module doc); does nothing when the scenario asks for none.
 pub struct Frames {
     series: Option<Series>,

@@ -114,6 +114,10 @@ pub fn run(
     log: &mut Log<'_>,
 ) -> Result<Summary, ExperimentError> {
     let mut man = Manifest::start(file, folder)?;
+    // A new run in an old folder: the old run's checkpoints must not be resumed into it.
+    for suffix in ["", ".prev", ".tmp", ".prev.tmp", ".refused"] {
+        let _ = std::fs::remove_file(folder.join(format!("{CHECKPOINT}{suffix}")));
+    }
     let mut out = manifest::Logger::new(folder, log)?;
     let result = phases(file, folder, &mut man, &mut out);
     conclude(folder, man, &mut out, result)

@@ -53,8 +53,13 @@ pub fn resume(folder: &Path, log: &mut Log<'_>) -> Result<Summary, ExperimentErr
     let mut man = Manifest::resume(folder, ck.phases_done.clone(), ck.started_utc.clone());
     let mut out = manifest::Logger::append(folder, log)?;
     if let Some(why) = refused {
+        // Aside, so that the next checkpoint does not make it the previous one.
+        let aside = ck_path.with_extension("bin.refused");
+        let _ = std::fs::rename(&ck_path, &aside);
         out.line(&format!(
-            "the last checkpoint was refused ({why}); using the one before it"
+            "the last checkpoint was refused ({why}); using the one before it (the refused one \
+             is kept as {})",
+            aside.display()
         ))?;
     }
     out.line(&format!(
@@ -77,6 +82,7 @@ fn continue_from(
 ) -> Result<Vec<(f64, f64, f64)>, ExperimentError> {
     let plan = &file.plan;
     let sat = plan.saturation;
+    ck.fits(plan, folder)?;
     let deposit = deposit_file::load(&folder.join("phases/2-resettled.json"))?;
     let (mut sim, _) = sat
         .build(&deposit, GrainMotion::Free)

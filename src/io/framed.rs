@@ -7,10 +7,11 @@
 //! A file shorter than its stated length is refused as truncated, one whose payload does not
 //! match its CRC as damaged, one of another magic or version by name; none is ever decoded.
 //!
-//! Writing goes to `NAME.tmp`, is flushed and synced, the previous file is kept as
-//! `NAME.prev`, and the new one is renamed into place (then the folder synced), so that a
-//! process killed at any instant leaves the last complete checkpoint readable, and a damaged
-//! one leaves the one before it ([`read_latest`]).
+//! Writing goes to `NAME.tmp`, is flushed and synced, the present file is kept as
+//! `NAME.prev` (a second name renamed over the old `.prev`), and the new one is renamed into
+//! place (then the folder synced): every step replaces its target atomically, so a process
+//! killed at any instant leaves a complete checkpoint at `NAME`, and a damaged one leaves the
+//! one before it ([`read_latest`]).
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -82,8 +83,17 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<(), FramedError> {
         .map_err(|e| access(&tmp, e))?;
     drop(f);
     if path.exists() {
+        // The present file becomes the previous one through a second name and a rename, so
+        // that `path` never goes missing: each rename replaces its target atomically.
         let prev = previous(path);
-        std::fs::rename(path, &prev).map_err(|e| access(&prev, e))?;
+        let mut link = prev.file_name().unwrap_or_default().to_os_string();
+        link.push(".tmp");
+        let link = prev.with_file_name(link);
+        let _ = std::fs::remove_file(&link);
+        if std::fs::hard_link(path, &link).is_err() {
+            std::fs::copy(path, &link).map_err(|e| access(&link, e))?;
+        }
+        std::fs::rename(&link, &prev).map_err(|e| access(&prev, e))?;
     }
     std::fs::rename(&tmp, path).map_err(|e| access(path, e))?;
     // The renames reach the disk with the folder's entry.

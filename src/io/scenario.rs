@@ -262,6 +262,22 @@ mod tests {
                 &["output.record_every_s", "one SPH step"],
                 Some(4),
             ),
+            // Physically impossible values the fuzz run found accepted (a fluid of 1e-320
+            // kg/m^3, grains of 1e308 mm), which made the printed drainage time NaN.
+            (
+                "[fluid]\ndensity_kg_m3 = 1e-320\n",
+                &["fluid.density_kg_m3", "a liquid"],
+                Some(4),
+            ),
+            (
+                "[deposit]\nd_max_mm = 1e308\n",
+                &[
+                    "deposit.d_max_mm",
+                    "half the periodic side",
+                    "its own image",
+                ],
+                Some(4),
+            ),
             (
                 "[output]\nvtk_every_s = 1e-7\n",
                 &[

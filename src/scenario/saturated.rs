@@ -37,6 +37,10 @@ pub struct Saturation {
     /// DEM steps of the buoyant re-settling, and its local damping.
     pub resettle_steps: u64,
     pub resettle_damping: f64,
+    /// Splits allowed of an SPH step for the drag relaxation time
+    /// ([`CoupledConfig::max_split`]; 1 by default: refused).
+    #[serde(default = "one_split")]
+    pub max_split: u32,
     /// Split the hydrostatic pressure below the free surface of the fluid's mass off the
     /// fluid's pair sums ([`BackgroundPressure::Hydrostatic`]; on by default). Without it the
     /// pore fluid of a deposit at 30 g is unstable (`sph::background` module doc); off is kept
@@ -55,6 +59,10 @@ pub struct Saturation {
     /// Lowest porosity Eq. 10 may return ([`ExchangeParams::porosity_floor`]).
     #[serde(default = "porosity_floor")]
     pub porosity_floor: f64,
+}
+
+fn one_split() -> u32 {
+    1
 }
 
 fn porosity_floor() -> f64 {
@@ -81,6 +89,7 @@ impl Saturation {
             substeps: 2,
             resettle_steps: 20_000,
             resettle_damping: 0.3,
+            max_split: 1,
             hydrostatic_background: true,
             buoyancy: Buoyancy::Porosity,
             base: BaseMotion::none(),
@@ -247,6 +256,7 @@ impl Saturation {
             substeps: self.substeps,
             grains: motion,
             exchange,
+            max_split: self.max_split,
             ..CoupledConfig::default()
         };
         let sim = Simulation::new(params, fluid, walls, dem, coupled, mirrors)?;

@@ -252,8 +252,9 @@ impl Scenario {
         let modulus = need(
             "estimate.constrained_modulus_mpa",
             self.estimate.constrained_modulus_mpa,
-            self.estimate.constrained_modulus_mpa > 0.0,
-            "above 0 MPa",
+            self.estimate.constrained_modulus_mpa > 0.0
+                && self.estimate.constrained_modulus_mpa <= 1e6,
+            "above 0 and at most 1e6 MPa (steel is 2e5)",
         )? * 1e6;
         let envelope = Envelope {
             ramp_up_end: marks[0] / n,
@@ -305,6 +306,7 @@ impl Scenario {
             substeps,
             resettle_steps: self.deposit.resettle_steps,
             resettle_damping: deposit.local_damping,
+            max_split: self.max_split()?,
             hydrostatic_background: true,
             buoyancy: Buoyancy::Porosity,
             base,
@@ -386,16 +388,48 @@ impl Scenario {
     fn fluid_and_steps(&self) -> Result<(SphParams, u32, f64), ScenarioError> {
         let fl = &self.fluid;
         let pos = |key: &str, v: f64, unit: &str| need(key, v, v > 0.0, format!("above 0 {unit}"));
-        let dp = pos("fluid.dp_mm", fl.dp_mm, "mm")? * 1e-3;
+        let dp = need(
+            "fluid.dp_mm",
+            fl.dp_mm,
+            fl.dp_mm > 0.0 && fl.dp_mm <= 1e3,
+            "above 0 and at most 1000 mm",
+        )? * 1e-3;
         let h = need(
             "fluid.h_mm",
             fl.h_mm,
             fl.h_mm >= fl.dp_mm && fl.h_mm <= 3.0 * fl.dp_mm,
             format!("from dp to 3 dp ({} to {} mm)", fl.dp_mm, 3.0 * fl.dp_mm),
         )? * 1e-3;
-        let mu = pos("fluid.viscosity_pa_s", fl.viscosity_pa_s, "Pa s")?;
-        let rho0 = pos("fluid.density_kg_m3", fl.density_kg_m3, "kg/m^3")?;
-        let c_s = pos("fluid.sound_speed_m_s", fl.sound_speed_m_s, "m/s")?;
+        // Physical ranges: outside them a run is meaningless (and its estimates overflow).
+        let within = |key: &str, v: f64, lo: f64, hi: f64, why: &str| {
+            need(
+                key,
+                v,
+                v > lo && v <= hi,
+                format!("above {lo} and at most {hi} ({why})"),
+            )
+        };
+        let mu = within(
+            "fluid.viscosity_pa_s",
+            fl.viscosity_pa_s,
+            0.0,
+            1e4,
+            "Pa s; water 1e-3, a centrifuge's scaled pore fluid about 1",
+        )?;
+        let rho0 = within(
+            "fluid.density_kg_m3",
+            fl.density_kg_m3,
+            500.0,
+            2e4,
+            "kg/m^3, a liquid; water 1000",
+        )?;
+        let c_s = within(
+            "fluid.sound_speed_m_s",
+            fl.sound_speed_m_s,
+            0.0,
+            1e5,
+            "m/s; water's physical 1,480, the paper's weakly compressible 500",
+        )?;
         let st = &self.steps;
         if st.substeps == 0 {
             return Err(bad(
@@ -456,6 +490,19 @@ impl Scenario {
         })
     }
 
+    /// `steps.max_split`, from 1 to 1000.
+    fn max_split(&self) -> Result<u32, ScenarioError> {
+        let k = self.steps.max_split;
+        if !(1..=1000).contains(&k) {
+            return Err(bad(
+                "steps.max_split",
+                k,
+                "from 1 (a step the drag relaxation time does not allow stops the run) to 1000",
+            ));
+        }
+        Ok(k)
+    }
+
     /// The deposit's spec, with its sides checked against `2 x 2h` (NOTES "Small domains") and
     /// the DEM steps against the critical step of the smallest grain with six contacts
     /// (`sqrt(m / 6 k_n)`, NOTES).
@@ -484,6 +531,16 @@ impl Scenario {
                 ),
             )?;
         }
+        let half_side = 0.5 * d.side_x_mm.min(d.side_y_mm);
+        need(
+            "deposit.d_max_mm",
+            d.d_max_mm,
+            d.d_max_mm <= half_side,
+            format!(
+                "at most half the periodic side, {half_side} mm: a larger grain touches its own \
+                 image"
+            ),
+        )?;
         let gradation = match Gradation::uniform(d.d_min_mm * 1e-3, d.d_max_mm * 1e-3) {
             Ok(g) => g,
             Err(e) => return Err(bad("deposit.d_min_mm", d.d_min_mm, e)),
@@ -497,8 +554,12 @@ impl Scenario {
         let density = need(
             "deposit.density_kg_m3",
             d.density_kg_m3,
-            d.density_kg_m3 > sph.rho0,
-            format!("above the fluid's {} kg/m^3 (grains must sink)", sph.rho0),
+            d.density_kg_m3 > sph.rho0 && d.density_kg_m3 <= 3e4,
+            format!(
+                "above the fluid's {} kg/m^3 (grains must sink) and at most 30,000 (osmium is \
+                 22,600)",
+                sph.rho0
+            ),
         )?;
         need("deposit.g_level", d.g_level, d.g_level >= 1.0, "at least 1")?;
         need(

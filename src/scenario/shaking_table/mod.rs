@@ -207,6 +207,10 @@ pub struct StepKeys {
     pub substeps: u32,
     /// Coupled relaxation of the saturated deposit before shaking (ms, model).
     pub relax_ms: f64,
+    /// An SPH step that the drag relaxation times do not allow (a layer that densifies, a
+    /// viscous fluid) is split into up to this many shorter coupled steps instead of stopping
+    /// the run; 1 stops it. The run reports how many steps it split.
+    pub max_split: u32,
 }
 
 impl Default for StepKeys {
@@ -215,6 +219,7 @@ impl Default for StepKeys {
             dt_dem_s: 6e-7,
             substeps: 2,
             relax_ms: 2.0,
+            max_split: 16,
         }
     }
 }
