@@ -12,6 +12,7 @@
 //! are model values (grain size is not scaled).
 
 mod check;
+mod deposit_keys;
 
 use crate::dem::NormalModel;
 pub use check::{Drainage, Plan, ScenarioError};
