@@ -309,6 +309,16 @@ fn the_stability_guard_names_a_runaway_grain_and_a_compressed_fluid_particle() {
         None,
         "restored, the deposit passes again"
     );
+    // Two grains through each other: one put onto its neighbour, the forces evaluated.
+    let c = sim.dem().contacts().next().expect("a contact");
+    let (a, b) = (c.a, c.b);
+    let saved = sim.dem().state().position[a];
+    let xb = sim.dem().state().position[b];
+    sim.dem_mut().state_mut().position[a] = xb + glam::DVec3::new(2e-4, 0.0, 0.0);
+    sim.dem_mut().steps(1);
+    let e = guard.check(&mut sim).expect("an overlap");
+    assert!(e.contains("went through each other"), "{e}");
+    sim.dem_mut().state_mut().position[a] = saved;
     // A step made unstable: a grain in contact a million times lighter has a critical step
     // a thousand times shorter than the run's.
     let m = sim.dem().state().mass[5];

@@ -11,7 +11,10 @@
 //!   reference: at c_s = 500 m/s 1 % is 2.6 MPa of Tait pressure, two hundred times the
 //!   effective stress at the base of the paper's column;
 //! - every pressure, position and velocity finite;
-//! - no fluid particle faster than `c_s / 10` (Eq. 13).
+//! - no fluid particle faster than `c_s / 10` (Eq. 13);
+//! - no contact's normal spring compressed by more than `overlap_limit` (5 %) of the smaller
+//!   grain's equivalent diameter: Table 1's stiffness holds a grain's buoyant weight at about
+//!   1e-6 of it, so such an overlap means the grains went through each other.
 
 use crate::step::Simulation;
 
@@ -22,6 +25,9 @@ pub struct Guard {
     pub speed_limit: f64,
     /// Largest relative deviation of a fluid particle's intrinsic density from `rho_0`.
     pub density_tolerance: f64,
+    /// Largest compression of a contact's normal spring over the smaller grain's
+    /// equivalent diameter.
+    pub overlap_limit: f64,
 }
 
 impl Guard {
@@ -32,6 +38,7 @@ impl Guard {
         Guard {
             speed_limit: 2.0 * ((2.0 * g * height).sqrt() + v_base),
             density_tolerance: 0.02,
+            overlap_limit: 0.05,
         }
     }
 
@@ -40,6 +47,25 @@ impl Guard {
         if let Err(e) = sim.check_time_step() {
             return Some(format!(
                 "DEM step no longer stable for the present contacts: {e}"
+            ));
+        }
+        // Overlaps first: grains through each other are the cause of the speeds that follow.
+        let vol = sim.grain_volumes();
+        let d = |a: usize| (6.0 * vol[a] / std::f64::consts::PI).cbrt();
+        if let Some(c) = sim
+            .dem()
+            .contacts()
+            .find(|c| c.depth > self.overlap_limit * d(c.a).min(d(c.b)))
+        {
+            let st = sim.dem().state();
+            return Some(format!(
+                "grains id {} and {} overlap by {:.3e} m, above the bound {} x the smaller \
+                 grain's equivalent diameter ({:.3e} m): they went through each other",
+                st.id[c.a],
+                st.id[c.b],
+                c.depth,
+                self.overlap_limit,
+                d(c.a).min(d(c.b))
             ));
         }
         let st = sim.dem().state();

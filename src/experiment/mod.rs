@@ -204,7 +204,18 @@ fn phases(
                 "deposit: generating and settling {} grains (up to {} DEM steps)",
                 plan.deposit.grains, plan.deposit.max_steps
             ))?;
-            plan.deposit.prepare_with(|_| {})?
+            // A line every 20 s of wall time while it settles.
+            let mut last = Instant::now();
+            plan.deposit.prepare_with(|p| {
+                if last.elapsed().as_secs_f64() > 20.0 {
+                    last = Instant::now();
+                    let _ = out.line(&format!(
+                        "  deposit: step {} of at most {}, kinetic / released potential energy \
+                         {:.2e} (rest below {:.0e}), base load {:.4} of the weight",
+                        p.steps, p.max_steps, p.ke_ratio, plan.deposit.ke_ratio, p.base_load_ratio
+                    ));
+                }
+            })?
         }
     };
     save(folder, "1-deposit", &deposit)?;
