@@ -234,8 +234,14 @@ fn phases(
         sat.resettle_steps.saturating_sub(done),
         done
     ))?;
+    let mut last = Instant::now();
     let deposit = sat
-        .resettle(&deposit)
+        .resettle_with(&deposit, |taken, left| {
+            if last.elapsed().as_secs_f64() > 20.0 {
+                last = Instant::now();
+                let _ = out.line(&format!("  resettle: {taken} of {left} DEM steps"));
+            }
+        })
         .map_err(|e| coupling("resettle", e))?;
     save(folder, "2-resettled", &deposit)?;
     man.phase(PhaseLog::resettle(

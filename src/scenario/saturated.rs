@@ -125,13 +125,30 @@ impl Saturation {
     /// released under its fluid the grains creep (20,000 steps were too few for
     /// the committed fixture, 60,000 enough).
     pub fn resettle(&self, deposit: &Deposit) -> Result<Deposit, CouplingError> {
+        self.resettle_with(deposit, |_, _| {})
+    }
+
+    /// [`Saturation::resettle`], telling `progress` the steps taken and to take every 1,000
+    /// steps (the same steps: the result is the same bits).
+    pub fn resettle_with(
+        &self,
+        deposit: &Deposit,
+        mut progress: impl FnMut(u64, u64),
+    ) -> Result<Deposit, CouplingError> {
         let gravity = self.buoyant_gravity(deposit);
         let done = self.steps_done(deposit);
         if done >= self.resettle_steps {
             return Ok(deposit.clone());
         }
         let mut dem = self.grains(deposit, deposit.domain, gravity, self.resettle_damping, &[])?;
-        dem.steps(self.resettle_steps - done);
+        let left = self.resettle_steps - done;
+        let mut taken = 0;
+        while taken < left {
+            let n = (left - taken).min(1000);
+            dem.steps(n);
+            taken += n;
+            progress(taken, left);
+        }
         Ok(Deposit {
             state: at_rest(&dem),
             contacts: dem.saved_contacts(),
