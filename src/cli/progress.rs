@@ -118,11 +118,17 @@ impl quicksand::experiment::Watch for Run {
                     .map(|v| format!("{v:.2}"))
                     .collect::<Vec<_>>()
                     .join(" ");
-            bar.set_message(format!(
-                "t {:.4} s model ({:.3} s prototype), r_u {ru}",
-                p.time,
-                p.time * p.scale
-            ));
+            let msg = if p.until.is_nan() {
+                // The deposit's settling phases: DEM steps, no run clock to show.
+                "DEM steps".to_string()
+            } else {
+                format!(
+                    "t {:.4} s model ({:.3} s prototype), r_u {ru}",
+                    p.time,
+                    p.time * p.scale
+                )
+            };
+            bar.set_message(msg);
         }
     }
 }

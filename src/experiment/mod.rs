@@ -206,7 +206,21 @@ fn phases(
             ))?;
             // A line every 20 s of wall time while it settles.
             let mut last = Instant::now();
+            let mut shown = Instant::now();
             plan.deposit.prepare_with(|p| {
+                if shown.elapsed().as_secs_f64() > 0.5 {
+                    shown = Instant::now();
+                    out.progress(&Progress {
+                        phase: "deposit",
+                        start: 0.0,
+                        until: f64::NAN,
+                        time: p.time,
+                        steps: p.steps,
+                        total: p.max_steps,
+                        scale: n,
+                        ru: &[],
+                    });
+                }
                 if last.elapsed().as_secs_f64() > 20.0 {
                     last = Instant::now();
                     let _ = out.line(&format!(
@@ -237,6 +251,16 @@ fn phases(
     let mut last = Instant::now();
     let deposit = sat
         .resettle_with(&deposit, |taken, left| {
+            out.progress(&Progress {
+                phase: "resettle",
+                start: 0.0,
+                until: f64::NAN,
+                time: f64::NAN,
+                steps: taken,
+                total: left,
+                scale: n,
+                ru: &[],
+            });
             if last.elapsed().as_secs_f64() > 20.0 {
                 last = Instant::now();
                 let _ = out.line(&format!("  resettle: {taken} of {left} DEM steps"));

@@ -17,7 +17,9 @@ impl<F: FnMut(&str)> Watch for F {
     }
 }
 
-/// Where a coupled phase stands, told about twice a second of wall time.
+/// Where a phase stands, told about twice a second of wall time: a coupled phase, or the
+/// settling and re-settling of the deposit (DEM steps; `until` NaN, and `time` NaN for the
+/// re-settling, whose clock is not the run's).
 #[derive(Debug, Clone, Copy)]
 pub struct Progress<'a> {
     pub phase: &'static str,
