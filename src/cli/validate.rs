@@ -21,6 +21,7 @@ pub fn run(
         "porous-block" => porous_block(&out)?,
         "static-deposit" => static_deposit(&out, from)?,
         "resting-deposit" => resting_deposit(&out, from)?,
+        "consolidation" => consolidation(&out, from)?,
         _ => {
             let known: Vec<String> = CASES.iter().map(|(n, d)| format!("  {n}: {d}")).collect();
             return Err(format!(
@@ -207,6 +208,69 @@ fn static_deposit(
     let s = case::summary_of_speeds(&runs);
     s.write(out)?;
     Ok(s)
+}
+
+fn consolidation(out: &Path, from: Option<PathBuf>) -> Result<Summary, Box<dyn std::error::Error>> {
+    use validate::consolidation::{self as case, ConsolidationPlan, drainage};
+    let path = from.unwrap_or_else(|| case::FIXTURE.into());
+    let d = io::deposit::load(&path)?;
+    println!(
+        "consolidation: {} ({} grains, {:.1} x {:.1} mm, height {:.1} mm) at 30 g; first the \
+         held skeleton draining at c_s 500 and 1,000 m/s, then the load plate (tens of minutes)",
+        path.display(),
+        d.state.len(),
+        d.domain.lengths().x * 1e3,
+        d.domain.lengths().y * 1e3,
+        d.report.height * 1e3,
+    );
+    let mut all = Summary {
+        case: "consolidation".into(),
+        ..Summary::default()
+    };
+    let plan = drainage::DrainPlan::full();
+    for c_s in [500.0, 1000.0] {
+        let mut saturation = case::saturation(c_s);
+        saturation.sph.mu = drainage::VISCOSITY;
+        println!(
+            "held skeleton, c_s = {c_s} m/s, mu = {} Pa s, u0 = {} Pa",
+            saturation.sph.mu, plan.u0
+        );
+        let r = drainage::run(&d, &saturation, &plan)?;
+        let dir = out.join(format!("drainage_cs{c_s:.0}"));
+        drainage::write(&r, &dir)?;
+        let s = drainage::summary(&r);
+        print!("{}", s.text());
+        s.write(&dir)?;
+        all.absorb(&format!("held, c_s {c_s:.0}: "), s);
+    }
+    let plan = ConsolidationPlan::full();
+    let saturation = case::saturation(500.0);
+    println!(
+        "load plate, c_s = 500 m/s, mu = {} Pa s: seated under {:.0} kPa, loaded from {:.0} to \
+         {:.0} kPa over {} ms",
+        saturation.sph.mu,
+        plan.seat_stress * 1e-3,
+        plan.preload * 1e-3,
+        plan.surcharge * 1e-3,
+        plan.ramp * 1e3
+    );
+    let start = std::time::Instant::now();
+    let mut last = 0.0;
+    let r = case::run(&d, &saturation, &plan, &mut |t, u| {
+        let now = start.elapsed().as_secs_f64();
+        if now - last >= 20.0 {
+            last = now;
+            println!("[{now:7.0} s] t = {:.2} ms: base excess {u:.0} Pa", t * 1e3);
+        }
+    })?;
+    let dir = out.join("plate_cs500");
+    case::report::write(&r, &plan, &dir)?;
+    let s = case::report::summary(&r, &plan);
+    print!("{}", s.text());
+    s.write(&dir)?;
+    all.absorb("plate: ", s);
+    all.write(out)?;
+    Ok(all)
 }
 
 #[cfg(test)]

@@ -33,6 +33,21 @@ impl Shape {
         }
     }
 
+    /// How far the grain reaches from its centroid along the world direction `dir` (unit) when
+    /// turned by `orientation` (m): its support function, the highest vertex for `dir = z`.
+    pub fn reach(&self, orientation: glam::DQuat, dir: DVec3) -> f64 {
+        match self {
+            Shape::Block(p) => {
+                let body = orientation.inverse() * dir;
+                p.vertices()
+                    .iter()
+                    .map(|v| v.dot(body))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            }
+            Shape::Sphere(r) => *r,
+        }
+    }
+
     /// Volume (m^3).
     pub fn volume(&self) -> f64 {
         match self {
@@ -136,5 +151,35 @@ impl ShapeLibrary {
             .iter()
             .map(Shape::bounding_radius)
             .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shape;
+    use crate::geometry::Polyhedron;
+    use glam::{DQuat, DVec3};
+
+    /// A 2 x 4 x 6 mm box reaches half its side along each axis, and turned a quarter about x
+    /// its y side becomes its height; a sphere reaches its radius every way.
+    #[test]
+    fn a_grain_reaches_half_its_side_along_each_turned_axis() {
+        let corners: Vec<DVec3> = (0..8)
+            .map(|k| {
+                let s = |bit: i32| if k & bit == 0 { -1.0 } else { 1.0 };
+                DVec3::new(s(1) * 1e-3, s(2) * 2e-3, s(4) * 3e-3)
+            })
+            .collect();
+        let b = Shape::Block(Polyhedron::convex_hull(&corners).unwrap());
+        let id = DQuat::IDENTITY;
+        for (dir, half) in [(DVec3::X, 1e-3), (DVec3::Y, 2e-3), (DVec3::Z, 3e-3)] {
+            assert!((b.reach(id, dir) - half).abs() < 1e-15);
+            assert!((b.reach(id, -dir) - half).abs() < 1e-15);
+        }
+        let turned = DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2);
+        assert!((b.reach(turned, DVec3::Z) - 2e-3).abs() < 1e-15);
+        let diagonal = DVec3::new(1.0, 1.0, 1.0).normalize();
+        assert!((b.reach(id, diagonal) - 6e-3 / 3f64.sqrt()).abs() < 1e-15);
+        assert_eq!(Shape::Sphere(1e-3).reach(turned, diagonal), 1e-3);
     }
 }

@@ -43,6 +43,17 @@ pub const CASES: &[(&str, &str)] = &[
          committed 2,000-block fixture)",
     ),
     (
+        "consolidation",
+        "Terzaghi's one-dimensional consolidation at 30 g on the committed dense 2,200-block \
+         deposit: the held skeleton given 5 kPa of excess pore pressure drains through its top \
+         at c_s 500 and 1,000 m/s (the conductivity of its slowest mode = Ergun's within 10 %, \
+         the mode's shape within 5 %, base t50 and t10 within 5 % of the series for a layer \
+         drained at that mode's top); then a load plate on the free grains: u0 within 5 % of \
+         (q - preload) / (1 + n M / K_f), base t50 and t10 within 5 %, profiles within 0.1 q, \
+         settlement t90 within 15 % of the series with the measured k and M_oed (not met yet: \
+         validate::consolidation says why) (--from DEPOSIT.json)",
+    ),
+    (
         "static-deposit",
         "a settled deposit of at least 2,000 blocks under its fluid at 30 g for 0.05 s, at c_s \
          500 and 1,000 m/s: excess pore pressure (against the free surface of the fluid's mass) \
@@ -83,6 +94,20 @@ impl Summary {
     /// Whether every check passed.
     pub fn passed(&self) -> bool {
         self.checks.iter().all(Check::passed)
+    }
+
+    /// Takes `other`'s checks and figures in, each name prefixed by `tag`.
+    pub fn absorb(&mut self, tag: &str, other: Summary) {
+        self.checks.extend(other.checks.into_iter().map(|c| Check {
+            name: format!("{tag}{}", c.name),
+            ..c
+        }));
+        self.figures.extend(
+            other
+                .figures
+                .into_iter()
+                .map(|(n, v)| (format!("{tag}{n}"), v)),
+        );
     }
 
     /// Human-readable text, one line per check and figure.

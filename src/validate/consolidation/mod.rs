@@ -4,46 +4,69 @@
 //! ([`crate::dem::Servo`]; the fluid does not see the plate, so the top drains freely into the
 //! water above).
 //!
-//! Procedure: saturate ([`Saturation::build_with_walls`]), relax the fluid with the grains
-//! held (damped, as `static_deposit` does), release the grains under a small preload of the
-//! plate, then ramp the plate's stress to `q` over a few wave transit times (a step load would
-//! ring: Terzaghi assumes quasi-static loading) and hold it until the base's excess pore
-//! pressure has fallen below 1 % of its peak. Time zero of the comparison is the ramp's
-//! midpoint.
+//! Two cases. [`drainage`]: the grains held, a uniform excess pore pressure raised at once;
+//! that checks the pore fluid's drainage apart from the skeleton, and passes. This module: the
+//! load plate on the free grains, the issue of record's oedometer; it runs and reports, but
+//! the skeleton is not Terzaghi's (Status, below).
+//!
+//! Procedure: seat the plate on the dry skeleton under the buoyant gravity, from 1 um above
+//! the highest vertex, under `seat_stress` and then back under the preload (so the loading is
+//! a reload: the skeleton's past maximum is above `q`); measure `M_oed` on a copy by a dry
+//! reload to `q`; saturate ([`Saturation::build_with_walls`]), relax the fluid with the grains
+//! held (damped, as `static_deposit` does), release the grains under the preload, then ramp
+//! the plate's stress to `q` over a few wave transit times (a step load would ring: Terzaghi
+//! assumes quasi-static loading) and hold it until the base's excess pore pressure has fallen
+//! below 1 % of its peak. Time zero of the comparison is the ramp's midpoint.
 //!
 //! Everything the closed form needs is measured on the run, not set:
-//! - the layer's height `H`: the plate's height at loading;
+//! - the layer's height `H`: the plate's height at release;
 //! - its porosity `n`: the grains' volume over `A H`;
 //! - hydraulic conductivity `k = kappa rho_f |g| / mu` with the Ergun linear term
 //!   `kappa = n^3 d^2 / (150 (1 - n)^2)`, the diameter `d` the volume-weighted harmonic-square
 //!   mean `d^2 = sum V_a / sum (V_a / d_a^2)`: that is the mean the model's own drag sums to,
 //!   since each grain's linear drag per unit volume goes as `V_a / d_a^2` (Eqs. 19, 22, 25);
-//! - the constrained modulus `M_oed = q H / s`, `s` the plate's settlement when drained;
+//!   [`drainage`] shows that the model drains at this `k` (within 2.4 %);
+//! - the constrained modulus `M_oed = (q - preload) H / s`, `s` the dry reload's settlement
+//!   at the end of its hold (and, reported beside it, one ramp after its ramp, and from the
+//!   saturated run's own settlement);
 //! - `K_f = rho_0 c_s^2`.
 //!
-//! Then `u0 = q / (1 + n M_oed / K_f)`, `c_v = k / (rho_f |g| (1 / M_oed + n / K_f))`, and
-//! the series of [`terzaghi`]. Excess pore pressure is the SPH pressure less the hydrostatic
-//! pressure below the free surface of the fluid's mass (`crate::sph::excess_pressure`), row
-//! by row (rows of particles `dp` thick, by their height at loading).
+//! Then `u0 = (q - preload) / (1 + n M_oed / K_f)`, `c_v = k / (rho_f |g| (1 / M_oed + n /
+//! K_f))`, and the series of [`terzaghi`]. Excess pore pressure is the SPH pressure less the
+//! hydrostatic pressure below the free surface of the fluid's mass
+//! (`crate::sph::excess_pressure`), row by row (rows of particles `dp` thick).
 //!
-//! # Status: not a validation yet
+//! # Status: not a validation yet, and why
 //!
-//! The runner works; the committed deposit does not yet consolidate as Terzaghi's layer does,
-//! so no command runs it and nothing checks it against the series (the series itself is
-//! tested in [`terzaghi`]). What was measured on the 1,200-block deposit, `mu` = 1.8 Pa s,
-//! `c_s` = 500 m/s, `q` = 10 kPa over a 0.3 ms ramp, plate seated dry under 2 kPa for 30 ms:
-//! - unseated, the plate travelled most of a grain diameter at its speed limit under 0-600 Pa
-//!   before it carried any load (the packing's rough top); that is why it is seated first;
-//! - seated, the plate held 9.2-9.95 kPa after the ramp, `H` = 18.3 mm, porosity 0.486,
-//!   `k` = 2.0e-3 m/s, and the settlement's t50 and t90 came out 1.11 and 0.89 times
-//!   Terzaghi's with `M_oed` = 6.7 MPa from the settlement at 7 ms, which was still creeping;
-//! - but the base's excess pore pressure peaked at 5.3 kPa, about half of `u0 = q / (1 + n
-//!   M / K_f)` = 9.9 kPa, and had halved again 0.4 ms later: the undrained response, the
-//!   contraction-to-pore-pressure mechanism of liquefaction, is about half what it should be.
-//!   Its cause (drainage through the kernel's 10 mm support in an 18 mm column, the
-//!   porosity's smoothing by Eq. 10, or the coupling itself) is the next thing to find, on a
-//!   taller column.
+//! Measured on the committed dense deposit ([`FIXTURE`]), `c_s` = 500 m/s, `q` = 10 kPa from a
+//! 2 kPa preload over 0.3 ms, seated under 15 kPa:
+//! - the seated skeleton is at rest (largest grain speed 2e-3 m/s), and released under its
+//!   fluid it stays so (base excess -50 Pa through the 1 ms preload);
+//! - the dry reload's plate settlement gives `M_oed` = 31.6 MPa after a 4 ms hold (48 MPa one
+//!   ramp after the ramp; a fifth of it came in the hold's second half), but its interior
+//!   gauge gives 114 MPa: most of the plate's settlement is the compliance of its own few
+//!   contacts and of the rough top layer, an oedometer's bedding error, which the pore
+//!   pressure of the layer below does not feel. The closed form takes the gauge's modulus;
+//! - with it, `u0` = 6.7 kPa. At 6 Pa s (`H^2 / c_v` = 18 ms) the base held 6.1-6.6 kPa
+//!   from 0.15 to 1 ms, 0.87-1.00 of it (mean 0.94); at 0.6 Pa s (1.8 ms) it peaked at
+//!   6.0 kPa, having drained during the 0.3 ms ramp;
+//! - the late decay rate at 0.6 Pa s asks `c_v` = 1.1-1.2 m^2/s, against 0.94 from the gauge's
+//!   modulus: the factor `(H / H')^2` = 1.21 of the drained boundary's depth that
+//!   [`drainage`] measures;
+//! - the plate's settlement goes on after the pressure has gone (U = 0.85 at 2 ms), so the
+//!   settlement's times do not follow the series; they include the bedding.
+//!
+//! What is missing: a run at a viscosity where the drainage is far slower than the ramp
+//! (6 Pa s) carried to the base's t10 (about 20 ms model time, an hour and a half here), the
+//! times taken against the drained boundary at `H'`, and the settlement from the interior
+//! gauge rather than the plate. The plate case's checks fail until then. On the loose quick
+//! fixture (porosity 0.45) the seating itself failed: under 15 kPa its grains moved at
+//! 0.1-0.3 m/s after 30 ms and the plate kept sinking, and a plate that met it at speed in the
+//! fluid liquefied it.
 
+pub mod drainage;
+pub mod report;
+mod seating;
 pub mod terzaghi;
 
 use crate::dem::{Servo, Wall, WallMotion};
@@ -51,6 +74,7 @@ use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
 use crate::step::{CouplingError, GrainMotion};
 use glam::DVec3;
+use seating::{dry_reload, seat};
 
 /// The time factors of the profiles compared with the series.
 pub const PROFILE_TIMES: [f64; 5] = [0.05, 0.1, 0.2, 0.5, 1.0];
@@ -72,38 +96,75 @@ pub struct ConsolidationPlan {
     pub every: u64,
     /// The plate's largest speed (m/s).
     pub max_speed: f64,
-    /// How long the plate is seated under the preload on the dry skeleton (s).
+    /// How long the plate is seated on the dry skeleton (s), under `seat_stress` (Pa, the
+    /// skeleton's largest past stress: at least `surcharge`, so that the loading is a reload),
+    /// then as long again under the preload.
     pub seat_time: f64,
+    pub seat_stress: f64,
+    /// How long the dry reload that measures `M_oed` holds `q` after its ramp (s).
+    pub dry_time: f64,
 }
 
-/// `deposit` with a load plate seated on it: DEM only, under `g (1 - rho_f / rho_s)`, the
-/// plate `servo` started a bounding radius above the grains and run for `time` (s), then the
-/// grains brought to rest with their contact history kept. Returns the deposit and the
-/// plate's height (m).
-fn seat(
-    deposit: &Deposit,
-    saturation: &Saturation,
-    servo: Servo,
-    time: f64,
-) -> Result<(Deposit, f64), CouplingError> {
-    let plate = Wall::new(
-        -DVec3::Z,
-        DVec3::new(0.0, 0.0, deposit.report.height + 1e-5),
-        WallMotion::Servo(servo),
-    )?;
-    let gravity = saturation.buoyant_gravity(deposit);
-    let mut dem = saturation.grains(deposit, deposit.domain, gravity, 0.0, &[plate])?;
-    dem.steps((time / saturation.dt_dem).round() as u64);
-    let state = crate::scenario::saturated::at_rest(&dem);
-    let z = dem.walls()[1].point.z;
-    Ok((
-        Deposit {
-            state,
-            contacts: dem.saved_contacts(),
-            ..deposit.clone()
-        },
-        z,
-    ))
+/// The deposit the validation consolidates by default: 2,200 blocks in a 20 x 20 mm periodic
+/// column, settled at 30 g with friction 0.1 (`quicksand deposit --grains 2200 --side-x 20
+/// --side-y 20 --friction 0.1`: slab porosity 0.399, coordination 5.5, 42.1 mm high) and
+/// re-settled under buoyancy with Table 1's friction (`quicksand resettle ... --steps
+/// 60000`). A dense skeleton: the loose quick fixture (porosity 0.45) collapsed under the
+/// seating plate, its grains at 0.1-0.3 m/s after 30 ms under 15 kPa.
+pub const FIXTURE: &str = "fixtures/deposit_dense_2200.json";
+
+/// The fluid of the case at speed of sound `c_s` (m/s): the paper's, 30 g, with the SPH step
+/// inside the porous CFL limit `0.25 h sqrt(n) / c_s` and the lists' skin zero (the 20 mm
+/// periodic side leaves none above `2 x 2h`).
+pub fn saturation(c_s: f64) -> Saturation {
+    let mut s = Saturation::paper();
+    s.sph.c_s = c_s;
+    s.sph.skin = 0.0;
+    s.max_split = 16;
+    if c_s > 500.0 {
+        s.dt_dem = 3e-7;
+        s.substeps = 2;
+    }
+    s
+}
+
+/// The grains' total volume (m^3) and the drag's mean diameter (m), the volume-weighted
+/// harmonic-square mean `d^2 = sum V_a / sum (V_a / d_a^2)` (module doc), of grains of these
+/// shapes.
+pub fn solids_and_diameter(shapes: &[u32], library: &crate::dem::ShapeLibrary) -> (f64, f64) {
+    let (solids, harmonic) = shapes.iter().fold((0.0, 0.0), |(v, hm), &s| {
+        let shape = &library.shapes()[s as usize];
+        let (va, da) = (shape.volume(), shape.equivalent_diameter());
+        (v + va, hm + va / (da * da))
+    });
+    (solids, (solids / harmonic).sqrt())
+}
+
+/// Hydraulic conductivity (m/s) from the Ergun linear term of Eq. 22 at porosity `n`, mean
+/// diameter `d` (m), unit weight `rho_f |g|` (N/m^3) and viscosity `mu` (Pa s):
+/// `kappa rho_f |g| / mu`, `kappa = n^3 d^2 / (150 (1 - n)^2)`.
+pub fn ergun_conductivity(n: f64, d: f64, unit_weight: f64, mu: f64) -> f64 {
+    n.powi(3) * d * d / (150.0 * (1.0 - n).powi(2)) * unit_weight / mu
+}
+
+impl ConsolidationPlan {
+    /// The validation's plan: seated dry under 15 kPa, then loaded from a 2 kPa preload to
+    /// `q` = 10 kPa over 0.3 ms, held for at most 40 ms.
+    pub fn full() -> ConsolidationPlan {
+        ConsolidationPlan {
+            relax: 0.001,
+            preload: 2e3,
+            preload_time: 0.001,
+            surcharge: 10e3,
+            ramp: 3e-4,
+            max_duration: 0.04,
+            every: 20,
+            max_speed: 0.05,
+            seat_time: 0.015,
+            seat_stress: 15e3,
+            dry_time: 0.004,
+        }
+    }
 }
 
 /// One record after loading began.
@@ -126,15 +187,31 @@ pub struct ConsolidationResult {
     pub grains: usize,
     pub fluid_particles: usize,
     pub surcharge: f64,
+    /// The preload the plate held before the load step (Pa).
+    pub preload: f64,
     pub sound_speed: f64,
     pub viscosity: f64,
     /// Layer height (m), porosity, the drag's mean diameter (m).
     pub height: f64,
     pub porosity: f64,
     pub diameter: f64,
-    /// Hydraulic conductivity (m/s), constrained modulus (Pa), fluid bulk modulus (Pa).
+    /// Hydraulic conductivity (m/s), constrained modulus (Pa) of the dry reload from its
+    /// interior gauge, fluid bulk modulus (Pa).
     pub conductivity: f64,
     pub modulus: f64,
+    /// The dry reload's modulus from the plate's settlement, `(q - preload) H / s` (Pa).
+    pub plate_modulus: f64,
+    /// The dry reload's settlement over the second half of its hold, over its whole.
+    pub dry_creep: f64,
+    /// The grains' largest speed at the end of the seating (m/s).
+    pub seat_speed: f64,
+    /// The constrained modulus from the dry reload's plate settlement one ramp after its
+    /// ramp (Pa).
+    pub early_modulus: f64,
+    /// The constrained modulus from the saturated run's own plate settlement under `q` at its
+    /// end (Pa): equal to `plate_modulus` once drained, if the skeleton is the same wet and
+    /// dry.
+    pub wet_modulus: f64,
     pub bulk_modulus: f64,
     /// `c_v` (m^2/s), and the time `H^2 / c_v` (s).
     pub cv: f64,
@@ -150,9 +227,10 @@ pub struct ConsolidationResult {
 }
 
 impl ConsolidationResult {
-    /// `u0` from the formula, `q / (1 + n M / K_f)` (Pa).
+    /// `u0` from the formula, `(q - preload) / (1 + n M / K_f)` (Pa): the preload was
+    /// applied and drained before, so the load step is the increment.
     pub fn u0_formula(&self) -> f64 {
-        self.surcharge / (1.0 + self.porosity * self.modulus / self.bulk_modulus)
+        (self.surcharge - self.preload) / (1.0 + self.porosity * self.modulus / self.bulk_modulus)
     }
 
     /// The series at row `k`, time `t` (s), for an initial pressure `u0` (Pa).
@@ -165,17 +243,23 @@ impl ConsolidationResult {
         (t / self.time_scale).max(0.0)
     }
 
-    /// The measured `u0` (Pa): the mean excess of the compared rows while the series says
-    /// every one of them still holds at least 99 % of `u0` (from the ramp's end).
+    /// The measured `u0` (Pa): over the records from the ramp's end to one ramp after it, the
+    /// mean excess of the compared rows that the series says still hold at least 99 % of
+    /// their initial pressure at that moment (NaN if none does).
     pub fn u0_measured(&self, ramp: f64) -> f64 {
-        let rows = self.compared_rows.max(1);
-        let top = self.rows[rows - 1] / self.height;
-        let until = terzaghi::time_factor_at(top, 0.99) * self.time_scale;
         let window: Vec<f64> = self
             .records
             .iter()
-            .filter(|r| r.t >= 0.5 * ramp && r.t <= until.max(0.5 * ramp))
-            .map(|r| r.excess[..rows].iter().sum::<f64>() / rows as f64)
+            .filter(|r| r.t >= 0.5 * ramp && r.t <= 1.5 * ramp)
+            .filter_map(|r| {
+                let held: Vec<f64> = (0..self.compared_rows)
+                    .filter(|&k| {
+                        terzaghi::pressure_ratio(self.rows[k] / self.height, self.tv(r.t)) >= 0.99
+                    })
+                    .map(|k| r.excess[k])
+                    .collect();
+                (!held.is_empty()).then(|| held.iter().sum::<f64>() / held.len() as f64)
+            })
             .collect();
         if window.is_empty() {
             f64::NAN
@@ -248,10 +332,28 @@ pub fn run(
     // Seat the plate on the dry skeleton first, under the buoyant gravity the grains feel
     // in their fluid (a lab oedometer's cap is seated before the cell is flooded): a random
     // packing's surface is rough by about a grain, and the plate flattens it only after
-    // travelling most of a diameter, which in the fluid would be a loading of its own.
-    let seat_time = plan.seat_time;
-    let (seated, plate_z) = seat(deposit, saturation, servo_at(plan.preload, 0.05), seat_time)?;
+    // travelling most of a diameter, which in the fluid would be a loading of its own; a
+    // plate that met the loose packing at speed in the fluid liquefied it (excess pore
+    // pressure of the grains' whole buoyant weight under a 1 kPa plate). Seating under
+    // `seat_stress` >= q makes the loading a reload, on which the skeleton is nearly linear,
+    // as Terzaghi's layer is.
+    let (seated, plate_z, seat_speed) = seat(
+        deposit,
+        saturation,
+        servo_at(plan.preload, 0.2),
+        plan.seat_stress,
+        plan.seat_time,
+    )?;
     let deposit = &seated;
+    // `M_oed` from the same skeleton's drained reload to `q`, dry.
+    let reload = dry_reload(
+        deposit,
+        saturation,
+        servo(plan.preload),
+        plate_z,
+        plan.surcharge,
+        (plan.ramp, plan.dry_time),
+    )?;
     let plate = Wall::new(
         -DVec3::Z,
         DVec3::new(0.0, 0.0, plate_z),
@@ -265,10 +367,6 @@ pub fn run(
     }
     sim.set_grain_motion(GrainMotion::Free);
     sim.dem_mut().walls_mut()[1].motion = WallMotion::Servo(servo(plan.preload));
-    let t_pre = sim.time();
-    while sim.time() - t_pre < plan.preload_time {
-        sim.step()?;
-    }
     let sph = *sim.solver().params();
     let dp = sph.dp;
     let g = sph.gravity.length();
@@ -288,30 +386,26 @@ pub fn run(
         .iter()
         .map(|&z| sim.buoyant_weight_above(z, g, sph.rho0) / area)
         .collect();
-    let (solids, harmonic) = {
-        let st = sim.dem().state();
-        let lib = sim.dem().library();
-        st.shape.iter().fold((0.0, 0.0), |(v, hm), &s| {
-            let shape = &lib.shapes()[s as usize];
-            let (va, da) = (shape.volume(), shape.equivalent_diameter());
-            (v + va, hm + va / (da * da))
-        })
-    };
+    let (solids, diameter) = solids_and_diameter(&sim.dem().state().shape, sim.dem().library());
     let porosity = 1.0 - solids / (area * height);
-    let diameter = (solids / harmonic).sqrt();
     let mean_d = diameter;
     let compared_rows = heights
         .iter()
         .filter(|&&z| z + 0.5 * dp <= height - 2.0 * mean_d)
         .count();
-    // Load: ramp, then hold until the base has drained.
-    let t_load = sim.time();
+    // Free under the preload, then load: ramp, then hold until the base has drained.
+    let t_load = sim.time() + plan.preload_time;
     let mid = t_load + 0.5 * plan.ramp;
     let mut records = Vec::new();
     let mut peak: f64 = 0.0;
+    let mut settled_at_load = 0.0;
     loop {
         let t = sim.time() - t_load;
-        let stress = plan.preload + (plan.surcharge - plan.preload) * (t / plan.ramp).min(1.0);
+        if t < 0.0 {
+            settled_at_load = plate0 - sim.dem().walls()[1].point.z;
+        }
+        let stress =
+            plan.preload + (plan.surcharge - plan.preload) * (t / plan.ramp).clamp(0.0, 1.0);
         sim.dem_mut().walls_mut()[1].motion = WallMotion::Servo(servo(stress));
         sim.step()?;
         if !(sim.steps()).is_multiple_of(plan.every) {
@@ -328,7 +422,9 @@ pub fn run(
             excess,
         };
         progress(r.t, r.excess[0]);
-        peak = peak.max(r.excess[0]);
+        if t >= 0.0 {
+            peak = peak.max(r.excess[0]);
+        }
         let drained = t > plan.ramp && peak > 0.1 * plan.surcharge && r.excess[0] < 0.01 * peak;
         records.push(r);
         if drained || t >= plan.max_duration {
@@ -336,10 +432,15 @@ pub fn run(
         }
     }
     let last = records.last().map_or(0.0, |r| r.settlement);
-    let modulus = plan.surcharge * height / last.max(1e-300);
+    let step = plan.surcharge - plan.preload;
+    // The interior gauge's modulus: the plate's settlement adds the compliance of its own
+    // few contacts and of the rough top layer (an oedometer's bedding error), which the pore
+    // pressure of the layer below does not feel.
+    let modulus = step / reload.strain.max(1e-300);
+    let plate_modulus = step * height / reload.end.max(1e-300);
+    let wet_modulus = step * height / (last - settled_at_load).max(1e-300);
     let bulk_modulus = sph.rho0 * sph.c_s * sph.c_s;
-    let kappa = porosity.powi(3) * diameter * diameter / (150.0 * (1.0 - porosity).powi(2));
-    let conductivity = kappa * sph.rho0 * g / sph.mu;
+    let conductivity = ergun_conductivity(porosity, diameter, sph.rho0 * g, sph.mu);
     let cv = conductivity / (sph.rho0 * g * (1.0 / modulus + porosity / bulk_modulus));
     let rho_sat = {
         let st = sim.dem().state();
@@ -350,6 +451,7 @@ pub fn run(
         grains: sim.dem().state().len(),
         fluid_particles: sim.fluid().len(),
         surcharge: plan.surcharge,
+        preload: plan.preload,
         sound_speed: sph.c_s,
         viscosity: sph.mu,
         height,
@@ -357,6 +459,11 @@ pub fn run(
         diameter,
         conductivity,
         modulus,
+        dry_creep: (reload.end - reload.mid) / reload.end,
+        plate_modulus,
+        seat_speed,
+        early_modulus: step * height / reload.early.max(1e-300),
+        wet_modulus,
         bulk_modulus,
         cv,
         time_scale: height * height / cv,
