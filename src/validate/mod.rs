@@ -48,7 +48,8 @@ pub const CASES: &[(&str, &str)] = &[
          deposit: the held skeleton given 5 kPa of excess pore pressure drains through its top \
          at c_s 500 and 1,000 m/s (the conductivity of its slowest mode = Ergun's within 10 %, \
          the mode's shape within 5 %, base t50 and t10 within 5 % of the series for a layer \
-         drained at that mode's top); then a load plate on the free grains: u0 within 5 % of \
+         drained at that mode's top: the suite's shorter run meets them, the command's longer \
+         ones not yet, validate::consolidation::drainage says why); then a load plate on the free grains: u0 within 5 % of \
          (q - preload) / (1 + n M / K_f), base t50 and t10 within 5 %, profiles within 0.1 q, \
          settlement t90 within 15 % of the series with the measured k and M_oed (not met yet: \
          validate::consolidation says why) (--from DEPOSIT.json)",

@@ -12,18 +12,21 @@
 //! grain layer, half solid, lies across it. Excess pore pressure is raised by `u0` in every
 //! fluid particle below the highest grain top, by inverting the equation of state.
 //!
-//! What it shows, and where the model departs from Terzaghi's layer. The slowest mode of the
-//! late records, `u = A cos(pi z / 2H') exp(-lambda t)`, fits the profile's shape within a few
-//! per cent of the base row and gives two numbers: the decay rate, and the height `H'` of the
-//! drained boundary. Their conductivity `k = 4 H'^2 lambda rho_f |g| n / (pi^2 K_f)` is the
-//! Ergun linear term's within 2.4 % on the committed dense deposit (3 Pa s, `cargo test
-//! --release --test consolidation`): the drag, its porosity weights and the pressure gradient
-//! carry the seepage as the continuum does. But `H'` lies 3.7 mm (0.74 h) below `H`: the
-//! pore pressure near the top is relieved across the kernel's support, not at a surface. So a
-//! layer `H` high drains as one `H'` high, at `(H' / H)^2` = 0.82 of Terzaghi's times here;
-//! with `H'` the base's t50 is Terzaghi's within 0.5 %. The checks are those against `H'`; the
-//! figures against `H` are reported beside them. The shift is a length of the kernel, so for
-//! the paper's 190 mm column it would make the times about 4 % short.
+//! What it shows, and what it does not yet. Against the layer's own height the base's t50 and
+//! t10 are 0.82 of Terzaghi's, the same to 1 % at 3 and 6 Pa s and at c_s 500 and 1,000 m/s,
+//! where `c_v` changes eightfold: the times scale with `mu` and with the fluid's storage
+//! `n / K_f` as the series says, and the model drains 1.2 times faster than the series with
+//! the Ergun `k`. Either the model's conductivity is 1.2 times Ergun's, or the drained boundary
+//! lies below `H` (the pore pressure near the top is relieved across the kernel's support,
+//! not at a surface); one column height cannot tell them apart. The slowest mode of the late
+//! records, `u = A cos(pi z / 2H') exp(-lambda t)`, tries: its decay rate and the height `H'`
+//! of its drained boundary give `k = 4 H'^2 lambda rho_f |g| n / (pi^2 K_f)`. On the suite's
+//! run (3 Pa s, shape fitted at `T_v` = 0.8) that is 1.024 of Ergun's with `H'` 3.7 mm below
+//! `H`, and the base's t50 0.996 of the series at `H'`; but the fit is not robust: fitted at
+//! `T_v` = 0.5 the same run gives 1.099 and 0.93, and on the command's longer runs (6 Pa s,
+//! to `T_v` = 1.2, where the last record's base is down to 7 % of `u0`) `H'` is 5.1-5.3 mm
+//! below `H`, `k` 0.99 of Ergun's, and the t50 at `H'` 1.08. A second column height is the
+//! way to separate `k` from the boundary.
 
 use super::terzaghi;
 use crate::io::IoError;

@@ -5,7 +5,8 @@
 //! water above).
 //!
 //! Two cases. [`drainage`]: the grains held, a uniform excess pore pressure raised at once;
-//! that checks the pore fluid's drainage apart from the skeleton, and passes. This module: the
+//! that checks the pore fluid's drainage apart from the skeleton (its times scale as the
+//! series says, and come 1.2 times faster). This module: the
 //! load plate on the free grains, the issue of record's oedometer; it runs and reports, but
 //! the skeleton is not Terzaghi's (Status, below).
 //!
@@ -25,7 +26,8 @@
 //!   `kappa = n^3 d^2 / (150 (1 - n)^2)`, the diameter `d` the volume-weighted harmonic-square
 //!   mean `d^2 = sum V_a / sum (V_a / d_a^2)`: that is the mean the model's own drag sums to,
 //!   since each grain's linear drag per unit volume goes as `V_a / d_a^2` (Eqs. 19, 22, 25);
-//!   [`drainage`] shows that the model drains at this `k` (within 2.4 %);
+//!   [`drainage`] shows the model draining 1.2 times faster than a layer of this `k` and
+//!   height;
 //! - the constrained modulus `M_oed = (q - preload) H / s`, `s` the dry reload's settlement
 //!   at the end of its hold (and, reported beside it, one ramp after its ramp, and from the
 //!   saturated run's own settlement);
@@ -51,8 +53,7 @@
 //!   from 0.15 to 1 ms, 0.87-1.00 of it (mean 0.94); at 0.6 Pa s (1.8 ms) it peaked at
 //!   6.0 kPa, having drained during the 0.3 ms ramp;
 //! - the late decay rate at 0.6 Pa s asks `c_v` = 1.1-1.2 m^2/s, against 0.94 from the gauge's
-//!   modulus: the factor `(H / H')^2` = 1.21 of the drained boundary's depth that
-//!   [`drainage`] measures;
+//!   modulus: the factor 1.2 by which [`drainage`] drains faster than the series;
 //! - the plate's settlement goes on after the pressure has gone (U = 0.85 at 2 ms), so the
 //!   settlement's times do not follow the series; they include the bedding.
 //!
