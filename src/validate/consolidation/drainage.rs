@@ -14,7 +14,7 @@
 //!
 //! What it shows, and what it does not yet. Against the layer's own height the base's t50 and
 //! t10 are 0.82 of Terzaghi's, the same to 1 % at 3 and 6 Pa s and at c_s 500 and 1,000 m/s,
-//! where `c_v` changes eightfold: the times scale with `mu` and with the fluid's storage
+//! where `c_v` changes fourfold: the times scale with `mu` and with the fluid's storage
 //! `n / K_f` as the series says, and the model drains 1.2 times faster than the series with
 //! the Ergun `k`. Either the model's conductivity is 1.2 times Ergun's, or the drained boundary
 //! lies below `H` (the pore pressure near the top is relieved across the kernel's support,
