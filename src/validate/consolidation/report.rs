@@ -41,7 +41,7 @@ impl ConsolidationResult {
                 self.record_at(t).map_or(f64::NAN, |r| {
                     (0..self.compared_rows)
                         .map(|k| (r.excess[k] - self.series(k, r.t, u0)).abs() / self.surcharge)
-                        .fold(0.0, f64::max)
+                        .fold(0.0, worst)
                 })
             })
             .collect()
@@ -50,6 +50,16 @@ impl ConsolidationResult {
     /// The settlement's time (s) to degree `u`, over Terzaghi's.
     pub fn settlement_ratio(&self, u: f64, ramp: f64) -> f64 {
         self.settlement_time(u, ramp) / (terzaghi::settlement_time_factor(u) * self.time_scale)
+    }
+}
+
+/// The larger of two errors, NaN if either is: an error that could not be measured (no
+/// `u0`, no record) must fail its check, not vanish into `f64::max`.
+fn worst(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
     }
 }
 
@@ -68,11 +78,7 @@ pub fn summary(r: &ConsolidationResult, plan: &ConsolidationPlan) -> Summary {
     let u0 = r.u0_measured(plan.ramp);
     let (lo, hi) = (1.0 - TIME_TOLERANCE, 1.0 + TIME_TOLERANCE);
     let mid = r.compared_rows / 2;
-    let worst_profile =
-        r.profile_errors(u0).into_iter().fold(
-            0.0,
-            |a: f64, e| if e.is_nan() { f64::NAN } else { a.max(e) },
-        );
+    let worst_profile = r.profile_errors(u0).into_iter().fold(0.0, worst);
     let above = (0..r.compared_rows).filter(|&k| u0 > r.sigma_v[k]).count();
     let largest_speed = r.records.iter().map(|x| x.fluid_speed).fold(0.0, f64::max);
     Summary {
@@ -307,4 +313,16 @@ pub fn write(r: &ConsolidationResult, plan: &ConsolidationPlan, dir: &Path) -> R
         log_y: false,
     };
     write_png(&dir.join("settlement.png"), &settlement)
+}
+
+#[cfg(test)]
+mod tests {
+    /// An unmeasured error fails: NaN anywhere in the fold stays NaN.
+    #[test]
+    fn an_error_that_could_not_be_measured_is_not_dropped() {
+        let errors = [0.01, f64::NAN, 0.02];
+        assert!(errors.into_iter().fold(0.0, super::worst).is_nan());
+        assert_eq!([0.01, 0.03, 0.02].into_iter().fold(0.0, super::worst), 0.03);
+        assert!([0.01, f64::NAN, 0.02].into_iter().fold(0.0, f64::max) == 0.02);
+    }
 }
