@@ -171,10 +171,25 @@ fn static_deposit(
     let start = std::time::Instant::now();
     // The tiled fixture needs 60,000 steps of buoyant re-settling to be at rest under its
     // fluid (20,000 left the released grains speeding up).
-    let paper = Saturation {
+    let mut paper = Saturation {
         resettle_steps: 60_000,
         ..Saturation::paper()
     };
+    // A narrow periodic box leaves no room for the neighbour lists' skin (each axis must be
+    // at least twice the cutoff `2h + skin`): take the largest skin it allows, and say so.
+    let side = d.domain.lengths().x.min(d.domain.lengths().y);
+    let room = (0.5 * side - 2.0 * paper.sph.h).max(0.0);
+    if paper.sph.skin > room {
+        println!(
+            "the {:.1} mm periodic side leaves room for a neighbour-list skin of {:.2} mm, not \
+             {:.2} mm: taking {:.2} mm",
+            side * 1e3,
+            room * 1e3,
+            paper.sph.skin * 1e3,
+            room * 1e3
+        );
+        paper.sph.skin = room;
+    }
     // The paper's speed of sound, then twice it (NOTES). At 1,000 m/s one step of 6e-7 s
     // (DEM and SPH alike) keeps the porous CFL limit `0.25 h sqrt(n) / c_s` (0.8e-6 s), yet
     // the free deposit was disturbed within 10 ms (grains at 1.7e-2 m/s, excess pressure
@@ -211,12 +226,13 @@ fn static_deposit(
 }
 
 fn consolidation(out: &Path, from: Option<PathBuf>) -> Result<Summary, Box<dyn std::error::Error>> {
-    use validate::consolidation::{self as case, ConsolidationPlan, drainage};
+    use validate::consolidation::{self as case, ConsolidationPlan, boundary, drainage};
     let path = from.unwrap_or_else(|| case::FIXTURE.into());
     let d = io::deposit::load(&path)?;
     println!(
         "consolidation: {} ({} grains, {:.1} x {:.1} mm, height {:.1} mm) at 30 g; first the \
-         held skeleton draining at c_s 500 and 1,000 m/s, then the load plate (tens of minutes)",
+         held skeleton draining (three column heights at c_s 500 m/s, the whole at 1,000 m/s), \
+         then the load plate (about 45 minutes)",
         path.display(),
         d.state.len(),
         d.domain.lengths().x * 1e3,
@@ -227,24 +243,56 @@ fn consolidation(out: &Path, from: Option<PathBuf>) -> Result<Summary, Box<dyn s
         case: "consolidation".into(),
         ..Summary::default()
     };
+    // The held skeleton at c_s 500 m/s, whole and cut to shorter columns: their heights
+    // separate the model's conductivity from the depth of its drained boundary.
     let plan = drainage::DrainPlan::full();
-    for c_s in [500.0, 1000.0] {
-        let mut saturation = case::saturation(c_s);
-        saturation.sph.mu = drainage::VISCOSITY;
+    let mut saturation = case::saturation(500.0);
+    saturation.sph.mu = drainage::VISCOSITY;
+    let mut columns = vec![d.clone()];
+    columns.extend(boundary::CUTS.iter().map(|&z| boundary::column(&d, z)));
+    let mut runs = Vec::new();
+    for column in &columns {
         println!(
-            "held skeleton, c_s = {c_s} m/s, mu = {} Pa s, u0 = {} Pa",
-            saturation.sph.mu, plan.u0
+            "held skeleton, {} grains (top {:.1} mm), c_s = 500 m/s, mu = {} Pa s, u0 = {} Pa",
+            column.state.len(),
+            column.report.height * 1e3,
+            saturation.sph.mu,
+            plan.u0
         );
-        let r = drainage::run(&d, &saturation, &plan)?;
-        let dir = out.join(format!("drainage_cs{c_s:.0}"));
-        drainage::write(&r, &dir)?;
-        let s = drainage::summary(&r);
-        print!("{}", s.text());
-        s.write(&dir)?;
-        all.absorb(&format!("held, c_s {c_s:.0}: "), s);
+        runs.push(drainage::run(column, &saturation, &plan)?);
     }
+    let fitted = boundary::fit_boundary(&runs);
+    let depth = fitted.map_or(0.0, |b| b.depth);
+    for r in &runs {
+        drainage::write(
+            r,
+            depth,
+            &out.join(format!("drainage_cs500_h{:.0}mm", r.height * 1e3)),
+        )?;
+    }
+    let s = boundary::summary(&runs, fitted);
+    print!("{}", s.text());
+    s.write(&out.join("drainage_cs500"))?;
+    all.absorb("held, c_s 500: ", s);
+    // Twice the speed of sound, the whole column: `c_v` four times, the boundary the same.
+    saturation = case::saturation(1000.0);
+    saturation.sph.mu = drainage::VISCOSITY;
+    println!(
+        "held skeleton, whole, c_s = 1000 m/s, mu = {} Pa s",
+        saturation.sph.mu
+    );
+    let r = drainage::run(&d, &saturation, &plan)?;
+    let dir = out.join("drainage_cs1000");
+    drainage::write(&r, depth, &dir)?;
+    // Its times are checked; its profiles reported: at 31 wave transit times the early ones
+    // (T_v 0.05-0.2, 1.5-6 transit times) still ring with the waves of the sudden raise.
+    let s = drainage::summary(&r, depth, false);
+    print!("{}", s.text());
+    s.write(&dir)?;
+    all.absorb("held, c_s 1000: ", s);
     let plan = ConsolidationPlan::full();
-    let saturation = case::saturation(500.0);
+    let mut saturation = case::saturation(500.0);
+    saturation.sph.mu = case::PLATE_VISCOSITY;
     println!(
         "load plate, c_s = 500 m/s, mu = {} Pa s: seated under {:.0} kPa, loaded from {:.0} to \
          {:.0} kPa over {} ms",
@@ -256,13 +304,14 @@ fn consolidation(out: &Path, from: Option<PathBuf>) -> Result<Summary, Box<dyn s
     );
     let start = std::time::Instant::now();
     let mut last = 0.0;
-    let r = case::run(&d, &saturation, &plan, &mut |t, u| {
+    let mut r = case::run(&d, &saturation, &plan, &mut |t, u| {
         let now = start.elapsed().as_secs_f64();
         if now - last >= 20.0 {
             last = now;
             println!("[{now:7.0} s] t = {:.2} ms: base excess {u:.0} Pa", t * 1e3);
         }
     })?;
+    r.drained_depth = depth;
     let dir = out.join("plate_cs500");
     case::report::write(&r, &plan, &dir)?;
     let s = case::report::summary(&r, &plan);

@@ -107,4 +107,74 @@ impl GrainState {
         let q = self.orientation[k];
         q * (self.inertia[k] * (q.inverse() * self.angular_velocity[k]))
     }
+
+    /// The grains at indices `keep`, in that order, every array alike; ids stay the grains'
+    /// own (a part of the state cut out by space, as a domain's share would be).
+    pub fn select(&self, keep: &[usize]) -> GrainState {
+        fn pick<T: Copy>(v: &[T], keep: &[usize]) -> Vec<T> {
+            keep.iter().map(|&k| v[k]).collect()
+        }
+        GrainState {
+            id: pick(&self.id, keep),
+            shape: pick(&self.shape, keep),
+            position: pick(&self.position, keep),
+            periods: pick(&self.periods, keep),
+            orientation: pick(&self.orientation, keep),
+            velocity: pick(&self.velocity, keep),
+            angular_velocity: pick(&self.angular_velocity, keep),
+            mass: pick(&self.mass, keep),
+            inertia: pick(&self.inertia, keep),
+            force: pick(&self.force, keep),
+            torque: pick(&self.torque, keep),
+            external_force: pick(&self.external_force, keep),
+            external_torque: pick(&self.external_torque, keep),
+            odometer: pick(&self.odometer, keep),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_selection_keeps_each_grain_whole() {
+        let n = 5;
+        let f = |k: usize| DVec3::new(k as f64, 2.0 * k as f64, -(k as f64));
+        let st = GrainState {
+            id: (0..n as u64).map(|k| 10 + k).collect(),
+            shape: (0..n as u32).collect(),
+            position: (0..n).map(f).collect(),
+            periods: (0..n as i32).map(|k| [k, -k, 0]).collect(),
+            orientation: (0..n).map(|k| DQuat::from_rotation_z(k as f64)).collect(),
+            velocity: (0..n).map(|k| 3.0 * f(k)).collect(),
+            angular_velocity: (0..n).map(|k| 4.0 * f(k)).collect(),
+            mass: (0..n).map(|k| k as f64 + 0.5).collect(),
+            inertia: (0..n).map(|k| 5.0 * f(k)).collect(),
+            force: (0..n).map(|k| 6.0 * f(k)).collect(),
+            torque: (0..n).map(|k| 7.0 * f(k)).collect(),
+            external_force: (0..n).map(|k| 8.0 * f(k)).collect(),
+            external_torque: (0..n).map(|k| 9.0 * f(k)).collect(),
+            odometer: vec![Odometer::default(); n],
+        };
+        let keep = [3, 0, 4];
+        let part = st.select(&keep);
+        part.check_lengths().unwrap();
+        assert_eq!(part.id, vec![13, 10, 14]);
+        for (j, &k) in keep.iter().enumerate() {
+            assert_eq!(part.shape[j], st.shape[k]);
+            assert_eq!(part.position[j], st.position[k]);
+            assert_eq!(part.periods[j], st.periods[k]);
+            assert_eq!(part.orientation[j], st.orientation[k]);
+            assert_eq!(part.velocity[j], st.velocity[k]);
+            assert_eq!(part.angular_velocity[j], st.angular_velocity[k]);
+            assert_eq!(part.mass[j], st.mass[k]);
+            assert_eq!(part.inertia[j], st.inertia[k]);
+            assert_eq!(part.force[j], st.force[k]);
+            assert_eq!(part.torque[j], st.torque[k]);
+            assert_eq!(part.external_force[j], st.external_force[k]);
+            assert_eq!(part.external_torque[j], st.external_torque[k]);
+        }
+        assert_eq!(st.select(&[]).len(), 0);
+    }
 }

@@ -45,14 +45,14 @@ pub const CASES: &[(&str, &str)] = &[
     (
         "consolidation",
         "Terzaghi's one-dimensional consolidation at 30 g on the committed dense 2,200-block \
-         deposit: the held skeleton given 5 kPa of excess pore pressure drains through its top \
-         at c_s 500 and 1,000 m/s (the conductivity of its slowest mode = Ergun's within 10 %, \
-         the mode's shape within 5 %, base t50 and t10 within 5 % of the series for a layer \
-         drained at that mode's top: the suite's shorter run meets them, the command's longer \
-         ones not yet, validate::consolidation::drainage says why); then a load plate on the free grains: u0 within 5 % of \
-         (q - preload) / (1 + n M / K_f), base t50 and t10 within 5 %, profiles within 0.1 q, \
-         settlement t90 within 15 % of the series with the measured k and M_oed (not met yet: \
-         validate::consolidation says why) (--from DEPOSIT.json)",
+         deposit: the held skeleton given 5 kPa of excess pore pressure drains through its top, \
+         whole and cut to 30 and 20 mm at c_s 500 m/s (the depth of the drained boundary and \
+         the conductivity fitted to the three heights: k = Ergun's within 5 %; at H' = H - \
+         depth each column's base t50 and t10 within 5 % of the series with Ergun's k, the \
+         whole column's profiles within 0.1 u0), and whole at 1,000 m/s (the same at H'); then \
+         a load plate on the free grains at 3 Pa s: u0 within 5 % of (q - preload) / (1 + n \
+         M / K_f), base t50 and t10 within 5 %, profiles within 0.1 q, the interior gauge's t90 \
+         within 15 % of the series at H' with the measured k and M_oed (--from DEPOSIT.json)",
     ),
     (
         "static-deposit",

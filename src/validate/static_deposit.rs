@@ -24,6 +24,14 @@
 //! deposit was disturbed within 10 ms (grains at 1.7e-2 m/s, excess pressure 2.3 kPa); at
 //! 3e-7 s (the step the command takes) its rows matched the 500 m/s run within 0.1 Pa over
 //! 5 ms, but a 20 ms run stopped with a fluid particle 10 um inside the base wall.
+//!
+//! Nor is every deposit at rest at 500 m/s. The committed dense 2,200-block deposit
+//! (`--from fixtures/deposit_dense_2200.json`, 20 mm periodic side, so no neighbour-list
+//! skin) is disturbed: its grains' largest speed grows tenfold every 3.6 ms, from 5e-7 m/s
+//! at 3.6 ms to 2e-3 m/s at 18 ms, and the largest excess pore pressure passes its
+//! allowance from about 15 ms (2.2 times it at 18 ms). The growth is the same at a DEM step
+//! of 3e-7 s as at the paper's 6e-7 s, so it is not the DEM step; its cause is open. The
+//! 2,700-block fixture (a 36 mm side) stays at rest over the 0.05 s.
 
 use crate::io::IoError;
 use crate::io::csv::write_csv;

@@ -12,22 +12,18 @@
 //! grain layer, half solid, lies across it. Excess pore pressure is raised by `u0` in every
 //! fluid particle below the highest grain top, by inverting the equation of state.
 //!
-//! What it shows, and what it does not yet. Against the layer's own height the base's t50 and
-//! t10 are 0.82 of Terzaghi's, the same to 1 % at 3 and 6 Pa s and at c_s 500 and 1,000 m/s,
-//! where `c_v` changes fourfold: the times scale with `mu` and with the fluid's storage
-//! `n / K_f` as the series says, and the model drains 1.2 times faster than the series with
-//! the Ergun `k`. Either the model's conductivity is 1.2 times Ergun's, or the drained boundary
-//! lies below `H` (the pore pressure near the top is relieved across the kernel's support,
-//! not at a surface); one column height cannot tell them apart. The slowest mode of the late
-//! records, `u = A cos(pi z / 2H') exp(-lambda t)`, tries: its decay rate and the height `H'`
-//! of its drained boundary give `k = 4 H'^2 lambda rho_f |g| n / (pi^2 K_f)`. On the suite's
-//! run (3 Pa s, shape fitted at `T_v` = 0.8) that is 1.024 of Ergun's with `H'` 3.7 mm below
-//! `H`, and the base's t50 0.996 of the series at `H'`; but the fit is not robust: fitted at
-//! `T_v` = 0.5 the same run gives 1.099 and 0.93, and on the command's longer runs (6 Pa s,
-//! to `T_v` = 1.2, where the last record's base is down to 7 % of `u0`) `H'` is 5.1-5.3 mm
-//! below `H`, `k` 0.99 of Ergun's, and the t50 at `H'` 1.08. A second column height is the
-//! way to separate `k` from the boundary.
+//! The layer is drained below `H`, at `H' = H - delta`, with `delta` fitted to columns of
+//! several heights ([`super::boundary`], which says why): the checks compare with the series
+//! at `H'` and the Ergun `k`, and report the times against `H` beside them. Measured at
+//! 6 Pa s: the whole 40.1 mm column's base t50 and t10 are 0.83 and 0.81 of Terzaghi's at
+//! `H`, and 1.00 and 0.99 at `H'` (`delta` = 3.68 mm); at c_s 1,000 m/s, where `c_v` is four
+//! times, 0.99 and 0.98 at `H'`. The profiles at `H'` are within 0.087 `u0` at 500 m/s; at
+//! 1,000 m/s the drainage takes 31 wave transit times and the early profiles (`T_v` 0.05-0.2)
+//! still ring with the waves of the sudden raise (0.18 `u0`, alternating row by row), so
+//! there the times are checked and the profiles reported.
 
+use super::PROFILE_TIMES;
+use super::report::check;
 use super::terzaghi;
 use crate::io::IoError;
 use crate::io::csv::write_csv;
@@ -36,21 +32,13 @@ use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
 use crate::sph::{Tait, excess_pressure};
 use crate::step::{CouplingError, GrainMotion};
-use crate::validate::Summary;
+use crate::validate::{Check, Summary};
 use std::path::Path;
 
-/// The time factors of the profiles compared with the series.
-pub const PROFILE_TIMES: [f64; 4] = [0.05, 0.1, 0.2, 0.5];
 /// Allowed relative error of the base's times to 50 % and 10 % of `u0`.
 pub const TIME_TOLERANCE: f64 = 0.05;
 /// Allowed profile error below the top two grain layers, as a fraction of `u0`.
 pub const PROFILE_TOLERANCE: f64 = 0.1;
-/// Allowed relative difference of the conductivity the slowest mode implies from the Ergun
-/// linear term's: the scatter of Ergun's own correlation is larger, but a factor of the
-/// porosity (0.4) in the drag or the pressure gradient would be far outside it.
-pub const CONDUCTIVITY_TOLERANCE: f64 = 0.1;
-/// Allowed misfit of the slowest mode's cosine shape, as a fraction of the base row.
-pub const SHAPE_TOLERANCE: f64 = 0.05;
 
 /// The validation's viscosity (Pa s, model): ten times the paper's, so that the drainage
 /// time of the rigid skeleton is about 50 wave transit times (Terzaghi assumes quasi-static
@@ -68,16 +56,20 @@ pub struct DrainPlan {
     pub until_tv: f64,
     /// Record every this many steps.
     pub every: u64,
+    /// Stop earlier, once the base row has fallen to this fraction of `u0` (0: never).
+    pub stop_fraction: f64,
 }
 
 impl DrainPlan {
-    /// The validation's plan: 5 kPa raised after 0.5 ms of relaxation, run to `T_v` = 1.2.
+    /// The validation's plan: 5 kPa raised after 0.5 ms of relaxation, run to `T_v` = 1
+    /// (about 1.2 at the drained boundary, [`super::boundary`]).
     pub fn full() -> DrainPlan {
         DrainPlan {
             relax: 5e-4,
             u0: 5e3,
-            until_tv: 1.2,
+            until_tv: 1.0,
             every: 10,
+            stop_fraction: 0.0,
         }
     }
 }
@@ -103,6 +95,8 @@ pub struct Drainage {
     pub time_scale: f64,
     /// The wave transit time `H / sqrt(K_f / (n rho_f))` (s).
     pub transit: f64,
+    /// The SPH smoothing length `h` (m).
+    pub smoothing: f64,
     /// Row mid-heights (m) and how many lie below the top two grain layers.
     pub rows: Vec<f64>,
     pub compared_rows: usize,
@@ -172,7 +166,7 @@ pub fn run(
             continue;
         }
         let f = sim.fluid();
-        let excess = rows
+        let excess: Vec<f64> = rows
             .iter()
             .map(|r| {
                 r.iter()
@@ -189,7 +183,11 @@ pub fn run(
                     / r.len().max(1) as f64
             })
             .collect();
+        let base: f64 = excess[0];
         records.push((sim.time() - t0, excess));
+        if base <= plan.stop_fraction * plan.u0 {
+            break;
+        }
     }
     Ok(Drainage {
         grains: deposit.state.len(),
@@ -206,6 +204,7 @@ pub fn run(
         cv,
         time_scale,
         transit,
+        smoothing: sph.h,
         rows: heights,
         compared_rows,
         records,
@@ -213,157 +212,79 @@ pub fn run(
 }
 
 impl Drainage {
-    /// The series at row `k`, time `t` (s).
-    pub fn series(&self, k: usize, t: f64) -> f64 {
-        self.u0 * terzaghi::pressure_ratio(self.rows[k] / self.height, t / self.time_scale)
+    /// The series at row `k`, time `t` (s), for a layer drained at height `top` (m).
+    pub fn series(&self, k: usize, t: f64, top: f64) -> f64 {
+        self.u0 * terzaghi::pressure_ratio(self.rows[k] / top, t / self.scale(top))
     }
 
-    /// Measured over Terzaghi's time for row `k` to fall to `fraction` of `u0`.
-    pub fn time_ratio(&self, k: usize, fraction: f64) -> f64 {
-        self.time_ratio_for(k, fraction, self.height)
+    /// `top^2 / c_v` (s): the time scale of a layer drained at height `top` (m).
+    pub fn scale(&self, top: f64) -> f64 {
+        self.time_scale * (top / self.height).powi(2)
     }
 
-    /// As [`Drainage::time_ratio`], for a layer drained at height `top` (m) instead of `H`.
-    pub fn time_ratio_for(&self, k: usize, fraction: f64, top: f64) -> f64 {
+    /// The first time (s) row `k` falls to `fraction` of `u0` (linear between records; NaN
+    /// if it does not within the run).
+    pub fn time_to(&self, k: usize, fraction: f64) -> f64 {
         let target = fraction * self.u0;
-        let measured = self
-            .records
+        self.records
             .windows(2)
             .find(|w| w[0].1[k] > target && w[1].1[k] <= target)
             .map_or(f64::NAN, |w| {
                 let (t0, u0) = (w[0].0, w[0].1[k]);
                 let (t1, u1) = (w[1].0, w[1].1[k]);
                 t0 + (t1 - t0) * (u0 - target) / (u0 - u1)
-            });
-        let zeta = self.rows[k] / top;
-        let time_scale = self.time_scale * (top / self.height).powi(2);
-        measured / (terzaghi::time_factor_at(zeta, fraction) * time_scale)
+            })
     }
 
-    /// The record nearest time factor `tv`.
-    fn at(&self, tv: f64) -> Option<&(f64, Vec<f64>)> {
-        let t = tv * self.time_scale;
+    /// Measured over Terzaghi's time for row `k` to fall to `fraction` of `u0`, for a layer
+    /// drained at height `top` (m) with the Ergun `c_v`.
+    pub fn time_ratio(&self, k: usize, fraction: f64, top: f64) -> f64 {
+        let zeta = self.rows[k] / top;
+        self.time_to(k, fraction) / (terzaghi::time_factor_at(zeta, fraction) * self.scale(top))
+    }
+
+    /// The record nearest time factor `tv` of a layer drained at `top` (m); `None` past the
+    /// run's end.
+    fn at(&self, tv: f64, top: f64) -> Option<&(f64, Vec<f64>)> {
+        let t = tv * self.scale(top);
+        let last = self.records.last()?;
+        if t > last.0 * 1.001 {
+            return None;
+        }
         self.records
             .iter()
             .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
     }
 
-    /// The largest `|u - series| / u0` over the compared rows at time factor `tv`.
-    pub fn profile_error(&self, tv: f64) -> f64 {
-        self.at(tv).map_or(f64::NAN, |(t, u)| {
+    /// The largest `|u - series| / u0` over the compared rows at time factor `tv`, for a
+    /// layer drained at `top` (m); NaN past the run's end.
+    pub fn profile_error(&self, tv: f64, top: f64) -> f64 {
+        self.at(tv, top).map_or(f64::NAN, |(t, u)| {
             (0..self.compared_rows)
-                .map(|k| (u[k] - self.series(k, *t)).abs() / self.u0)
-                .fold(0.0, f64::max)
+                .map(|k| (u[k] - self.series(k, *t, top)).abs() / self.u0)
+                .fold(0.0, super::report::worst)
         })
     }
 }
 
-/// The slowest mode fitted to the late records (`T_v` from 0.4 on, where the higher modes have
-/// decayed below 1e-4 of it): `u = A cos(pi z / (2 H')) exp(-lambda t)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SlowMode {
-    /// The height of the drained boundary it puts the layer's top at (m).
-    pub top: f64,
-    /// Its decay rate (1/s).
-    pub rate: f64,
-    /// The conductivity it implies, `k = 4 H'^2 lambda rho_f |g| n / (pi^2 K_f)` (m/s).
-    pub conductivity: f64,
-    /// The largest misfit of the profile shape over the compared rows, as a fraction of the
-    /// base row, at the last record.
-    pub misfit: f64,
-}
-
-impl Drainage {
-    /// The slowest mode of the late records, for gravity `g` (m/s^2) and fluid density
-    /// `rho0` (kg/m^3); `None` before `T_v` = 0.6.
-    pub fn slow_mode(&self, g: f64, rho0: f64) -> Option<SlowMode> {
-        let late: Vec<&(f64, Vec<f64>)> = self
-            .records
-            .iter()
-            .filter(|r| r.0 >= 0.4 * self.time_scale && r.1[0] > 0.0)
-            .collect();
-        if late.len() < 2 || self.until_tv() < 0.6 {
-            return None;
-        }
-        // The rate: least squares of ln u at the base row against time.
-        let n = late.len() as f64;
-        let (st, sy) = late
-            .iter()
-            .fold((0.0, 0.0), |(a, b), r| (a + r.0, b + r.1[0].ln()));
-        let (mt, my) = (st / n, sy / n);
-        let (sxy, sxx) = late.iter().fold((0.0, 0.0), |(a, b), r| {
-            (
-                a + (r.0 - mt) * (r.1[0].ln() - my),
-                b + (r.0 - mt) * (r.0 - mt),
-            )
-        });
-        let rate = -sxy / sxx;
-        // The shape at the last record: the H' that best fits u_k / u_0 over the compared
-        // rows, by golden-section search over [H / 2, 2 H].
-        let last = &late[late.len() - 1].1;
-        let rows = self.compared_rows.max(2);
-        let misfit = |top: f64| {
-            let c0 = (std::f64::consts::FRAC_PI_2 * self.rows[0] / top).cos();
-            (0..rows)
-                .map(|k| {
-                    let shape = (std::f64::consts::FRAC_PI_2 * self.rows[k] / top).cos() / c0;
-                    (last[k] / last[0] - shape).powi(2)
-                })
-                .sum::<f64>()
-        };
-        let (mut a, mut b) = (0.5 * self.height, 2.0 * self.height);
-        let phi = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..100 {
-            let (c, d) = (b - phi * (b - a), a + phi * (b - a));
-            if misfit(c) < misfit(d) {
-                b = d;
-            } else {
-                a = c;
-            }
-        }
-        let top = 0.5 * (a + b);
-        let c0 = (std::f64::consts::FRAC_PI_2 * self.rows[0] / top).cos();
-        let worst = (0..rows)
-            .map(|k| {
-                let shape = (std::f64::consts::FRAC_PI_2 * self.rows[k] / top).cos() / c0;
-                (last[k] / last[0] - shape).abs()
-            })
-            .fold(0.0, f64::max);
-        let storage = rho0 * g * self.porosity / self.bulk_modulus;
-        Some(SlowMode {
-            top,
-            rate,
-            conductivity: 4.0 * top * top * rate * storage / (std::f64::consts::PI.powi(2)),
-            misfit: worst,
-        })
-    }
-}
-
-use super::report::check;
-
-/// The checks (base times and profiles against the series) and the figures of the case.
-pub fn summary(d: &Drainage) -> Summary {
+/// The checks of one column drained at `depth` (m) below its layer height: the base's t50
+/// and t10 against Terzaghi with the Ergun `c_v`, and the drainage time over the wave
+/// transit time.
+pub fn time_checks(d: &Drainage, depth: f64) -> Vec<Check> {
     let (lo, hi) = (1.0 - TIME_TOLERANCE, 1.0 + TIME_TOLERANCE);
-    let mode = d.slow_mode(d.gravity, d.density);
-    let top = mode.map_or(f64::NAN, |m| m.top);
-    let mut checks = vec![
+    let top = d.height - depth;
+    vec![
         check(
-            "base t50 / Terzaghi's, layer drained at the slowest mode's top",
-            d.time_ratio_for(0, 0.5, top),
+            "base t50 / Terzaghi's at H'",
+            d.time_ratio(0, 0.5, top),
             lo,
             hi,
         ),
         check(
-            "k of the slowest mode / Ergun's",
-            mode.map_or(f64::NAN, |m| m.conductivity / d.conductivity),
-            1.0 - CONDUCTIVITY_TOLERANCE,
-            1.0 + CONDUCTIVITY_TOLERANCE,
-        ),
-        check(
-            "slowest mode's shape misfit / base",
-            mode.map_or(f64::NAN, |m| m.misfit),
-            0.0,
-            SHAPE_TOLERANCE,
+            "base t10 / Terzaghi's at H'",
+            d.time_ratio(0, 0.1, top),
+            lo,
+            hi,
         ),
         check(
             "drainage time / wave transit time",
@@ -371,81 +292,80 @@ pub fn summary(d: &Drainage) -> Summary {
             20.0,
             f64::INFINITY,
         ),
-    ];
-    if d.until_tv() >= 1.1 {
-        checks.push(check(
-            "base t10 / Terzaghi's, layer drained at the slowest mode's top",
-            d.time_ratio_for(0, 0.1, top),
-            lo,
-            hi,
-        ));
-    }
-    // Against the layer height `H` itself, as the issue of record asks: reported, not
-    // checked, since the drained boundary lies below `H` (module doc).
-    let mut at_height: Vec<(String, f64)> = vec![
-        ("base t50 / Terzaghi at H".into(), d.time_ratio(0, 0.5)),
-        ("base t10 / Terzaghi at H".into(), d.time_ratio(0, 0.1)),
-        (
-            "(slowest mode's top / H)^2".into(),
-            (top / d.height).powi(2),
-        ),
-    ];
-    for tv in PROFILE_TIMES.iter().filter(|&&tv| tv * 1.2 <= d.until_tv()) {
-        at_height.push((
-            format!("largest |u - series at H| / u0 at T_v = {tv}"),
-            d.profile_error(*tv),
-        ));
+    ]
+}
+
+/// The case's checks for one column drained at `depth` (m) below its layer height `H`
+/// (`H' = H - depth`): [`time_checks`], and the five profiles if `profiles` (else their
+/// error is a figure), with the figures, the times against `H` itself (the issue of
+/// record's literal criterion) among them.
+pub fn summary(d: &Drainage, depth: f64, profiles: bool) -> Summary {
+    let top = d.height - depth;
+    let worst_profile = PROFILE_TIMES
+        .iter()
+        .map(|&tv| d.profile_error(tv, top))
+        .fold(0.0, super::report::worst);
+    let mut checks = time_checks(d, depth);
+    let profile = check(
+        "largest |u - series at H'| / u0, five profiles",
+        worst_profile,
+        0.0,
+        PROFILE_TOLERANCE,
+    );
+    let mut figures: Vec<(String, f64)> = Vec::new();
+    if profiles {
+        checks.push(profile);
+    } else {
+        figures.push((profile.name, profile.value));
     }
     let mid = d.compared_rows / 2;
+    figures.extend([
+        ("grains".into(), d.grains as f64),
+        ("fluid particles".into(), d.fluid_particles as f64),
+        ("u0 (Pa)".into(), d.u0),
+        ("mu (Pa s)".into(), d.viscosity),
+        ("H (m)".into(), d.height),
+        ("H' = H - drained depth (m)".into(), top),
+        ("slab porosity".into(), d.porosity),
+        ("drag mean diameter (m)".into(), d.diameter),
+        ("k, Ergun linear term (m/s)".into(), d.conductivity),
+        ("c_v = k K_f / (rho_f g n) (m^2/s)".into(), d.cv),
+        ("H^2 / c_v (s)".into(), d.time_scale),
+        (
+            "mid-depth t50 / Terzaghi's at H'".into(),
+            d.time_ratio(mid, 0.5, top),
+        ),
+        (
+            "base t50 / Terzaghi's at H".into(),
+            d.time_ratio(0, 0.5, d.height),
+        ),
+        (
+            "base t10 / Terzaghi's at H".into(),
+            d.time_ratio(0, 0.1, d.height),
+        ),
+        (
+            "mid-depth t50 / Terzaghi's at H".into(),
+            d.time_ratio(mid, 0.5, d.height),
+        ),
+    ]);
+    for tv in PROFILE_TIMES {
+        figures.push((
+            format!("largest |u - series at H| / u0 at T_v(H) = {tv}"),
+            d.profile_error(tv, d.height),
+        ));
+    }
     Summary {
         case: "drainage".into(),
         checks,
-        figures: vec![
-            ("grains".into(), d.grains as f64),
-            ("fluid particles".into(), d.fluid_particles as f64),
-            ("u0 (Pa)".into(), d.u0),
-            ("mu (Pa s)".into(), d.viscosity),
-            ("H (m)".into(), d.height),
-            ("slab porosity".into(), d.porosity),
-            ("drag mean diameter (m)".into(), d.diameter),
-            ("k, Ergun linear term (m/s)".into(), d.conductivity),
-            ("c_v = k K_f / (rho_f g n) (m^2/s)".into(), d.cv),
-            ("H^2 / c_v (s)".into(), d.time_scale),
-            ("mid-depth t50 / Terzaghi".into(), d.time_ratio(mid, 0.5)),
-            (
-                "slowest mode's drained top below H (m)".into(),
-                mode.map_or(f64::NAN, |m| d.height - m.top),
-            ),
-            (
-                "slowest mode's decay rate (1/s)".into(),
-                mode.map_or(f64::NAN, |m| m.rate),
-            ),
-            (
-                "mid-depth t50 / Terzaghi's at the slowest mode's top".into(),
-                d.time_ratio_for(mid, 0.5, top),
-            ),
-            (
-                "top compared row t50 / Terzaghi".into(),
-                d.time_ratio(d.compared_rows.max(1) - 1, 0.5),
-            ),
-        ]
-        .into_iter()
-        .chain(at_height)
-        .collect(),
-    }
-}
-
-impl Drainage {
-    /// The last record's time factor.
-    pub fn until_tv(&self) -> f64 {
-        self.records.last().map_or(0.0, |r| r.0 / self.time_scale)
+        figures,
     }
 }
 
 /// Writes `drainage.csv` (every record), `drainage_profiles.png` (the profiles at
-/// [`PROFILE_TIMES`] against the series) and `drainage_base.png` (base, mid-depth and upper
-/// compared rows against time) into `dir`.
-pub fn write(d: &Drainage, dir: &Path) -> Result<(), IoError> {
+/// [`PROFILE_TIMES`] against the series of the layer drained at `depth` (m) below `H`) and
+/// `drainage_base.png` (base, mid-depth and upper compared rows against time) into `dir`.
+pub fn write(d: &Drainage, depth: f64, dir: &Path) -> Result<(), IoError> {
+    let top = d.height - depth;
     crate::io::writable(&dir.join("drainage.csv"))?;
     let names: Vec<String> = d
         .rows
@@ -466,11 +386,13 @@ pub fn write(d: &Drainage, dir: &Path) -> Result<(), IoError> {
     write_csv(&dir.join("drainage.csv"), &header, &table)?;
     let mut profiles = Vec::new();
     for (c, &tv) in PROFILE_TIMES.iter().enumerate() {
-        let Some((t, u)) = d.at(tv) else { continue };
+        let Some((t, u)) = d.at(tv, top) else {
+            continue;
+        };
         profiles.push(Series {
             name: format!("T_v = {tv}"),
             points: (0..d.rows.len())
-                .map(|k| (u[k] / d.u0, d.rows[k] / d.height))
+                .map(|k| (u[k] / d.u0, d.rows[k] / top))
                 .collect(),
             mark: Mark::Points,
             colour: c,
@@ -480,7 +402,7 @@ pub fn write(d: &Drainage, dir: &Path) -> Result<(), IoError> {
             points: (0..=50)
                 .map(|j| {
                     let zeta = j as f64 / 50.0;
-                    (terzaghi::pressure_ratio(zeta, t / d.time_scale), zeta)
+                    (terzaghi::pressure_ratio(zeta, t / d.scale(top)), zeta)
                 })
                 .collect(),
             mark: Mark::Dashed,
@@ -492,7 +414,7 @@ pub fn write(d: &Drainage, dir: &Path) -> Result<(), IoError> {
         &Plot {
             title: "Held skeleton draining: excess pore pressure against Terzaghi".into(),
             x_label: "excess pore pressure / u0".into(),
-            y_label: "height above the base / H".into(),
+            y_label: "height above the base / H'".into(),
             series: profiles,
             log_x: false,
             log_y: false,
@@ -514,7 +436,7 @@ pub fn write(d: &Drainage, dir: &Path) -> Result<(), IoError> {
             points: d
                 .records
                 .iter()
-                .map(|(t, _)| (t * 1e3, d.series(k, *t)))
+                .map(|(t, _)| (t * 1e3, d.series(k, *t, top)))
                 .collect(),
             mark: Mark::Dashed,
             colour: c,

@@ -5,10 +5,10 @@
 //! water above).
 //!
 //! Two cases. [`drainage`]: the grains held, a uniform excess pore pressure raised at once;
-//! that checks the pore fluid's drainage apart from the skeleton (its times scale as the
-//! series says, and come 1.2 times faster). This module: the
-//! load plate on the free grains, the issue of record's oedometer; it runs and reports, but
-//! the skeleton is not Terzaghi's (Status, below).
+//! that checks the pore fluid's drainage apart from the skeleton, at several column heights
+//! ([`boundary`]), which give the depth `delta` below the layer's top at which the model's
+//! layer is drained. This module: the load plate on the free grains, the issue of record's
+//! oedometer, compared with the series for the layer drained at `H' = H - delta`.
 //!
 //! Procedure: seat the plate on the dry skeleton under the buoyant gravity, from 1 um above
 //! the highest vertex, under `seat_stress` and then back under the preload (so the loading is
@@ -17,54 +17,55 @@
 //! held (damped, as `static_deposit` does), release the grains under the preload, then ramp
 //! the plate's stress to `q` over a few wave transit times (a step load would ring: Terzaghi
 //! assumes quasi-static loading) and hold it until the base's excess pore pressure has fallen
-//! below 1 % of its peak. Time zero of the comparison is the ramp's midpoint.
+//! below 1 % of its peak or `max_duration`. Time zero of the comparison is the ramp's
+//! midpoint.
 //!
-//! Everything the closed form needs is measured on the run, not set:
-//! - the layer's height `H`: the plate's height at release;
-//! - its porosity `n`: the grains' volume over `A H`;
+//! Everything the closed form needs is measured, not set:
+//! - the layer's height `H`: the plate's height at release, and `H' = H - delta` with the
+//!   [`boundary`] study's `delta` (set by the command; 0 from [`run`]);
+//! - its porosity `n`: the grains' volume over `A H`, an oedometer specimen's;
 //! - hydraulic conductivity `k = kappa rho_f |g| / mu` with the Ergun linear term
 //!   `kappa = n^3 d^2 / (150 (1 - n)^2)`, the diameter `d` the volume-weighted harmonic-square
 //!   mean `d^2 = sum V_a / sum (V_a / d_a^2)`: that is the mean the model's own drag sums to,
 //!   since each grain's linear drag per unit volume goes as `V_a / d_a^2` (Eqs. 19, 22, 25);
-//!   [`drainage`] shows the model draining 1.2 times faster than a layer of this `k` and
-//!   height;
-//! - the constrained modulus `M_oed = (q - preload) H / s`, `s` the dry reload's settlement
-//!   at the end of its hold (and, reported beside it, one ramp after its ramp, and from the
-//!   saturated run's own settlement);
+//! - the constrained modulus `M_oed` from the dry reload's interior gauge (grains at 20-35 %
+//!   and 65-80 % of `H`) at the end of its hold (one ramp after the ramp it is the same
+//!   within 1 %: the interior does not creep). The plate's own settlement is reported, not
+//!   used: it adds the compliance of the plate's few contacts and of the rough top layer (an
+//!   oedometer's bedding error, which creeps), which the pore pressure below does not feel;
 //! - `K_f = rho_0 c_s^2`.
 //!
 //! Then `u0 = (q - preload) / (1 + n M_oed / K_f)`, `c_v = k / (rho_f |g| (1 / M_oed + n /
-//! K_f))`, and the series of [`terzaghi`]. Excess pore pressure is the SPH pressure less the
+//! K_f))`, and the series of [`terzaghi`] at `H'`. The interior gauge's degree of
+//! consolidation (its shortening beyond the undrained one, over the dry reload's drained
+//! shortening) is compared with the series' mean over the gauge's part of the layer
+//! ([`terzaghi::mean_pressure_ratio`]). Excess pore pressure is the SPH pressure less the
 //! hydrostatic pressure below the free surface of the fluid's mass
 //! (`crate::sph::excess_pressure`), row by row (rows of particles `dp` thick).
 //!
-//! # Status: not a validation yet, and why
+//! Measured (committed dense deposit [`FIXTURE`], `c_s` = 500 m/s, [`PLATE_VISCOSITY`], `q`
+//! = 10 kPa from a 2 kPa preload over 0.3 ms, seated under 15 kPa; `H` 41.3 mm, `n` 0.415,
+//! `M_oed` 114 MPa, `delta` 3.68 mm):
+//! - the pore pressure follows the series: the base's t50 and t10 are 1.010 and 1.013 of it
+//!   at `H'` (0.84 at `H`), the mid-depth t50 1.00, the five profiles within 0.034 q; the
+//!   consolidation takes 133 wave transit times;
+//! - `u0` is 0.927 of the formula (6.25 against 6.74 kPa): the skeleton takes 22 % of the
+//!   load at once, not 16 %. The interior gauge's strain at the ramp's end (1.6e-5) agrees
+//!   with that `u0` through `M_oed`, but is 1.5 times the pore fluid's compression `n u0 /
+//!   K_f`, while the held skeleton's drainage finds that storage right: where the difference
+//!   goes is open;
+//! - the interior gauge consolidates about twice slower than the series for its part of the
+//!   layer (t50 2.0, t90 2.1), and at `T_v` 1.8 has 0.92 of the dry reload's shortening,
+//!   though the pore pressure around it has dissipated on time: the wet skeleton's strain
+//!   lags its effective stress, which the dry reload's does not. Open. The plate's
+//!   settlement, bedding included, has t50 1.00 and t90 1.26.
 //!
-//! Measured on the committed dense deposit ([`FIXTURE`]), `c_s` = 500 m/s, `q` = 10 kPa from a
-//! 2 kPa preload over 0.3 ms, seated under 15 kPa:
-//! - the seated skeleton is at rest (largest grain speed 2e-3 m/s), and released under its
-//!   fluid it stays so (base excess -50 Pa through the 1 ms preload);
-//! - the dry reload's plate settlement gives `M_oed` = 31.6 MPa after a 4 ms hold (48 MPa one
-//!   ramp after the ramp; a fifth of it came in the hold's second half), but its interior
-//!   gauge gives 114 MPa: most of the plate's settlement is the compliance of its own few
-//!   contacts and of the rough top layer, an oedometer's bedding error, which the pore
-//!   pressure of the layer below does not feel. The closed form takes the gauge's modulus;
-//! - with it, `u0` = 6.7 kPa. At 6 Pa s (`H^2 / c_v` = 18 ms) the base held 6.1-6.6 kPa
-//!   from 0.15 to 1 ms, 0.87-1.00 of it (mean 0.94); at 0.6 Pa s (1.8 ms) it peaked at
-//!   6.0 kPa, having drained during the 0.3 ms ramp;
-//! - the late decay rate at 0.6 Pa s asks `c_v` = 1.1-1.2 m^2/s, against 0.94 from the gauge's
-//!   modulus: the factor 1.2 by which [`drainage`] drains faster than the series;
-//! - the plate's settlement goes on after the pressure has gone (U = 0.85 at 2 ms), so the
-//!   settlement's times do not follow the series; they include the bedding.
-//!
-//! What is missing: a run at a viscosity where the drainage is far slower than the ramp
-//! (6 Pa s) carried to the base's t10 (about 20 ms model time, an hour and a half here), the
-//! times taken against the drained boundary at `H'`, and the settlement from the interior
-//! gauge rather than the plate. The plate case's checks fail until then. On the loose quick
+//! On the loose quick
 //! fixture (porosity 0.45) the seating itself failed: under 15 kPa its grains moved at
 //! 0.1-0.3 m/s after 30 ms and the plate kept sinking, and a plate that met it at speed in the
 //! fluid liquefied it.
 
+pub mod boundary;
 pub mod drainage;
 pub mod report;
 mod seating;
@@ -75,7 +76,7 @@ use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
 use crate::step::{CouplingError, GrainMotion};
 use glam::DVec3;
-use seating::{dry_reload, seat};
+use seating::{Gauge, dry_reload, seat};
 
 /// The time factors of the profiles compared with the series.
 pub const PROFILE_TIMES: [f64; 5] = [0.05, 0.1, 0.2, 0.5, 1.0];
@@ -114,6 +115,11 @@ pub struct ConsolidationPlan {
 /// seating plate, its grains at 0.1-0.3 m/s after 30 ms under 15 kPa.
 pub const FIXTURE: &str = "fixtures/deposit_dense_2200.json";
 
+/// The plate case's viscosity (Pa s, model): five times the paper's, so that the 0.3 ms ramp
+/// is 4 % of the consolidation time (at the paper's 0.6 Pa s the top drained during the
+/// ramp and no `u0` could be measured) and that time over 150 wave transit times.
+pub const PLATE_VISCOSITY: f64 = 3.0;
+
 /// The fluid of the case at speed of sound `c_s` (m/s): the paper's, 30 g, with the SPH step
 /// inside the porous CFL limit `0.25 h sqrt(n) / c_s` and the lists' skin zero (the 20 mm
 /// periodic side leaves none above `2 x 2h`).
@@ -150,7 +156,8 @@ pub fn ergun_conductivity(n: f64, d: f64, unit_weight: f64, mu: f64) -> f64 {
 
 impl ConsolidationPlan {
     /// The validation's plan: seated dry under 15 kPa, then loaded from a 2 kPa preload to
-    /// `q` = 10 kPa over 0.3 ms, held for at most 40 ms.
+    /// `q` = 10 kPa over 0.3 ms, held for at most 14 ms (at [`PLATE_VISCOSITY`], `T_v` about
+    /// 1.8 at the drained boundary: the base is below 3 % of `u0`).
     pub fn full() -> ConsolidationPlan {
         ConsolidationPlan {
             relax: 0.001,
@@ -158,7 +165,7 @@ impl ConsolidationPlan {
             preload_time: 0.001,
             surcharge: 10e3,
             ramp: 3e-4,
-            max_duration: 0.04,
+            max_duration: 0.014,
             every: 20,
             max_speed: 0.05,
             seat_time: 0.015,
@@ -176,6 +183,8 @@ pub struct Record {
     /// Plate settlement since loading began (m), and the stress the grains put on it (Pa).
     pub settlement: f64,
     pub plate_stress: f64,
+    /// The interior gauge's shortening since loading began (m).
+    pub gauge: f64,
     /// Excess pore pressure per row (Pa), base row first.
     pub excess: Vec<f64>,
     /// The fluid's largest speed (m/s).
@@ -209,6 +218,9 @@ pub struct ConsolidationResult {
     /// The constrained modulus from the dry reload's plate settlement one ramp after its
     /// ramp (Pa).
     pub early_modulus: f64,
+    /// The constrained modulus from the dry reload's interior gauge one ramp after its ramp
+    /// (Pa): equal to `modulus` if the interior does not creep (the plate's settlement does).
+    pub instant_modulus: f64,
     /// The constrained modulus from the saturated run's own plate settlement under `q` at its
     /// end (Pa): equal to `plate_modulus` once drained, if the skeleton is the same wet and
     /// dry.
@@ -217,6 +229,15 @@ pub struct ConsolidationResult {
     /// `c_v` (m^2/s), and the time `H^2 / c_v` (s).
     pub cv: f64,
     pub time_scale: f64,
+    /// How far below `H` the layer is drained (m): 0 from [`run`]; the command sets the
+    /// depth [`boundary`] measures, and every comparison with the series then takes the
+    /// layer `H' = H - drained_depth`.
+    pub drained_depth: f64,
+    /// The interior gauge's two mean heights at loading (m), its length then (m), and the
+    /// shortening the dry reload's strain gives it once drained (m).
+    pub gauge_marks: (f64, f64),
+    pub gauge_length: f64,
+    pub gauge_final: f64,
     /// The undrained wave transit time `H / sqrt((M + K_f / n) / rho_sat)` (s).
     pub transit: f64,
     /// Row mid-heights (m) and their initial vertical effective stress (Pa).
@@ -228,20 +249,30 @@ pub struct ConsolidationResult {
 }
 
 impl ConsolidationResult {
-    /// `u0` from the formula, `(q - preload) / (1 + n M / K_f)` (Pa): the preload was
+    /// `u0` from the formula, `(q - preload) / (1 + n M_oed / K_f)` (Pa): the preload was
     /// applied and drained before, so the load step is the increment.
     pub fn u0_formula(&self) -> f64 {
         (self.surcharge - self.preload) / (1.0 + self.porosity * self.modulus / self.bulk_modulus)
     }
 
-    /// The series at row `k`, time `t` (s), for an initial pressure `u0` (Pa).
-    pub fn series(&self, k: usize, t: f64, u0: f64) -> f64 {
-        u0 * terzaghi::pressure_ratio(self.rows[k] / self.height, self.tv(t))
+    /// The height of the drained boundary, `H' = H - drained_depth` (m).
+    pub fn top(&self) -> f64 {
+        self.height - self.drained_depth
     }
 
-    /// The time factor of time `t` (s).
+    /// `H'^2 / c_v` (s).
+    pub fn scale(&self) -> f64 {
+        self.top().powi(2) / self.cv
+    }
+
+    /// The series at row `k`, time `t` (s), for an initial pressure `u0` (Pa).
+    pub fn series(&self, k: usize, t: f64, u0: f64) -> f64 {
+        u0 * terzaghi::pressure_ratio(self.rows[k] / self.top(), self.tv(t))
+    }
+
+    /// The time factor of time `t` (s), at `H'`.
     pub fn tv(&self, t: f64) -> f64 {
-        (t / self.time_scale).max(0.0)
+        (t / self.scale()).max(0.0)
     }
 
     /// The measured `u0` (Pa): over the records from the ramp's end to one ramp after it, the
@@ -255,7 +286,7 @@ impl ConsolidationResult {
             .filter_map(|r| {
                 let held: Vec<f64> = (0..self.compared_rows)
                     .filter(|&k| {
-                        terzaghi::pressure_ratio(self.rows[k] / self.height, self.tv(r.t)) >= 0.99
+                        terzaghi::pressure_ratio(self.rows[k] / self.top(), self.tv(r.t)) >= 0.99
                     })
                     .map(|k| r.excess[k])
                     .collect();
@@ -287,25 +318,39 @@ impl ConsolidationResult {
         f64::NAN
     }
 
-    /// The first time (s) the degree of settlement reaches `degree`: settlement beyond the
-    /// instant (undrained) one at the ramp's end, over its final value.
+    /// The first time (s) the plate's degree of settlement reaches `degree`: settlement
+    /// beyond the instant (undrained) one at the ramp's end, over its last value.
     pub fn settlement_time(&self, degree: f64, ramp: f64) -> f64 {
+        let s_f = self.records.last().map_or(0.0, |r| r.settlement);
+        self.degree_time(|r| r.settlement, s_f, degree, ramp)
+    }
+
+    /// The first time (s) the interior gauge's degree of consolidation reaches `degree`: its
+    /// shortening beyond the instant one at the ramp's end, over the drained shortening the
+    /// dry reload gives it less that instant one.
+    pub fn gauge_time(&self, degree: f64, ramp: f64) -> f64 {
+        self.degree_time(|r| r.gauge, self.gauge_final, degree, ramp)
+    }
+
+    /// The first time (s) `measure` of the records, from its value at the ramp's end to
+    /// `last`, goes `degree` of the way (linear between records).
+    fn degree_time(&self, measure: fn(&Record) -> f64, last: f64, degree: f64, ramp: f64) -> f64 {
         let s_i = self
             .records
             .iter()
             .find(|r| r.t >= 0.5 * ramp)
-            .map_or(0.0, |r| r.settlement);
-        let s_f = self.records.last().map_or(0.0, |r| r.settlement);
-        let target = s_i + degree * (s_f - s_i);
-        let mut last: Option<(f64, f64)> = None;
+            .map_or(0.0, measure);
+        let target = s_i + degree * (last - s_i);
+        let mut prev: Option<(f64, f64)> = None;
         for r in self.records.iter().filter(|r| r.t >= 0.5 * ramp) {
-            if let Some((t0, s0)) = last
+            let s = measure(r);
+            if let Some((t0, s0)) = prev
                 && s0 < target
-                && r.settlement >= target
+                && s >= target
             {
-                return t0 + (r.t - t0) * (target - s0) / (r.settlement - s0);
+                return t0 + (r.t - t0) * (target - s0) / (s - s0);
             }
-            last = Some((r.t, r.settlement));
+            prev = Some((r.t, s));
         }
         f64::NAN
     }
@@ -367,6 +412,8 @@ pub fn run(
         sim.fluid_mut().velocity.iter_mut().for_each(|v| *v *= damp);
     }
     sim.set_grain_motion(GrainMotion::Free);
+    let gauge = Gauge::mark(sim.dem(), sim.dem().walls()[1].point.z);
+    let mut gauge_at_load = gauge.length(sim.dem());
     sim.dem_mut().walls_mut()[1].motion = WallMotion::Servo(servo(plan.preload));
     let sph = *sim.solver().params();
     let dp = sph.dp;
@@ -404,6 +451,7 @@ pub fn run(
         let t = sim.time() - t_load;
         if t < 0.0 {
             settled_at_load = plate0 - sim.dem().walls()[1].point.z;
+            gauge_at_load = gauge.length(sim.dem());
         }
         let stress =
             plan.preload + (plan.surcharge - plan.preload) * (t / plan.ramp).clamp(0.0, 1.0);
@@ -419,6 +467,7 @@ pub fn run(
             t: sim.time() - mid,
             settlement: plate0 - wall.point.z,
             plate_stress: push / area,
+            gauge: gauge_at_load - gauge.length(sim.dem()),
             fluid_speed: sim.fluid().max_speed(),
             excess,
         };
@@ -464,10 +513,15 @@ pub fn run(
         plate_modulus,
         seat_speed,
         early_modulus: step * height / reload.early.max(1e-300),
+        instant_modulus: step / reload.early_strain.max(1e-300),
         wet_modulus,
         bulk_modulus,
         cv,
         time_scale: height * height / cv,
+        drained_depth: 0.0,
+        gauge_marks: gauge.marks,
+        gauge_length: gauge_at_load,
+        gauge_final: reload.strain * gauge_at_load,
         transit,
         rows: heights,
         sigma_v,

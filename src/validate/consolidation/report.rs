@@ -18,10 +18,10 @@ pub const SETTLEMENT_TOLERANCE: f64 = 0.15;
 
 impl ConsolidationResult {
     /// Measured over Terzaghi's time (s) for row `k`'s pressure to fall to `fraction` of
-    /// `u0`, both from the ramp's midpoint.
+    /// `u0`, both from the ramp's midpoint, at `H'`.
     pub fn time_ratio(&self, k: usize, fraction: f64, u0: f64) -> f64 {
-        let zeta = self.rows[k] / self.height;
-        let closed = terzaghi::time_factor_at(zeta, fraction) * self.time_scale;
+        let zeta = self.rows[k] / self.top();
+        let closed = terzaghi::time_factor_at(zeta, fraction) * self.scale();
         self.time_to(k, fraction, u0) / closed
     }
 
@@ -37,7 +37,7 @@ impl ConsolidationResult {
         PROFILE_TIMES
             .iter()
             .map(|&tv| {
-                let t = tv * self.time_scale;
+                let t = tv * self.scale();
                 self.record_at(t).map_or(f64::NAN, |r| {
                     (0..self.compared_rows)
                         .map(|k| (r.excess[k] - self.series(k, r.t, u0)).abs() / self.surcharge)
@@ -47,15 +47,25 @@ impl ConsolidationResult {
             .collect()
     }
 
-    /// The settlement's time (s) to degree `u`, over Terzaghi's.
+    /// The plate settlement's time (s) to degree `u`, over Terzaghi's at `H'`.
     pub fn settlement_ratio(&self, u: f64, ramp: f64) -> f64 {
-        self.settlement_time(u, ramp) / (terzaghi::settlement_time_factor(u) * self.time_scale)
+        self.settlement_time(u, ramp) / (terzaghi::settlement_time_factor(u) * self.scale())
+    }
+
+    /// The interior gauge's time (s) to degree `u`, over Terzaghi's for its part of the layer
+    /// at `H'` ([`terzaghi::gauge_time_factor`]).
+    pub fn gauge_ratio(&self, u: f64, ramp: f64) -> f64 {
+        let (a, b) = (
+            self.gauge_marks.0 / self.top(),
+            self.gauge_marks.1 / self.top(),
+        );
+        self.gauge_time(u, ramp) / (terzaghi::gauge_time_factor(a, b, u) * self.scale())
     }
 }
 
 /// The larger of two errors, NaN if either is: an error that could not be measured (no
 /// `u0`, no record) must fail its check, not vanish into `f64::max`.
-fn worst(a: f64, b: f64) -> f64 {
+pub(super) fn worst(a: f64, b: f64) -> f64 {
     if a.is_nan() || b.is_nan() {
         f64::NAN
     } else {
@@ -84,18 +94,33 @@ pub fn summary(r: &ConsolidationResult, plan: &ConsolidationPlan) -> Summary {
     Summary {
         case: "consolidation".into(),
         checks: vec![
-            check("u0 / (q / (1 + n M / K_f))", u0 / r.u0_formula(), lo, hi),
-            check("base t50 / Terzaghi", r.time_ratio(0, 0.5, u0), lo, hi),
-            check("base t10 / Terzaghi", r.time_ratio(0, 0.1, u0), lo, hi),
             check(
-                "largest |u - series| / q, five profiles",
+                "u0 / ((q - preload) / (1 + n M_instant / K_f))",
+                u0 / r.u0_formula(),
+                lo,
+                hi,
+            ),
+            check(
+                "base t50 / Terzaghi's at H'",
+                r.time_ratio(0, 0.5, u0),
+                lo,
+                hi,
+            ),
+            check(
+                "base t10 / Terzaghi's at H'",
+                r.time_ratio(0, 0.1, u0),
+                lo,
+                hi,
+            ),
+            check(
+                "largest |u - series at H'| / q, five profiles",
                 worst_profile,
                 0.0,
                 PROFILE_TOLERANCE,
             ),
             check(
-                "settlement t90 / Terzaghi",
-                r.settlement_ratio(0.9, plan.ramp),
+                "interior gauge's t90 / Terzaghi's for its part of the layer",
+                r.gauge_ratio(0.9, plan.ramp),
                 1.0 - SETTLEMENT_TOLERANCE,
                 1.0 + SETTLEMENT_TOLERANCE,
             ),
@@ -113,10 +138,15 @@ pub fn summary(r: &ConsolidationResult, plan: &ConsolidationPlan) -> Summary {
             ("c_s (m/s)".into(), r.sound_speed),
             ("mu (Pa s)".into(), r.viscosity),
             ("H (m)".into(), r.height),
+            ("drained depth below H (m)".into(), r.drained_depth),
             ("porosity".into(), r.porosity),
             ("drag mean diameter (m)".into(), r.diameter),
             ("k (m/s)".into(), r.conductivity),
             ("M_oed, dry reload, interior gauge (Pa)".into(), r.modulus),
+            (
+                "M_oed, dry reload, interior gauge one ramp after it (Pa)".into(),
+                r.instant_modulus,
+            ),
             (
                 "M_oed, dry reload, plate settlement (Pa)".into(),
                 r.plate_modulus,
@@ -141,12 +171,24 @@ pub fn summary(r: &ConsolidationResult, plan: &ConsolidationPlan) -> Summary {
                 above as f64 / r.compared_rows.max(1) as f64,
             ),
             (
-                "mid-depth t50 / Terzaghi".into(),
+                "mid-depth t50 / Terzaghi's at H'".into(),
                 r.time_ratio(mid, 0.5, u0),
             ),
             (
-                "settlement t50 / Terzaghi".into(),
+                "interior gauge's t50 / Terzaghi's".into(),
+                r.gauge_ratio(0.5, plan.ramp),
+            ),
+            (
+                "plate settlement t50 / Terzaghi's at H'".into(),
                 r.settlement_ratio(0.5, plan.ramp),
+            ),
+            (
+                "plate settlement t90 / Terzaghi's at H'".into(),
+                r.settlement_ratio(0.9, plan.ramp),
+            ),
+            (
+                "interior gauge's shortening at the end / the dry reload's".into(),
+                r.records.last().map_or(f64::NAN, |x| x.gauge) / r.gauge_final,
             ),
             ("largest fluid speed (m/s)".into(), largest_speed),
         ],
@@ -155,7 +197,8 @@ pub fn summary(r: &ConsolidationResult, plan: &ConsolidationPlan) -> Summary {
 
 /// Writes `history.csv` (every record), `profiles.csv` (measured and series at the five time
 /// factors), `profiles.png`, `pressure.png` (base, mid-depth and upper compared rows against
-/// time) and `settlement.png` (degree of settlement against Terzaghi's) into `dir`.
+/// time) and `settlement.png` (the plate's and the interior gauge's degree of settlement
+/// against Terzaghi's) into `dir`.
 pub fn write(r: &ConsolidationResult, plan: &ConsolidationPlan, dir: &Path) -> Result<(), IoError> {
     crate::io::writable(&dir.join("history.csv"))?;
     let u0 = r.u0_measured(plan.ramp);
@@ -169,6 +212,7 @@ pub fn write(r: &ConsolidationResult, plan: &ConsolidationPlan, dir: &Path) -> R
         "tv",
         "settlement_m",
         "plate_stress_pa",
+        "gauge_shortening_m",
         "fluid_speed_m_s",
     ];
     header.extend(row_names.iter().map(String::as_str));
@@ -176,7 +220,14 @@ pub fn write(r: &ConsolidationResult, plan: &ConsolidationPlan, dir: &Path) -> R
         .records
         .iter()
         .map(|x| {
-            let mut row = vec![x.t, r.tv(x.t), x.settlement, x.plate_stress, x.fluid_speed];
+            let mut row = vec![
+                x.t,
+                r.tv(x.t),
+                x.settlement,
+                x.plate_stress,
+                x.gauge,
+                x.fluid_speed,
+            ];
             row.extend(&x.excess);
             row
         })
@@ -191,18 +242,18 @@ pub fn write(r: &ConsolidationResult, plan: &ConsolidationPlan, dir: &Path) -> R
             r.surcharge
         ),
         x_label: "excess pore pressure / q".into(),
-        y_label: "height above the base / H".into(),
+        y_label: "height above the base / H'".into(),
         series: Vec::new(),
         log_x: false,
         log_y: false,
     };
     for (c, &tv) in PROFILE_TIMES.iter().enumerate() {
-        let t = tv * r.time_scale;
+        let t = tv * r.scale();
         let Some(rec) = r.record_at(t) else { continue };
         header.push(format!("u_tv{tv}_pa"));
         header.push(format!("series_tv{tv}_pa"));
         let measured: Vec<(f64, f64)> = (0..r.rows.len())
-            .map(|k| (rec.excess[k] / r.surcharge, r.rows[k] / r.height))
+            .map(|k| (rec.excess[k] / r.surcharge, r.rows[k] / r.top()))
             .collect();
         let closed: Vec<(f64, f64)> = (0..=50)
             .map(|j| {
@@ -285,6 +336,8 @@ pub fn write(r: &ConsolidationResult, plan: &ConsolidationPlan, dir: &Path) -> R
         .iter()
         .filter(|x| x.t >= 0.5 * plan.ramp)
         .collect();
+    let g_i = after.first().map_or(0.0, |x| x.gauge);
+    let (a, b) = (r.gauge_marks.0 / r.top(), r.gauge_marks.1 / r.top());
     let settlement = Plot {
         title: "Degree of settlement against Terzaghi".into(),
         x_label: "time (ms, model)".into(),
@@ -304,6 +357,29 @@ pub fn write(r: &ConsolidationResult, plan: &ConsolidationPlan, dir: &Path) -> R
                 points: after
                     .iter()
                     .map(|x| (x.t * 1e3, terzaghi::degree(r.tv(x.t))))
+                    .collect(),
+                mark: Mark::Dashed,
+                colour: 0,
+            },
+            Series {
+                name: "interior gauge".into(),
+                points: after
+                    .iter()
+                    .map(|x| (x.t * 1e3, (x.gauge - g_i) / (r.gauge_final - g_i)))
+                    .collect(),
+                mark: Mark::Line,
+                colour: 1,
+            },
+            Series {
+                name: "Terzaghi, the gauge's part of the layer".into(),
+                points: after
+                    .iter()
+                    .map(|x| {
+                        (
+                            x.t * 1e3,
+                            1.0 - terzaghi::mean_pressure_ratio(a, b, r.tv(x.t)),
+                        )
+                    })
                     .collect(),
                 mark: Mark::Dashed,
                 colour: 1,

@@ -82,17 +82,45 @@ pub(super) struct Reload {
     pub(super) early: f64,
     pub(super) mid: f64,
     pub(super) end: f64,
-    /// The interior's strain at the end of the hold: the shortening of the gauge between
-    /// the mean heights of the grains centred at 20-35 % and at 65-80 % of the plate's height,
-    /// over its length.
+    /// The interior's strain one ramp after the ramp and at the end of the hold: the
+    /// [`Gauge`]'s shortening over its length.
+    pub(super) early_strain: f64,
     pub(super) strain: f64,
 }
 
-/// The indices of the grains whose initial centroids `z0` lie in `lo..hi` (m).
-fn gauge_mark(z0: &[f64], lo: f64, hi: f64) -> Vec<usize> {
-    (0..z0.len())
-        .filter(|&k| z0[k] >= lo && z0[k] < hi)
-        .collect()
+/// The interior gauge: the grains centred at 20-35 % and at 65-80 % of the plate's height
+/// when marked; its length is the difference of their mean heights. A strain measured
+/// inside the layer, free of the plate's bedding (its own few contacts and the rough top).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Gauge {
+    lower: Vec<usize>,
+    upper: Vec<usize>,
+    /// The two groups' mean heights when marked (m).
+    pub(super) marks: (f64, f64),
+}
+
+impl Gauge {
+    /// Marks the gauge in `dem` under a plate at `plate_z` (m).
+    pub(super) fn mark(dem: &DemSystem, plate_z: f64) -> Gauge {
+        let p = &dem.state().position;
+        let group = |lo: f64, hi: f64| -> Vec<usize> {
+            (0..p.len())
+                .filter(|&k| p[k].z >= lo * plate_z && p[k].z < hi * plate_z)
+                .collect()
+        };
+        let (lower, upper) = (group(0.2, 0.35), group(0.65, 0.8));
+        let marks = (mean_height(dem, &lower), mean_height(dem, &upper));
+        Gauge {
+            lower,
+            upper,
+            marks,
+        }
+    }
+
+    /// The gauge's length now (m).
+    pub(super) fn length(&self, dem: &DemSystem) -> f64 {
+        mean_height(dem, &self.upper) - mean_height(dem, &self.lower)
+    }
 }
 
 /// The mean height (m) of `grains`.
@@ -113,10 +141,8 @@ pub(super) fn dry_reload(
     (ramp, hold): (f64, f64),
 ) -> Result<Reload, CouplingError> {
     let mut dem = dry(deposit, saturation, plate_z, servo)?;
-    let z0: Vec<f64> = dem.state().position.iter().map(|p| p.z).collect();
-    let lower = gauge_mark(&z0, 0.2 * plate_z, 0.35 * plate_z);
-    let upper = gauge_mark(&z0, 0.65 * plate_z, 0.8 * plate_z);
-    let gauge = mean_height(&dem, &upper) - mean_height(&dem, &lower);
+    let gauge = Gauge::mark(&dem, plate_z);
+    let length = gauge.length(&dem);
     let dt = saturation.dt_dem;
     let ramp_steps = (ramp / dt).round().max(1.0) as u64;
     for k in 0..ramp_steps {
@@ -127,13 +153,15 @@ pub(super) fn dry_reload(
     }
     dem.steps(ramp_steps);
     let early = plate_z - dem.walls()[1].point.z;
+    let early_strain = (length - gauge.length(&dem)) / length;
     let half = (0.5 * hold / dt).round() as u64;
     dem.steps(half.saturating_sub(ramp_steps));
     let mid = plate_z - dem.walls()[1].point.z;
     dem.steps(half);
-    let strain = (gauge - (mean_height(&dem, &upper) - mean_height(&dem, &lower))) / gauge;
+    let strain = (length - gauge.length(&dem)) / length;
     Ok(Reload {
         early,
+        early_strain,
         mid,
         end: plate_z - dem.walls()[1].point.z,
         strain,

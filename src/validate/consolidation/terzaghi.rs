@@ -43,6 +43,25 @@ pub fn degree(tv: f64) -> f64 {
     1.0 - sum
 }
 
+/// The mean of `u / u0` over the relative heights `a ..= b` (`0 <= a < b <= 1`) at time
+/// factor `tv`: `sum_m (2 / M_m) (cos(M_m (1 - b)) - cos(M_m (1 - a))) / (M_m (b - a))
+/// exp(-M_m^2 T_v)`. One minus it is the degree of consolidation of that part of the layer,
+/// which a gauge between heights `a H` and `b H` measures as its shortening over its final
+/// shortening (the skeleton's strain follows the effective stress, `q - u`).
+pub fn mean_pressure_ratio(a: f64, b: f64, tv: f64) -> f64 {
+    let mut sum = 0.0;
+    for m in 0..TERMS {
+        let big_m = (2 * m + 1) as f64 * PI / 2.0;
+        let decay = (-big_m * big_m * tv).exp();
+        let band = ((big_m * (1.0 - b)).cos() - (big_m * (1.0 - a)).cos()) / (big_m * (b - a));
+        sum += 2.0 / big_m * band * decay;
+        if tv > 0.0 && decay < 1e-16 {
+            break;
+        }
+    }
+    sum
+}
+
 /// The time factor at which the decreasing function `f(T_v)` reaches `target`, by bisection
 /// on `[0, 10]` (both functions here fall monotonically in `T_v`).
 fn time_factor_where(f: impl Fn(f64) -> f64, target: f64) -> f64 {
@@ -66,6 +85,12 @@ pub fn base_time_factor(fraction: f64) -> f64 {
 /// The time factor at which the pressure at relative height `zeta` has fallen to `fraction`.
 pub fn time_factor_at(zeta: f64, fraction: f64) -> f64 {
     time_factor_where(|tv| pressure_ratio(zeta, tv), fraction)
+}
+
+/// The time factor at which the part of the layer between relative heights `a` and `b` has
+/// consolidated to degree `u` (in (0, 1)).
+pub fn gauge_time_factor(a: f64, b: f64, u: f64) -> f64 {
+    time_factor_where(|tv| mean_pressure_ratio(a, b, tv), 1.0 - u)
 }
 
 /// The time factor at which the degree of settlement reaches `degree` (in (0, 1)).
@@ -101,5 +126,25 @@ mod tests {
             .sum::<f64>()
             / n as f64;
         assert!((degree(0.2) - (1.0 - mean)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_gauge_consolidates_as_the_mean_of_its_part_of_the_layer() {
+        // The whole layer is the degree of settlement.
+        for tv in [0.01, 0.2, 1.0] {
+            assert!((1.0 - mean_pressure_ratio(0.0, 1.0, tv) - degree(tv)).abs() < 1e-9);
+        }
+        // A part of it, against the midpoint rule over the pressure series.
+        let (a, b, n) = (0.27, 0.73, 2000);
+        for tv in [0.05, 0.3] {
+            let mean: f64 = (0..n)
+                .map(|k| pressure_ratio(a + (b - a) * (k as f64 + 0.5) / n as f64, tv))
+                .sum::<f64>()
+                / n as f64;
+            assert!((mean_pressure_ratio(a, b, tv) - mean).abs() < 1e-6, "{tv}");
+        }
+        // The deeper part consolidates later than the layer as a whole.
+        assert!(gauge_time_factor(a, b, 0.9) > settlement_time_factor(0.9));
+        assert!((1.0 - mean_pressure_ratio(a, b, gauge_time_factor(a, b, 0.5)) - 0.5).abs() < 1e-9);
     }
 }
