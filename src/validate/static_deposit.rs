@@ -30,8 +30,11 @@
 //! skin) is disturbed: its grains' largest speed grows tenfold every 3.6 ms, from 5e-7 m/s
 //! at 3.6 ms to 2e-3 m/s at 18 ms, and the largest excess pore pressure passes its
 //! allowance from about 15 ms (2.2 times it at 18 ms). The growth is the same at a DEM step
-//! of 3e-7 s as at the paper's 6e-7 s, so it is not the DEM step; its cause is open. The
-//! 2,700-block fixture (a 36 mm side) stays at rest over the 0.05 s.
+//! of 3e-7 s as at the paper's 6e-7 s, so it is not the DEM step; nor the zero skin alone:
+//! the 2,700-block fixture (a 36 mm side) given skin 0 stayed at rest over 16 ms (largest
+//! grain speed falling from 5.5e-5 to 4.2e-5 m/s, excess pore pressure within 0.35 of its
+//! allowance), as it does with its skin over the 0.05 s. The cause is open: the box only
+//! twice the kernel's support, or this deposit's own contacts.
 
 use crate::io::IoError;
 use crate::io::csv::write_csv;
