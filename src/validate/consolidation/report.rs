@@ -95,7 +95,7 @@ pub fn summary(r: &ConsolidationResult, plan: &ConsolidationPlan) -> Summary {
         case: "consolidation".into(),
         checks: vec![
             check(
-                "u0 / ((q - preload) / (1 + n M_instant / K_f))",
+                "u0 / ((q - preload) / (1 + n M_oed / K_f))",
                 u0 / r.u0_formula(),
                 lo,
                 hi,
