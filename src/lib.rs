@@ -62,6 +62,7 @@ pub mod geometry;
 pub mod gravity;
 pub mod io;
 mod lanes;
+pub mod measure;
 pub mod neighbor;
 pub mod scenario;
 pub mod shaking;

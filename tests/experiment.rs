@@ -66,7 +66,8 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
         "short",
         "[steps]\nrelax_ms = 0.3\n[shaking]\namplitude_g = 0.25\nfrequency_hz = 50.0\n\
          ramp_up_end_s = 0.02\nhold_end_s = 0.04\nramp_down_end_s = 0.05\npost_shaking_s = 0.01\n\
-         [output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.3]\n",
+         [output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.3]\nsphere_radius_mm = 4.0\n\
+         profile_every_s = 2.4e-4\n",
     );
     let file = io::scenario::read(&path).unwrap();
     let told = experiment::check::check(&file).unwrap();
@@ -81,12 +82,56 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
         "base_motion.csv",
         "pore_pressure.csv",
         "acceleration.csv",
+        "drag.csv",
+        "stress.csv",
+        "strain.csv",
+        "coordination.csv",
+        "reference.csv",
+        "profiles.csv",
+        "network_1_before_shaking.csv",
+        "network_2_mid_shaking.csv",
+        "network_3_end_of_shaking.csv",
+        "network_4_end.csv",
         "ru.png",
         "excess_pressure.png",
         "acceleration.png",
+        "acceleration_depths.png",
+        "drag.png",
+        "stress_strain.png",
+        "stress_path.png",
+        "shear_strain.png",
+        "coordination.png",
+        "pore_pressure_profiles.png",
+        "ru_profiles.png",
+        "displacement_profiles.png",
+        "network_1_before_shaking.png",
+        "network_4_end.png",
     ] {
         assert!(folder.join(f).is_file(), "{f} missing");
     }
+    // `quicksand plot`: every plot redrawn from the tables alone, to the same bytes.
+    let pngs = |dir: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "png"))
+            .map(|p| {
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let drawn = pngs(&folder);
+    assert!(drawn.len() >= 10, "{} plots", drawn.len());
+    for (name, _) in &drawn {
+        std::fs::remove_file(folder.join(name)).unwrap();
+    }
+    experiment::plots::draw(&folder).unwrap();
+    assert_eq!(pngs(&folder), drawn);
     // The scenario as run reads back to the same plan.
     let again = io::scenario::read(&folder.join("scenario.toml"));
     assert!(again.is_ok(), "{:?}", again.err());
@@ -232,7 +277,8 @@ fn on_a_slope_the_free_water_flows_downslope() {
         "slope",
         "resettle_steps = 2000\n[gravity]\nslope_deg = 2.0\n[steps]\nrelax_ms = 1.0\n[shaking]\namplitude_g = 0.0\n\
          frequency_hz = 50.0\nramp_up_end_s = 0.0\nhold_end_s = 0.0\nramp_down_end_s = 0.01\n\
-         post_shaking_s = 0.0\n[output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.45]\n",
+         post_shaking_s = 0.0\n[output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.45]\n\
+         sphere_radius_mm = 0.0\n",
     );
     let file = io::scenario::read(&path).unwrap();
     let folder = dir.join("run");
@@ -336,7 +382,7 @@ fn check_warns_of_each_doubtful_choice_and_names_the_limit_a_run_would_break() {
         let body = format!(
             "[fluid]\n{fluid}\n[steps]\nrelax_ms = 0.3\n{steps}\n[shaking]\namplitude_g = 0.25\n\
              frequency_hz = {hz}\nramp_up_end_s = 0.01\nhold_end_s = 0.01\n\
-             ramp_down_end_s = 0.02\npost_shaking_s = 0.0\n[output]\ndepths_m = [0.1]\n\
+             ramp_down_end_s = 0.02\npost_shaking_s = 0.0\n[output]\ndepths_m = [0.1]\nsphere_radius_mm = 0.0\n\
              [estimate]\nconstrained_modulus_mpa = 20.0\n"
         );
         scenario(&dir, name, &body)

@@ -12,7 +12,7 @@
 //! | 4 | `coupling` | Eqs. 10, 19-26 between them |
 //! | 5 | `step` | the coupled loop |
 //! | 6 | `scenario` | initial states of the named cases, deposit building |
-//! | 7 | `io` | file formats: deposit, settings, checkpoints, CSV, plots |
+//! | 7 | `io`, `measure` | file formats: deposit, settings, checkpoints, CSV, plots; read-only measurements of the coupled state |
 //! | 8 | `validate`, `experiment` | the paper's validation cases; the shaking-table experiment |
 //! | 9 | `cli` | the command line (binary only) |
 //!
@@ -36,6 +36,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("coupling", 4),
     ("step", 5),
     ("scenario", 6),
+    ("measure", 7),
     ("io", 7),
     ("validate", 8),
     ("experiment", 8),
@@ -45,6 +46,7 @@ const LAYERS: &[(&str, u32)] = &[
 /// Modules that must not read or write files.
 const PHYSICS: &[&str] = &[
     "lanes", "geometry", "domain", "gravity", "shaking", "neighbor", "dem", "sph", "coupling",
+    "measure",
 ];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -1,7 +1,7 @@
 //! Command line (clap derive). `run SCENARIO` runs a shaking-table experiment, and no
 //! subcommand runs the default scenario (`scenarios/quick.toml`); `check SCENARIO` tells what
 //! a run will be without running it; `resume RUN_DIR` continues a stopped run from its last
-//! checkpoint; `deposit` settles a deposit
+//! checkpoint; `plot RUN_DIR` redraws a run folder's plots from its tables; `deposit` settles a deposit
 //! and writes it; `resettle` re-settles one under its fluid's buoyancy; `validate <case>` runs
 //! a full-size validation case (see `quicksand::validate`).
 
@@ -33,6 +33,8 @@ enum Command {
     Run(run::RunArgs),
     /// Resume a stopped run from its last checkpoint, to the same end as an unstopped run.
     Resume(run::ResumeArgs),
+    /// Redraw every plot of a run folder from its CSV tables (a finished or interrupted run).
+    Plot(run::PlotArgs),
     /// Check a scenario without running it: sizes, time steps against their limits, steps per
     /// phase, memory and predicted wall time.
     Check(check::CheckArgs),
@@ -68,6 +70,7 @@ pub fn main() -> ExitCode {
         Some(Command::Run(a)) => run::run(a),
         Some(Command::Check(a)) => check::run(a),
         Some(Command::Resume(a)) => run::resume(a),
+        Some(Command::Plot(a)) => run::plot(a),
         Some(Command::Deposit(a)) => deposit::run(*a),
         Some(Command::Resettle(a)) => resettle::run(a),
         Some(Command::Validate {

@@ -55,12 +55,29 @@ pub fn resume(a: ResumeArgs) -> CmdResult {
     plots(&summary)
 }
 
+#[derive(Debug, clap::Args)]
+pub struct PlotArgs {
+    /// A run folder (finished or interrupted) holding the run's CSV tables.
+    pub folder: PathBuf,
+}
+
+pub fn plot(a: PlotArgs) -> CmdResult {
+    experiment::plots::draw(&a.folder)?;
+    list_plots(&a.folder)
+}
+
 fn plots(summary: &experiment::Summary) -> CmdResult {
-    println!(
-        "plots: {} (r_u), {} (excess pore pressure), {} (accelerations)",
-        summary.folder.join("ru.png").display(),
-        summary.folder.join("excess_pressure.png").display(),
-        summary.folder.join("acceleration.png").display()
-    );
+    list_plots(&summary.folder)
+}
+
+/// Prints the run folder's plots.
+fn list_plots(folder: &std::path::Path) -> CmdResult {
+    let mut png: Vec<String> = std::fs::read_dir(folder)?
+        .filter_map(|e| e.ok())
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    png.sort();
+    println!("plots in {}: {}", folder.display(), png.join(", "));
     Ok(ExitCode::SUCCESS)
 }

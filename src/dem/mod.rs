@@ -82,7 +82,7 @@ pub use config::{DemConfig, GrainInit, MAX_WALLS};
 pub use dem_state::DemState;
 pub use history::SavedContacts;
 pub use law::{ContactLaw, NormalDamping, NormalModel, RollingModel};
-pub use observe::ContactView;
+pub use observe::{ContactView, WallContactView};
 pub use pairs::ContactKey;
 pub use pipeline::Pipeline;
 pub use shape::{Shape, ShapeLibrary};

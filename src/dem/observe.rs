@@ -53,6 +53,24 @@ impl DemSystem {
                 normal_force: o.fn_,
                 depth: o.depth,
                 branch: o.branch,
+                branch_b: o.branch_b,
+            })
+    }
+
+    /// Grain-wall contacts touching at the last force evaluation.
+    pub fn wall_contacts(&self) -> impl Iterator<Item = WallContactView> + '_ {
+        let stride = self.state.wall_stride();
+        self.state
+            .wall_contacts
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.depth > 0.0)
+            .map(move |(i, c)| WallContactView {
+                grain: i / stride,
+                wall: i % stride,
+                force: c.force,
+                normal_force: c.fn_,
+                branch: c.branch,
             })
     }
 
@@ -83,5 +101,21 @@ pub struct ContactView {
     /// the overlap volume over `A_ref` under [`super::NormalModel::Volume`].
     pub depth: f64,
     /// Contact point relative to `a`'s centroid (m).
+    pub branch: DVec3,
+    /// Contact point relative to `b`'s centroid (m).
+    pub branch_b: DVec3,
+}
+
+/// One touching grain-wall contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallContactView {
+    /// Grain and wall indices.
+    pub grain: usize,
+    pub wall: usize,
+    /// Force on the grain (N); the wall receives the opposite.
+    pub force: DVec3,
+    /// Signed normal force (N).
+    pub normal_force: f64,
+    /// Contact point relative to the grain's centroid (m).
     pub branch: DVec3,
 }

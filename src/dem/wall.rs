@@ -177,6 +177,8 @@ pub(crate) struct WallContact {
     /// Force on the grain this step (N); the wall receives the opposite.
     pub force: DVec3,
     pub torque: DVec3,
+    /// Contact point relative to the grain's centroid (m), for the stress measurement.
+    pub branch: DVec3,
     pub arm: f64,
     pub hint: u32,
 }
@@ -322,6 +324,7 @@ pub(crate) fn grain_wall(
     wc.depth = depth;
     wc.stiffening = stiffening;
     wc.fn_ = fn_;
+    wc.branch = r;
     wc.arm = r.length();
     true
 }

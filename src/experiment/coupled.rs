@@ -121,11 +121,7 @@ impl RunCheckpoint {
         plan: &crate::scenario::shaking_table::Plan,
         folder: &Path,
     ) -> Result<(), ExperimentError> {
-        let slabs = plan.depths.len();
-        let ok = self.rec.slabs.len() == slabs
-            && self.rec.records.iter().all(|r| {
-                r.ru.len() == slabs && r.excess.len() == slabs && r.velocity.len() == slabs
-            })
+        let ok = self.rec.fits(plan.depths.len(), self.sim.grains())
             && self.frames.fits(self.sim.grains())
             && self.at.phase <= PHASES.len();
         if ok {
@@ -235,7 +231,24 @@ pub(super) fn run(
                 steps_to(c.sim.time(), until, c.sim.dt())
             ))?;
             if phase == "shake" {
+                output::write_network(folder, &c.sim, "1_before_shaking", n)?;
                 c.frames.set_reference(&c.sim);
+                c.rec.start_shaking(&c.sim, 0.5 * plan.relax_end);
+                let p = &c.rec.probes;
+                if let Some(r) = &p.contact {
+                    for (v, d) in c.rec.depths.iter().enumerate() {
+                        out.line(&format!(
+                            "  at {:.2} m prototype: initial vertical effective stress {:.0} Pa \
+                             from the contact stress, {:.0} Pa from the buoyant weight above \
+                             (ratio {:.3}), {} grains",
+                            d * n,
+                            r.contact[v],
+                            r.buoyant[v],
+                            r.contact[v] / r.buoyant[v],
+                            p.samples.last().map_or(0, |s| s[v].grains)
+                        ))?;
+                    }
+                }
             }
         }
         let steps0 = c.at.steps0;
@@ -251,7 +264,9 @@ pub(super) fn run(
             total: (c.sim.steps() - steps0) + steps_to(c.sim.time(), until, c.sim.dt()),
             scale: n,
         };
+        let mid = 0.5 * (plan.relax_end + plan.shaking_end);
         while c.sim.time() < until - 0.5 * c.sim.dt() {
+            let before = c.sim.time();
             if let Err(e) = c.sim.step() {
                 // Keep what was computed.
                 let _ = output::write(folder, &c.rec, n);
@@ -269,6 +284,9 @@ pub(super) fn run(
                         what,
                     });
                 }
+            }
+            if phase == "shake" && before < mid && c.sim.time() >= mid {
+                output::write_network(folder, &c.sim, "2_mid_shaking", n)?;
             }
             c.frames.due(&c.sim)?;
             if cadence.due(&c.sim) {
@@ -303,6 +321,11 @@ pub(super) fn run(
             }
         }
         out.progress(&span.at(&c.sim, &c.rec));
+        match phase {
+            "shake" => output::write_network(folder, &c.sim, "3_end_of_shaking", n)?,
+            "dissipate" => output::write_network(folder, &c.sim, "4_end", n)?,
+            _ => {}
+        }
         output::write(folder, &c.rec, n)?;
         if let Some(r) = c.rec.records.last() {
             out.line(&format!(
@@ -338,11 +361,15 @@ pub(super) fn run(
         ))?;
     }
     let rec = &c.rec;
-    let peaks = (0..rec.slabs.len())
+    let peaks = (0..rec.depths.len())
         .map(|s| {
-            let last = rec.records.last().map_or(f64::NAN, |r| r.ru[s]);
+            let last = rec
+                .records
+                .len()
+                .checked_sub(1)
+                .map_or(f64::NAN, |i| rec.ru(i, s));
             (
-                rec.slabs[s].depth * n,
+                rec.depths[s] * n,
                 rec.peak_ru(s, plan.relax_end, plan.shaking_end),
                 last,
             )

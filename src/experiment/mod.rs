@@ -31,6 +31,7 @@ pub mod frames;
 pub mod guard;
 pub mod manifest;
 pub mod output;
+pub mod plots;
 pub mod record;
 mod resume;
 mod watch;
@@ -95,6 +96,11 @@ pub enum ExperimentError {
          {height} m (prototype) above the base"
     )]
     DepthBelowBase { depth: f64, height: f64 },
+    /// A measurement volume that does not fit the column.
+    #[error(
+        "the measurement volume at `output.depths_m` = {depth} m (prototype) does not fit: {why}"
+    )]
+    VolumeOutside { depth: f64, why: String },
 }
 
 /// What a finished run reports.
@@ -287,7 +293,18 @@ fn phases(
             });
         }
     }
-    let rec = Recorder::new(&sim, height, &plan.depths, plan.slab, z_s);
+    let layout = record::Layout {
+        sphere_radius: plan.sphere_radius,
+        slab: plan.slab,
+        profile_every: plan.profile_every,
+        profile_slice: plan.profile_slice,
+    };
+    for &d in &plan.depths {
+        let v = layout.volume(&sim, height, d);
+        v.fits(&sim.dem().config().domain, 0.0, f64::INFINITY)
+            .map_err(|why| ExperimentError::VolumeOutside { depth: d * n, why })?;
+    }
+    let rec = Recorder::new(&sim, height, &plan.depths, &layout, z_s);
     let porosity = deposit
         .report
         .porosity_slab
@@ -314,14 +331,23 @@ fn phases(
         dr.period * 1e3,
         dr.time / dr.period
     ))?;
-    for s in &rec.slabs {
+    for (i, (v, d)) in rec.probes.volumes.iter().zip(&rec.depths).enumerate() {
+        let place = match *v {
+            crate::measure::Volume::Slab { z_lo, z_hi } => format!(
+                "slab {:.1} to {:.1} mm above the base",
+                z_lo * 1e3,
+                z_hi * 1e3
+            ),
+            crate::measure::Volume::Sphere { centre, radius } => format!(
+                "sphere of radius {:.1} mm centred {:.1} mm above the base",
+                radius * 1e3,
+                centre.z * 1e3
+            ),
+        };
         out.line(&format!(
-            "  slab at {:.2} m prototype ({:.1} to {:.1} mm above the base): initial vertical \
-             effective stress {:.0} Pa",
-            s.depth * n,
-            s.z_lo * 1e3,
-            s.z_hi * 1e3,
-            s.stress
+            "  volume at {:.2} m prototype ({place}): buoyant weight above {:.0} Pa",
+            d * n,
+            rec.probes.buoyant[i]
         ))?;
     }
     man.phase(PhaseLog::coupled("saturate", &sim, 0, t0));

@@ -34,6 +34,55 @@ pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<(), 
     std::fs::write(path, text).map_err(|e| IoError::new(path, e))
 }
 
+/// A table read back: the header's names and the rows of numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// The index of column `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+
+    /// Column `name`'s values.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.index(name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+}
+
+/// Reads a table that [`write_csv`] wrote (a header row, then rows of numbers as long).
+pub fn read_csv(path: &Path) -> Result<Table, IoError> {
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::new(path, e))?;
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .ok_or_else(|| IoError::new(path, "empty file: no header"))?
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut rows = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let row: Result<Vec<f64>, _> = line.split(',').map(str::parse::<f64>).collect();
+        let row = row.map_err(|e| IoError::new(path, format!("row {k}: {e}")))?;
+        if row.len() != header.len() {
+            return Err(IoError::new(
+                path,
+                format!(
+                    "row {k} has {} values for {} columns",
+                    row.len(),
+                    header.len()
+                ),
+            ));
+        }
+        rows.push(row);
+    }
+    Ok(Table { header, rows })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -51,6 +100,9 @@ mod tests {
             .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
             .collect();
         assert_eq!(back, rows);
+        let t = read_csv(&path).unwrap();
+        assert_eq!(t.rows, rows);
+        assert_eq!(t.column("b").unwrap(), vec![1.0 / 3.0, 1e300]);
         let e = write_csv(&path, &["a"], &rows).unwrap_err();
         assert!(e.to_string().contains("row 0 has 2 values"), "{e}");
         std::fs::remove_dir_all(dir).unwrap();

@@ -40,13 +40,15 @@ pub struct Plot {
     pub log_y: bool,
 }
 
-const PALETTE: [RGBColor; 6] = [
+/// Six colours for series, then a near-black one (index 6) for references.
+const PALETTE: [RGBColor; 7] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(40, 40, 40),
 ];
 
 fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
@@ -109,7 +111,28 @@ pub fn write_png(path: &Path, plot: &Plot) -> Result<(), IoError> {
                 .map_err(|e| err(&e))?;
             for s in &plot.series {
                 let c = PALETTE[s.colour % PALETTE.len()];
-                let pts = s.points.iter().copied();
+                // A value that is not finite (a volume with no particle in it) breaks the line.
+                let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+                let runs: Vec<&[(f64, f64)]> = s
+                    .points
+                    .split(|p| !finite(p))
+                    .filter(|r| !r.is_empty())
+                    .collect();
+                for run in runs.iter().skip(1) {
+                    let pts = run.iter().copied();
+                    match s.mark {
+                        Mark::Line => chart
+                            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                            .map_err(|e| err(&e))?,
+                        Mark::Dashed => chart
+                            .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
+                            .map_err(|e| err(&e))?,
+                        Mark::Points => chart
+                            .draw_series(pts.map(|p| Circle::new(p, 5, c.filled())))
+                            .map_err(|e| err(&e))?,
+                    };
+                }
+                let pts = runs.first().copied().unwrap_or(&[]).iter().copied();
                 let anno = match s.mark {
                     Mark::Line => chart
                         .draw_series(LineSeries::new(pts, c.stroke_width(2)))
@@ -121,8 +144,20 @@ pub fn write_png(path: &Path, plot: &Plot) -> Result<(), IoError> {
                         .draw_series(pts.map(|p| Circle::new(p, 5, c.filled())))
                         .map_err(|e| err(&e))?,
                 };
+                // The legend shows each series as it is drawn; pieces a mark does not use lie
+                // inside the ones it does.
+                let mark = s.mark;
                 anno.label(s.name.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    let style = c.stroke_width(2);
+                    let (p, q, r) = match mark {
+                        Mark::Line => (((0, 0), (24, 0)), ((0, 0), (24, 0)), 0),
+                        Mark::Dashed => (((0, 0), (8, 0)), ((14, 0), (24, 0)), 0),
+                        Mark::Points => (((12, 0), (12, 0)), ((12, 0), (12, 0)), 5),
+                    };
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![p.0, p.1], style)
+                        + PathElement::new(vec![q.0, q.1], style)
+                        + Circle::new((12, 0), r, c.filled())
                 });
             }
             chart
@@ -156,6 +191,59 @@ pub fn write_png(path: &Path, plot: &Plot) -> Result<(), IoError> {
                 .map_err(|e| err(&e))?
         ),
     }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// One contact of a network picture: the two grain centres (mm, in the picture's plane) and
+/// its weight (the normal force, N).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    pub a: (f64, f64),
+    pub b: (f64, f64),
+    pub weight: f64,
+}
+
+/// Writes a contact network picture (paper Fig. 11) as a PNG at `path`: each segment drawn
+/// between its grain centres, its line width in proportion to its weight (the largest 8
+/// pixels), at equal scales on both axes (mm).
+pub fn write_network_png(path: &Path, title: &str, segments: &[Segment]) -> Result<(), IoError> {
+    REGISTER.call_once(|| {
+        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| IoError::new(path, e))?;
+    }
+    let err = |e: &dyn std::fmt::Display| IoError::new(path, e);
+    let (x0, x1) = range(segments.iter().flat_map(|s| [s.a.0, s.b.0]), false);
+    let (z0, z1) = range(segments.iter().flat_map(|s| [s.a.1, s.b.1]), false);
+    let width = 640u32;
+    let plot_w = (width - 110) as f64;
+    let height = ((plot_w * (z1 - z0) / (x1 - x0).max(1e-12)) as u32 + 110).clamp(300, 1600);
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, z0..z1)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (mm, model)")
+        .y_desc("z (mm, model)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(&e))?;
+    let most = segments.iter().map(|s| s.weight).fold(0.0, f64::max);
+    chart
+        .draw_series(segments.iter().filter(|s| s.weight > 0.0).map(|s| {
+            let w = (8.0 * s.weight / most).round().max(1.0) as u32;
+            PathElement::new(vec![s.a, s.b], BLACK.stroke_width(w))
+        }))
+        .map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }

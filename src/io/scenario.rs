@@ -262,6 +262,16 @@ mod tests {
                 &["output.record_every_s", "one SPH step"],
                 Some(4),
             ),
+            (
+                "[output]\nsphere_radius_mm = 24.0\n",
+                &["output.sphere_radius_mm", "24", "its own image", "slabs"],
+                Some(4),
+            ),
+            (
+                "[output]\nprofile_every_s = 1e-5\n",
+                &["output.profile_every_s", "one record interval"],
+                Some(4),
+            ),
             // Physically impossible values the fuzz run found accepted (a fluid of 1e-320
             // kg/m^3, grains of 1e308 mm), which made the printed drainage time NaN.
             (

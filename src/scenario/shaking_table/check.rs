@@ -67,6 +67,11 @@ pub struct Plan {
     /// Depths of the slabs below the deposit's surface (m, model) and their thickness (m).
     pub depths: Vec<f64>,
     pub slab: f64,
+    /// Radius of the measurement spheres (m), or slabs of `slab` where none.
+    pub sphere_radius: Option<f64>,
+    /// Model time between profiles (s) and the profiles' slice thickness (m).
+    pub profile_every: f64,
+    pub profile_slice: f64,
     /// Model time between ParaView frames (s), if any.
     pub vtk_every: Option<f64>,
     /// Model time (s) and wall time (s) between checkpoints, if any.
@@ -235,6 +240,36 @@ impl Scenario {
                 0.5 * self.fluid.dp_mm
             ),
         )? * 1e-3;
+        let side = self.deposit.side_x_mm.min(self.deposit.side_y_mm);
+        let radius = need(
+            "output.sphere_radius_mm",
+            out.sphere_radius_mm,
+            out.sphere_radius_mm == 0.0
+                || (out.sphere_radius_mm >= self.fluid.dp_mm && 2.0 * out.sphere_radius_mm < side),
+            format!(
+                "0 (slabs of output.slab_mm) or from a particle spacing, {} mm, to under half \
+                 the smaller periodic side, {} mm: a sphere must not meet its own image",
+                self.fluid.dp_mm,
+                0.5 * side
+            ),
+        )? * 1e-3;
+        let profile_every = need(
+            "output.profile_every_s",
+            out.profile_every_s,
+            out.profile_every_s >= record_every,
+            format!(
+                "at least one record interval, output.record_every_s = {record_every} s (model)"
+            ),
+        )?;
+        let profile_slice = need(
+            "output.profile_slice_mm",
+            out.profile_slice_mm,
+            out.profile_slice_mm >= self.fluid.dp_mm,
+            format!(
+                "at least a particle spacing, {} mm, so that every slice holds fluid",
+                self.fluid.dp_mm
+            ),
+        )? * 1e-3;
         let vtk_every = need(
             "output.vtk_every_s",
             out.vtk_every_s,
@@ -331,6 +366,9 @@ impl Scenario {
             checkpoint_wall: (checkpoint_wall > 0.0).then_some(checkpoint_wall),
             depths: out.depths_m.iter().map(|d| d / n).collect(),
             slab,
+            sphere_radius: (radius > 0.0).then_some(radius),
+            profile_every,
+            profile_slice,
             modulus,
         })
     }

@@ -287,6 +287,16 @@ pub struct OutputKeys {
     pub depths_m: Vec<f64>,
     /// Thickness of each slab (mm, model).
     pub slab_mm: f64,
+    /// Radius of the measurement spheres centred on the column's axis at `depths_m` (mm,
+    /// model; the paper's 20); 0 measures in slabs of `slab_mm` over the whole section
+    /// instead, for a column too narrow for a sphere (its diameter must be under the periodic
+    /// side).
+    pub sphere_radius_mm: f64,
+    /// Take a profile over the whole column (excess pore pressure, `r_u`, lateral
+    /// displacement) every this much model time (s), from the saturated state on.
+    pub profile_every_s: f64,
+    /// Thickness of the profiles' slices (mm, model; at least the particle spacing).
+    pub profile_slice_mm: f64,
     /// Write a ParaView frame (grains, fluid, contacts; `io::vtk`) every this much model time
     /// (s), from the saturated state on, and at the end; 0 writes none. A frame of 2,200 blocks is
     /// about 9 MB.
@@ -305,6 +315,9 @@ impl Default for OutputKeys {
             record_every_s: 0.0006,
             depths_m: vec![0.6, 1.8, 3.0, 4.2, 4.8],
             slab_mm: 8.0,
+            sphere_radius_mm: 20.0,
+            profile_every_s: 0.01,
+            profile_slice_mm: 4.0,
             vtk_every_s: 0.0,
             checkpoint_every_s: 0.0,
             checkpoint_wall_s: 600.0,

@@ -1,0 +1,207 @@
+//! [`Probes`]: measurement volumes and what they record at the output cadence (module doc of
+//! [`crate::measure`] for each quantity).
+
+use super::strain::{integrate, velocity_gradient};
+use super::stress::{Legs, Sym, contact_stress};
+use super::volume::Volume;
+use crate::sph::excess_pressure;
+use crate::step::Simulation;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// What one volume holds at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Grains and fluid particles inside.
+    pub grains: u32,
+    pub fluid: u32,
+    /// Mean excess pore pressure of the fluid particles inside (Pa; NaN with none).
+    pub excess: f64,
+    /// Mean grain velocity (m/s).
+    pub velocity: DVec3,
+    /// Mean vertical drag `F_D / n` (Eq. 25) over the mean buoyant weight
+    /// `(m - rho_f V) |g_z|` of the grains inside: 1 when they float.
+    pub drag_ratio: f64,
+    /// Contact stress, compression positive (Pa), `[xx, yy, zz, xy, xz, yz]`.
+    pub stress: Sym,
+    /// Velocity gradient `dv_i / dx_j` (1/s), row-major.
+    pub gradient: [f64; 9],
+    /// Coordination number.
+    pub coordination: f64,
+}
+
+/// The reference vertical effective stress of each volume, for `r_u`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    /// From the contact stress `sigma_zz`, its mean over the records from model time `since`
+    /// (s) to when it was taken (Pa).
+    pub contact: Vec<f64>,
+    pub since: f64,
+    /// The buoyant weight of the grains whose centroids lie above each volume's centre, per
+    /// unit area, when the probes were set (Pa): NOTES' cross-check.
+    pub buoyant: Vec<f64>,
+}
+
+/// Measurement volumes and their records.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Probes {
+    pub volumes: Vec<Volume>,
+    /// The free surface of the fluid's mass (m), the reference of the excess pressure.
+    pub free_surface: f64,
+    /// The buoyant weight above each volume's centre per unit area when set (Pa).
+    pub buoyant: Vec<f64>,
+    /// The contact-stress reference, once taken ([`Probes::take_reference`]).
+    pub contact: Option<Reference>,
+    /// Model times of the records (s).
+    pub times: Vec<f64>,
+    /// `samples[record][volume]`.
+    pub samples: Vec<Vec<Sample>>,
+}
+
+impl Probes {
+    /// Probes of `volumes` in `sim` as it is now, excess pressures against the free surface
+    /// `z_s` (m).
+    pub fn new(sim: &Simulation, volumes: Vec<Volume>, z_s: f64) -> Probes {
+        let g = -sim.gravity().z;
+        let rho_f = sim.solver().params().rho0;
+        let area = {
+            let l = sim.dem().config().domain.lengths();
+            l.x * l.y
+        };
+        let buoyant = volumes
+            .iter()
+            .map(|v| sim.buoyant_weight_above(v.centre_height(), g, rho_f) / area)
+            .collect();
+        Probes {
+            volumes,
+            free_surface: z_s,
+            buoyant,
+            contact: None,
+            times: Vec::new(),
+            samples: Vec::new(),
+        }
+    }
+
+    /// Records every volume's sample of `sim` now.
+    pub fn record(&mut self, sim: &Simulation) {
+        let s = sample(sim, &self.volumes, self.free_surface);
+        self.times.push(sim.time());
+        self.samples.push(s);
+    }
+
+    /// Takes the reference effective stress of each volume from its contact stress
+    /// `sigma_zz`, averaged over the records from model time `since` (s) on (the last record
+    /// if none is that late).
+    pub fn take_reference(&mut self, since: f64) {
+        let from = self
+            .times
+            .iter()
+            .position(|&t| t >= since)
+            .unwrap_or(self.times.len().saturating_sub(1));
+        let rows = &self.samples[from.min(self.samples.len())..];
+        let contact = (0..self.volumes.len())
+            .map(|v| rows.iter().map(|r| r[v].stress[2]).sum::<f64>() / rows.len() as f64)
+            .collect();
+        self.contact = Some(Reference {
+            contact,
+            since,
+            buoyant: self.buoyant.clone(),
+        });
+    }
+
+    /// The reference effective stress of volume `v` (Pa): the contact stress once taken, the
+    /// buoyant weight above before.
+    pub fn reference(&self, v: usize) -> f64 {
+        self.contact
+            .as_ref()
+            .map_or(self.buoyant[v], |r| r.contact[v])
+    }
+
+    /// `r_u` of volume `v` at record `i`.
+    pub fn ru(&self, i: usize, v: usize) -> f64 {
+        self.samples[i][v].excess / self.reference(v)
+    }
+
+    /// The mean grain acceleration of volume `v` at each record (m/s^2): the central
+    /// difference of the mean velocity over the records either side (one-sided at the ends),
+    /// an average over two record intervals, as an accelerometer's low-pass.
+    pub fn acceleration(&self, v: usize) -> Vec<DVec3> {
+        let n = self.times.len();
+        let vel = |i: usize| self.samples[i][v].velocity;
+        (0..n)
+            .map(|i| {
+                if n < 2 {
+                    return DVec3::ZERO;
+                }
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                (vel(b) - vel(a)) / (self.times[b] - self.times[a])
+            })
+            .collect()
+    }
+
+    /// The strain of volume `v` at each record from the record at or after model time `from`
+    /// (s) (`strain::integrate`).
+    pub fn strain(&self, v: usize, from: f64) -> Vec<Sym> {
+        let start = self
+            .times
+            .iter()
+            .position(|&t| t >= from)
+            .unwrap_or(self.times.len());
+        let g: Vec<[f64; 9]> = self.samples.iter().map(|r| r[v].gradient).collect();
+        if start >= self.times.len() {
+            return vec![[0.0; 6]; self.times.len()];
+        }
+        integrate(&self.times, &g, start)
+    }
+}
+
+/// Each volume's sample of `sim` now, excess pressures against the free surface `z_s` (m).
+pub fn sample(sim: &Simulation, volumes: &[Volume], z_s: f64) -> Vec<Sample> {
+    let dem = sim.dem();
+    let domain = dem.config().domain;
+    let st = dem.state();
+    let inside: Vec<Vec<bool>> = volumes
+        .iter()
+        .map(|v| v.flags(&domain, &st.position))
+        .collect();
+    let stress = contact_stress(dem, volumes, &inside, Legs::Clipped);
+    let fluid = sim.fluid();
+    let p = sim.solver().params();
+    let g = -sim.gravity().z;
+    let coupling = sim.exchange().grains();
+    let vol = sim.grain_volumes();
+    volumes
+        .iter()
+        .enumerate()
+        .map(|(v, volume)| {
+            let members: Vec<usize> = (0..st.len()).filter(|&k| inside[v][k]).collect();
+            let (mut e, mut nf) = (0.0, 0u32);
+            for (i, &x) in fluid.position.iter().enumerate() {
+                if volume.contains(&domain, x) {
+                    e += excess_pressure(fluid.pressure[i], x.z, p.rho0, p.gravity, z_s);
+                    nf += 1;
+                }
+            }
+            let ng = members.len();
+            let velocity = members.iter().map(|&k| st.velocity[k]).sum::<DVec3>() / ng as f64;
+            let drag: f64 = members
+                .iter()
+                .map(|&k| coupling.get(k).map_or(0.0, |c| c.drag.z))
+                .sum();
+            let weight: f64 = members
+                .iter()
+                .map(|&k| (st.mass[k] - p.rho0 * vol[k]) * g)
+                .sum();
+            Sample {
+                grains: ng as u32,
+                fluid: nf,
+                excess: if nf > 0 { e / nf as f64 } else { f64::NAN },
+                velocity,
+                drag_ratio: drag / weight,
+                stress: stress[v].0,
+                gradient: velocity_gradient(volume, &domain, &st.position, &st.velocity, &members),
+                coordination: stress[v].1,
+            }
+        })
+        .collect()
+}
