@@ -17,7 +17,8 @@
 //! The exchange conserves momentum to round-off over every step. Each phase is a state (what a
 //! checkpoint must hold: [`dem::DemState`], [`sph::FluidState`]) and a pipeline of scratch
 //! and caches rebuilt from it ([`dem::Pipeline`], [`sph::Solver`]). Initial states of the named cases
-//! are built in [`scenario`]; files are read and written only in [`io`]; the paper's validation
+//! are built in [`scenario`]; files are read and written only in [`io`]; measurements, which
+//! only read the state, are in [`measure`]; the paper's validation
 //! cases run in [`validate`], its shaking-table experiment in [`experiment`]. The modules form layers, each importing only from those below
 //! (README, "Layout"; checked by `tests/layout.rs`).
 //!
@@ -46,6 +47,8 @@
 //! | Sec. 4 | base shaking: the signal and its closed-form integrals, one clock for both bases | [`shaking::BaseMotion`], [`step::Simulation::step`] |
 //! | Sec. 4 | g-level and slope, one gravity for grains, fluid and Eq. 25 | [`gravity::Gravity`], [`step::Simulation::set_gravity`] |
 //! | Sec. 4, Table 1 | the shaking-table experiment from one scenario file | [`scenario::shaking_table`], [`io::scenario`], [`experiment::run`] |
+//! | Sec. 4.3 | measurement spheres: excess pore pressure, r_u, drag, stress, strain, coordination | [`measure`] |
+//! | Figs. 7-22 | the run's time histories, profiles and their plots | [`experiment::output`], [`experiment::plots`] |
 //!
 //! # Contact geometry definitions (NOTES, "contact geometry choices")
 //! Block-block: contact point = centroid of the overlap volume; normal = area vector of the

@@ -527,3 +527,65 @@ fn a_rigidly_shaken_column_has_the_base_acceleration_at_every_depth() {
         }
     }
 }
+
+#[test]
+#[ignore = "fails, open (issue 19): the floating suspension's r_u reads 0.90 near the base and \
+            0.61-0.67 at 0.5-0.7 of its height, the free water above it +263 Pa, while the \
+            drag carries the grains (0.98-1.00) and the base the whole weight (1.004)"]
+fn a_suspension_of_grains_that_touch_nothing_reads_ru_one() {
+    // The 1,200-block deposit spread to 2.5 times its height, so that no two grains touch,
+    // saturated and released: the grains settle through the fluid, which then carries their
+    // buoyant weight, so the excess pore pressure at each height is the buoyant weight above
+    // (the effective stress a deposit at rest would carry there) and r_u reads 1.
+    let mut d = fixture("deposit_1200_resettled.json");
+    let stretch = 2.5;
+    for x in d.state.position.iter_mut() {
+        x.z *= stretch;
+    }
+    d.report.height *= stretch;
+    d.contacts = crate::dem::SavedContacts::default();
+    let sat = Saturation {
+        resettle_steps: 0,
+        ..Saturation::paper()
+    };
+    let (mut sim, z_s) = sat.build(&d, GrainMotion::Free).unwrap();
+    let h = d.report.height;
+    let volumes: Vec<Volume> = [0.1, 0.3, 0.5, 0.7, 0.9]
+        .iter()
+        .map(|f| Volume::Slab {
+            z_lo: f * h - 2e-3,
+            z_hi: f * h + 2e-3,
+        })
+        .collect();
+    let mut probes = Probes::new(&sim, volumes.clone(), z_s);
+    // The release rings the column in its quarter-wave mode (4 H / c_s, about 0.5 ms): the
+    // record is averaged over whole periods once the drag has carried the weight over.
+    let period = 4.0 * z_s / sat.sph.c_s;
+    let (t0, t1) = (1e-3, 1e-3 + 12.0 * period);
+    while sim.time() < t1 {
+        sim.step().unwrap();
+        if sim.time() >= t0 {
+            probes.record(&sim);
+        }
+    }
+    let n = probes.times.len() as f64;
+    println!("{} grain contacts at the end", sim.dem().contacts().count());
+    let (load, _) = super::base_load(&sim);
+    println!("the base carries {load:.4} of the weight of fluid and grains");
+    for (v, vol) in volumes.iter().enumerate() {
+        let ru = (0..probes.times.len())
+            .map(|i| probes.ru(i, v))
+            .sum::<f64>()
+            / n;
+        let drag = probes.samples.iter().map(|s| s[v].drag_ratio).sum::<f64>() / n;
+        let carried = probes.samples.iter().map(|s| s[v].stress[2]).sum::<f64>() / n;
+        println!(
+            "{vol:?}: buoyant weight above {:.0} Pa, mean r_u {ru:.3}, normalised drag {drag:.3}, \
+             contact stress {carried:.1} Pa",
+            probes.buoyant[v]
+        );
+        // A few grains collide as they settle; their contacts carry next to nothing.
+        assert!(carried.abs() < 0.02 * probes.buoyant[v], "{carried}");
+        assert!((ru - 1.0).abs() < 0.05, "{vol:?}: r_u {ru}");
+    }
+}

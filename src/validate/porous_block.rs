@@ -191,7 +191,7 @@ pub fn write(rows: &[PorousResult], out: &Path) -> Result<(), IoError> {
                 Series {
                     name: "Ergun, Eq. 29".into(),
                     points: ergun,
-                    mark: Mark::Line,
+                    mark: Mark::Dashed,
                     colour: 0,
                 },
                 Series {

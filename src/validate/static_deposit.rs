@@ -41,7 +41,6 @@ use crate::io::csv::write_csv;
 use crate::io::plot::{Mark, Plot, Series, write_png};
 use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
-use crate::sph::excess_pressure;
 use crate::step::{CouplingError, GrainMotion, Simulation};
 use glam::DVec3;
 use std::fmt::Write as _;
@@ -134,39 +133,6 @@ impl StaticResult {
     }
 }
 
-/// Each row's mean excess pore pressure (Pa) against the free surface `surface` (m).
-pub(super) fn row_excess(sim: &Simulation, rows: &[Vec<usize>], surface: f64) -> Vec<f64> {
-    let f = sim.fluid();
-    let p = sim.solver().params();
-    rows.iter()
-        .map(|r| {
-            r.iter()
-                .map(|&i| {
-                    excess_pressure(f.pressure[i], f.position[i].z, p.rho0, p.gravity, surface)
-                })
-                .sum::<f64>()
-                / r.len().max(1) as f64
-        })
-        .collect()
-}
-
-/// The base load over the weight of fluid and grains: the fluid's container
-/// ([`crate::sph::FluidForces::container`]) and the grains' base-wall contacts, along `-g`;
-/// and the fluid's internal pair forces over the weight.
-fn base_load(sim: &Simulation) -> (f64, f64) {
-    let g = sim.solver().params().gravity;
-    let up = -g.normalize_or_zero();
-    let weight = (sim.fluid().mass.iter().sum::<f64>()
-        + sim.dem().state().mass.iter().sum::<f64>())
-        * g.length();
-    let ff = sim.fluid_forces();
-    let grains: DVec3 = sim.dem().wall_forces().iter().map(|f| -*f).sum();
-    (
-        (ff.container() + grains).dot(up) / weight,
-        ff.internal.length() / weight,
-    )
-}
-
 /// What [`run`] reports while it goes: model time of the free run (s), and the largest ratio
 /// of excess pore pressure to its allowance over the rows so far.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -229,13 +195,13 @@ pub fn run(
     while sim.time() - t0 < plan.duration - 0.5 * sim.dt() {
         sim.step()?;
         max_imbalance = max_imbalance.max(super::sedimentation::imbalance(&sim));
-        let p = row_excess(&sim, &rows, surface);
+        let p = crate::measure::set_excess(&sim, &rows, surface);
         for k in 0..rows.len() {
             max_excess[k] = max_excess[k].max(p[k].abs());
             sum_excess[k] += p[k];
         }
         if (sim.steps() - steps0).is_multiple_of(plan.every) {
-            let (load, internal) = base_load(&sim);
+            let (load, internal) = crate::measure::base_load(&sim);
             max_internal = max_internal.max(internal);
             load_range = (load_range.0.min(load), load_range.1.max(load));
             if sim.time() - t0 >= 0.5 * plan.duration {

@@ -460,7 +460,7 @@ pub fn run(
         if !(sim.steps()).is_multiple_of(plan.every) {
             continue;
         }
-        let excess = crate::validate::static_deposit::row_excess(&sim, &rows, surface);
+        let excess = crate::measure::set_excess(&sim, &rows, surface);
         let wall = &sim.dem().walls()[1];
         let push = sim.dem().wall_forces()[1].z;
         let r = Record {

@@ -99,7 +99,7 @@ pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
                 .iter()
                 .map(|row| (row[0] * 1e3, row[1 + k] * 1e3))
                 .collect(),
-            mark: Mark::Points,
+            mark: Mark::Line,
             colour: k,
         });
         series.push(Series {
@@ -109,7 +109,7 @@ pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
                 .iter()
                 .map(|row| (row[0] * 1e3, row[1 + ng + k] * 1e3))
                 .collect(),
-            mark: Mark::Line,
+            mark: Mark::Dashed,
             colour: k,
         });
     }
@@ -183,8 +183,20 @@ fn fig3_plot(title: String, [base, top, base_mean, top_mean]: [Vec<(f64, f64)>; 
         series: vec![
             line("base row", base, 0),
             line("top row", top, 1),
-            line("base row, period mean", base_mean, 2),
+            line("base row, period mean", base_mean.clone(), 2),
             line("top row, period mean", top_mean, 3),
+            Series {
+                name: "reference: buoyant weight at the base (1), none at the top (0)".into(),
+                points: {
+                    let (a, b) = (
+                        base_mean.first().map_or(0.0, |p| p.0),
+                        base_mean.last().map_or(1.0, |p| p.0),
+                    );
+                    vec![(a, 1.0), (b, 1.0), (f64::NAN, f64::NAN), (a, 0.0), (b, 0.0)]
+                },
+                mark: Mark::Dashed,
+                colour: 6,
+            },
         ],
         log_x: false,
         log_y: false,
