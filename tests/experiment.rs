@@ -66,7 +66,7 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
         "short",
         "[steps]\nrelax_ms = 0.3\n[shaking]\namplitude_g = 0.25\nfrequency_hz = 50.0\n\
          ramp_up_end_s = 0.02\nhold_end_s = 0.04\nramp_down_end_s = 0.05\npost_shaking_s = 0.01\n\
-         [output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.3]\nsphere_radius_mm = 4.0\n\
+         [output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.15, 0.3]\nsphere_radius_mm = 4.0\n\
          profile_every_s = 2.4e-4\n",
     );
     let file = io::scenario::read(&path).unwrap();
@@ -263,7 +263,7 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
     // Pore pressure: one column pair per depth, finite.
     let (h, rows) = table(&folder.join("pore_pressure.csv"));
     assert_eq!(h.len(), 2 + 2 * 2, "{h:?}");
-    assert!(h.contains(&"ru_at_0.10m_proto".to_string()), "{h:?}");
+    assert!(h.contains(&"ru_at_0.15m_proto".to_string()), "{h:?}");
     assert!(rows.iter().all(|r| r.iter().all(|v| v.is_finite())));
     assert_eq!(summary.peaks.len(), 2);
 }
@@ -277,7 +277,7 @@ fn on_a_slope_the_free_water_flows_downslope() {
         "slope",
         "resettle_steps = 2000\n[gravity]\nslope_deg = 2.0\n[steps]\nrelax_ms = 1.0\n[shaking]\namplitude_g = 0.0\n\
          frequency_hz = 50.0\nramp_up_end_s = 0.0\nhold_end_s = 0.0\nramp_down_end_s = 0.01\n\
-         post_shaking_s = 0.0\n[output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.1, 0.45]\n\
+         post_shaking_s = 0.0\n[output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.15, 0.45]\n\
          sphere_radius_mm = 0.0\n",
     );
     let file = io::scenario::read(&path).unwrap();

@@ -19,7 +19,7 @@ fn scenario(dir: &Path) -> PathBuf {
          grains = 1200\nside_x_mm = 24.0\nside_y_mm = 24.0\n[steps]\nrelax_ms = 0.3\n\
          [shaking]\namplitude_g = 0.25\nfrequency_hz = 50.0\nramp_up_end_s = 0.01\n\
          hold_end_s = 0.02\nramp_down_end_s = 0.03\npost_shaking_s = 0.01\n[output]\n\
-         record_every_s = 1.2e-5\ndepths_m = [0.1, 0.3]\nsphere_radius_mm = 4.0\n\
+         record_every_s = 1.2e-5\ndepths_m = [0.15, 0.3]\nsphere_radius_mm = 4.0\n\
          profile_every_s = 1.2e-4\nvtk_every_s = 0.0004\n\
          checkpoint_every_s = 0.0002\n",
         fixture.display().to_string()

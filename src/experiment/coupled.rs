@@ -35,7 +35,7 @@ pub(super) const PHASES: [(&str, &str); 3] = [
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
 /// The format name a run checkpoint carries.
-const FORMAT: &str = "quicksand-run-checkpoint-1";
+const FORMAT: &str = "quicksand-run-checkpoint-2";
 
 /// Where the coupled phases stand.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -276,7 +276,8 @@ pub(super) fn run(
                 c.rec.record(&c.sim, &sat.base);
                 c.at.next_record = c.sim.time() + plan.record_every;
                 if let Some(what) = guard.check(&mut c.sim) {
-                    output::write(folder, &c.rec, n)?;
+                    // Keep what was computed; a failure to write it must not hide why.
+                    let _ = output::write(folder, &c.rec, n);
                     c.frames.write(&c.sim)?;
                     return Err(ExperimentError::Unstable {
                         phase,

@@ -301,7 +301,8 @@ fn phases(
     };
     for &d in &plan.depths {
         let v = layout.volume(&sim, height, d);
-        v.fits(&sim.dem().config().domain, 0.0, f64::INFINITY)
+        // The paper's shallowest sphere just reaches the surface: round-off must not refuse it.
+        v.fits(&sim.dem().config().domain, 0.0, height * (1.0 + 1e-9))
             .map_err(|why| ExperimentError::VolumeOutside { depth: d * n, why })?;
     }
     let rec = Recorder::new(&sim, height, &plan.depths, &layout, z_s);

@@ -71,7 +71,13 @@ fn per_volume(
             .iter()
             .map(|v| v * scale)
             .collect();
-        s.push(series(l.replace('m', " m"), &time, &y, Mark::Line, k));
+        s.push(series(
+            l.replace('m', " m"),
+            &time,
+            &y,
+            Mark::Line,
+            k % REFERENCE,
+        ));
     }
     s.extend(refs);
     write_png(&dir.join(png), &plot(title, TIME, y, s))

@@ -126,7 +126,8 @@ impl Recorder {
     /// The shaking starts: the reference stresses are taken from the contact stress of the
     /// records since model time `since` (s), strains and displacements count from now.
     pub fn start_shaking(&mut self, sim: &Simulation, since: f64) {
-        self.probes.take_reference(since);
+        let now = crate::measure::sample(sim, &self.probes.volumes, self.free_surface);
+        self.probes.take_reference(since, &now);
         self.profiles.set_origin(sim);
         self.shaking_from = Some(sim.time());
     }
@@ -207,9 +208,23 @@ impl Recorder {
 
     /// Whether the histories fit `volumes` volumes and `grains` grains (a checkpoint's check).
     pub fn fits(&self, volumes: usize, grains: usize) -> bool {
+        let slices = self.profiles.edges.len().saturating_sub(1);
         self.depths.len() == volumes
             && self.probes.volumes.len() == volumes
+            && self.probes.buoyant.len() == volumes
+            && self
+                .probes
+                .contact
+                .as_ref()
+                .is_none_or(|c| c.contact.len() == volumes)
             && self.probes.samples.len() == self.records.len()
+            && self.probes.times.len() == self.records.len()
+            && self.profiles.buoyant.len() == slices
+            && self
+                .profiles
+                .profiles
+                .iter()
+                .all(|p| p.excess.len() == slices && p.displacement.len() == slices)
             && self.probes.samples.iter().all(|s| s.len() == volumes)
             && self.records.iter().all(|r| r.ru.len() == volumes)
             && self

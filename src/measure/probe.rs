@@ -90,15 +90,19 @@ impl Probes {
     }
 
     /// Takes the reference effective stress of each volume from its contact stress
-    /// `sigma_zz`, averaged over the records from model time `since` (s) on (the last record
-    /// if none is that late).
-    pub fn take_reference(&mut self, since: f64) {
+    /// `sigma_zz`, averaged over the records from model time `since` (s) on, or `now` (the
+    /// volumes' samples at this instant) when no record is that late.
+    pub fn take_reference(&mut self, since: f64, now: &[Sample]) {
         let from = self
             .times
             .iter()
             .position(|&t| t >= since)
-            .unwrap_or(self.times.len().saturating_sub(1));
-        let rows = &self.samples[from.min(self.samples.len())..];
+            .unwrap_or(self.times.len());
+        let rows: Vec<&[Sample]> = if from < self.samples.len() {
+            self.samples[from..].iter().map(Vec::as_slice).collect()
+        } else {
+            vec![now]
+        };
         let contact = (0..self.volumes.len())
             .map(|v| rows.iter().map(|r| r[v].stress[2]).sum::<f64>() / rows.len() as f64)
             .collect();

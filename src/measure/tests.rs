@@ -529,8 +529,8 @@ fn a_rigidly_shaken_column_has_the_base_acceleration_at_every_depth() {
 }
 
 #[test]
-#[ignore = "fails, open (issue 19): the floating suspension's r_u reads 0.90 near the base and \
-            0.61-0.67 at 0.5-0.7 of its height, the free water above it +263 Pa, while the \
+#[ignore = "fails, open (issue 19): the floating suspension's r_u reads 0.90 in its lower third \
+            and 0.69 and 0.64 at 0.5 and 0.7 of its height, the free water above it +263 Pa, while the \
             drag carries the grains (0.98-1.00) and the base the whole weight (1.004)"]
 fn a_suspension_of_grains_that_touch_nothing_reads_ru_one() {
     // The 1,200-block deposit spread to 2.5 times its height, so that no two grains touch,
