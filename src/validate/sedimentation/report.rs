@@ -110,7 +110,8 @@ pub fn write(r: &SedimentationResult, out: &Path) -> Result<(), IoError> {
                 .map(|row| (row[0] * 1e3, row[1 + ng + k] * 1e3))
                 .collect(),
             mark: Mark::Dashed,
-            colour: k,
+            // The reference in the references' near-black, over the run's colour.
+            colour: 6,
         });
     }
     write_png(
