@@ -529,14 +529,18 @@ fn a_rigidly_shaken_column_has_the_base_acceleration_at_every_depth() {
 }
 
 #[test]
-#[ignore = "fails, open (issue 19): the floating suspension's r_u reads 0.90 in its lower third \
-            and 0.69 and 0.64 at 0.5 and 0.7 of its height, the free water above it +263 Pa, while the \
-            drag carries the grains (0.98-1.00) and the base the whole weight (1.004)"]
+#[ignore = "fails, open (issue 19): the suspension does not come to a steady pore pressure; \
+            over 2-4 ms its r_u reads 0.90 in the lower third, 0.69 and 0.64 at 0.5 and 0.7 of its \
+            height, while the drag carries the grains (0.98-1.00); the fluid's largest speed grows \
+            from 0.07 m/s at 1 ms to 0.57 m/s at 12 ms and the free water swings to 7 kPa below \
+            hydrostatic"]
 fn a_suspension_of_grains_that_touch_nothing_reads_ru_one() {
-    // The 1,200-block deposit spread to 2.5 times its height, so that no two grains touch,
-    // saturated and released: the grains settle through the fluid, which then carries their
-    // buoyant weight, so the excess pore pressure at each height is the buoyant weight above
-    // (the effective stress a deposit at rest would carry there) and r_u reads 1.
+    // The 1,200-block deposit spread to 2.5 times its height, saturated and released: the
+    // grains settle through the fluid, which then carries their buoyant weight, so the excess
+    // pore pressure at each height is the buoyant weight above (the effective stress a deposit
+    // at rest would carry there) and r_u reads 1. Spreading separates the grains vertically
+    // only: 80 pairs of lateral neighbours still overlap at the release, and their springs kick
+    // a few grains to 2 m/s in the first step; after 1 ms one pair touches.
     let mut d = fixture("deposit_1200_resettled.json");
     let stretch = 2.5;
     for x in d.state.position.iter_mut() {
