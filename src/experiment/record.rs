@@ -179,17 +179,8 @@ impl Recorder {
     /// The surface layer's acceleration (m/s^2) at each record: the central difference of its
     /// mean velocity over the records either side (one-sided at the ends).
     pub fn surface_acceleration(&self) -> Vec<f64> {
-        let r = &self.records;
-        let n = r.len();
-        (0..n)
-            .map(|i| {
-                if n < 2 {
-                    return 0.0;
-                }
-                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-                (r[b].surface_velocity - r[a].surface_velocity) / (r[b].time - r[a].time)
-            })
-            .collect()
+        let times: Vec<f64> = self.records.iter().map(|r| r.time).collect();
+        crate::measure::probe::central_difference(&times, |i| self.records[i].surface_velocity)
     }
 
     /// `r_u` of volume `v` at record `i` against the reference taken at the shaking's start

@@ -130,17 +130,7 @@ impl Probes {
     /// difference of the mean velocity over the records either side (one-sided at the ends),
     /// an average over two record intervals, as an accelerometer's low-pass.
     pub fn acceleration(&self, v: usize) -> Vec<DVec3> {
-        let n = self.times.len();
-        let vel = |i: usize| self.samples[i][v].velocity;
-        (0..n)
-            .map(|i| {
-                if n < 2 {
-                    return DVec3::ZERO;
-                }
-                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-                (vel(b) - vel(a)) / (self.times[b] - self.times[a])
-            })
-            .collect()
+        central_difference(&self.times, |i| self.samples[i][v].velocity)
     }
 
     /// The strain of volume `v` at each record from the record at or after model time `from`
@@ -157,6 +147,24 @@ impl Probes {
         }
         integrate(&self.times, &g, start)
     }
+}
+
+/// The rate of change of `value` at each of `times` (s): the central difference over the
+/// records either side (one-sided at the ends), zero with fewer than two records.
+pub fn central_difference<T>(times: &[f64], value: impl Fn(usize) -> T) -> Vec<T>
+where
+    T: Copy + Default + std::ops::Sub<Output = T> + std::ops::Div<f64, Output = T>,
+{
+    let n = times.len();
+    (0..n)
+        .map(|i| {
+            if n < 2 {
+                return T::default();
+            }
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            (value(b) - value(a)) / (times[b] - times[a])
+        })
+        .collect()
 }
 
 /// Each volume's sample of `sim` now, excess pressures against the free surface `z_s` (m).
