@@ -529,23 +529,40 @@ fn a_rigidly_shaken_column_has_the_base_acceleration_at_every_depth() {
 }
 
 #[test]
-#[ignore = "fails, open (issue 19): the suspension does not come to a steady pore pressure; \
-            over 2-4 ms its r_u reads 0.90 in the lower third, 0.69 and 0.64 at 0.5 and 0.7 of its \
-            height, while the drag carries the grains (0.98-1.00); the fluid's largest speed grows \
-            from 0.07 m/s at 1 ms to 0.57 m/s at 12 ms and the free water swings to 7 kPa below \
-            hydrostatic"]
+#[ignore = "fails, open (issue 19): 736 grains that touch nothing, carried by the drag \
+            (0.996-1.001), read r_u 0.90, 0.89, 0.96 and 1.22 at 0.1, 0.3, 0.5 and 0.7 of the \
+            cloud's height (over 12 acoustic periods), while the base carries 1.010 of the \
+            weight; 50 s"]
 fn a_suspension_of_grains_that_touch_nothing_reads_ru_one() {
-    // The 1,200-block deposit spread to 2.5 times its height, saturated and released: the
-    // grains settle through the fluid, which then carries their buoyant weight, so the excess
-    // pore pressure at each height is the buoyant weight above (the effective stress a deposit
-    // at rest would carry there) and r_u reads 1. Spreading separates the grains vertically
-    // only: 80 pairs of lateral neighbours still overlap at the release, and their springs kick
-    // a few grains to 2 m/s in the first step; after 1 ms one pair touches.
+    // The 1,200-block deposit spread to 2.5 times its height and thinned so that no grains
+    // touch, saturated and released: the grains settle through the fluid, which then carries
+    // their buoyant weight, so the excess pore pressure at each height is the buoyant weight
+    // above (the effective stress a deposit at rest would carry there) and r_u reads 1.
     let mut d = fixture("deposit_1200_resettled.json");
     let stretch = 2.5;
     for x in d.state.position.iter_mut() {
         x.z *= stretch;
     }
+    // Spreading separates grains vertically only: keep those whose bounding spheres miss
+    // every grain kept before them (736 of 1,200), so that none touches at the release.
+    let shapes = d.library.shapes();
+    let reach: Vec<f64> = d
+        .state
+        .shape
+        .iter()
+        .map(|&s| shapes[s as usize].bounding_radius())
+        .collect();
+    let mut keep: Vec<usize> = Vec::new();
+    for k in 0..d.state.len() {
+        let x = d.state.position[k];
+        if keep
+            .iter()
+            .all(|&j| d.domain.min_image(x - d.state.position[j]).length() > reach[k] + reach[j])
+        {
+            keep.push(k);
+        }
+    }
+    d.state = d.state.select(&keep);
     d.report.height *= stretch;
     d.contacts = crate::dem::SavedContacts::default();
     let sat = Saturation {
@@ -563,33 +580,51 @@ fn a_suspension_of_grains_that_touch_nothing_reads_ru_one() {
         .collect();
     let mut probes = Probes::new(&sim, volumes.clone(), z_s);
     // The release rings the column in its quarter-wave mode (4 H / c_s, about 0.5 ms): the
-    // record is averaged over whole periods once the drag has carried the weight over.
+    // record is averaged over whole periods once the drag has carried the weight over (the
+    // normalised drag is 0.99-1.00 from 3 ms on).
     let period = 4.0 * z_s / sat.sph.c_s;
-    let (t0, t1) = (1e-3, 1e-3 + 12.0 * period);
+    let (t0, t1) = (3e-3, 3e-3 + 12.0 * period);
+    // The grains settle (about 1 mm over the window), so the weight above each height is
+    // taken at each record, from the grains' positions then.
+    let (g, rho_f) = (-sim.gravity().z, sim.solver().params().rho0);
+    let area = {
+        let l = sim.dem().config().domain.lengths();
+        l.x * l.y
+    };
+    let mut above: Vec<Vec<f64>> = Vec::new();
     while sim.time() < t1 {
         sim.step().unwrap();
         if sim.time() >= t0 {
             probes.record(&sim);
+            above.push(
+                volumes
+                    .iter()
+                    .map(|v| sim.buoyant_weight_above(v.centre_height(), g, rho_f) / area)
+                    .collect(),
+            );
         }
     }
     let n = probes.times.len() as f64;
     println!("{} grain contacts at the end", sim.dem().contacts().count());
     let (load, _) = super::base_load(&sim);
     println!("the base carries {load:.4} of the weight of fluid and grains");
+    let mut worst: f64 = 0.0;
     for (v, vol) in volumes.iter().enumerate() {
         let ru = (0..probes.times.len())
-            .map(|i| probes.ru(i, v))
+            .map(|i| probes.samples[i][v].excess / above[i][v])
             .sum::<f64>()
             / n;
         let drag = probes.samples.iter().map(|s| s[v].drag_ratio).sum::<f64>() / n;
         let carried = probes.samples.iter().map(|s| s[v].stress[2]).sum::<f64>() / n;
         println!(
-            "{vol:?}: buoyant weight above {:.0} Pa, mean r_u {ru:.3}, normalised drag {drag:.3}, \
-             contact stress {carried:.1} Pa",
-            probes.buoyant[v]
+            "{vol:?}: buoyant weight above {:.0} Pa at the release, {:.0} Pa at the end, mean r_u \
+             {ru:.3}, normalised drag {drag:.3}, contact stress {carried:.1} Pa",
+            probes.buoyant[v],
+            above.last().map_or(f64::NAN, |a| a[v])
         );
-        // A few grains collide as they settle; their contacts carry next to nothing.
+        // Grains that collide as they settle carry next to nothing.
         assert!(carried.abs() < 0.02 * probes.buoyant[v], "{carried}");
-        assert!((ru - 1.0).abs() < 0.05, "{vol:?}: r_u {ru}");
+        worst = worst.max((ru - 1.0).abs());
     }
+    assert!(worst < 0.05, "r_u off 1 by up to {worst}");
 }
