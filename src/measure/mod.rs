@@ -36,3 +36,5 @@ pub use volume::Volume;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_coupled;
