@@ -118,32 +118,25 @@ pub fn write_png(path: &Path, plot: &Plot) -> Result<(), IoError> {
                     .split(|p| !finite(p))
                     .filter(|r| !r.is_empty())
                     .collect();
-                for run in runs.iter().skip(1) {
-                    let pts = run.iter().copied();
-                    match s.mark {
-                        Mark::Line => chart
-                            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                            .map_err(|e| err(&e))?,
-                        Mark::Dashed => chart
-                            .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
-                            .map_err(|e| err(&e))?,
-                        Mark::Points => chart
-                            .draw_series(pts.map(|p| Circle::new(p, 5, c.filled())))
-                            .map_err(|e| err(&e))?,
+                macro_rules! draw_run {
+                    ($pts:expr) => {
+                        match s.mark {
+                            Mark::Line => chart
+                                .draw_series(LineSeries::new($pts, c.stroke_width(2)))
+                                .map_err(|e| err(&e))?,
+                            Mark::Dashed => chart
+                                .draw_series(DashedLineSeries::new($pts, 8, 5, c.stroke_width(2)))
+                                .map_err(|e| err(&e))?,
+                            Mark::Points => chart
+                                .draw_series($pts.map(|p| Circle::new(p, 5, c.filled())))
+                                .map_err(|e| err(&e))?,
+                        }
                     };
                 }
-                let pts = runs.first().copied().unwrap_or(&[]).iter().copied();
-                let anno = match s.mark {
-                    Mark::Line => chart
-                        .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                        .map_err(|e| err(&e))?,
-                    Mark::Dashed => chart
-                        .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
-                        .map_err(|e| err(&e))?,
-                    Mark::Points => chart
-                        .draw_series(pts.map(|p| Circle::new(p, 5, c.filled())))
-                        .map_err(|e| err(&e))?,
-                };
+                for run in runs.iter().skip(1) {
+                    draw_run!(run.iter().copied());
+                }
+                let anno = draw_run!(runs.first().copied().unwrap_or(&[]).iter().copied());
                 // The legend shows each series as it is drawn; pieces a mark does not use lie
                 // inside the ones it does.
                 let mark = s.mark;
