@@ -6,7 +6,8 @@
 //! - [`volume`]: measurement spheres and horizontal slabs; a grain or fluid particle belongs to
 //!   one by its centroid.
 //! - [`probe`]: what a volume records at the output cadence: excess pore pressure (the mean of
-//!   [`crate::sph::excess_pressure`] over the fluid inside) and `r_u` against the initial
+//!   [`crate::sph::excess_pressure`] over the fluid inside, read at the centre's height:
+//!   [`pressure`]) and `r_u` against the initial
 //!   vertical effective stress, taken from the measured contact stress just before shaking and
 //!   cross-checked against the buoyant weight above; mean grain velocity and acceleration;
 //!   the normalised vertical drag (Eq. 25's `F_D / n` over the buoyant weight); the contact
@@ -22,6 +23,7 @@
 //! Units: SI, model scale; the experiment's output scales them to the prototype.
 
 pub mod load;
+pub mod pressure;
 pub mod probe;
 pub mod profile;
 pub mod strain;

@@ -1,6 +1,7 @@
 //! [`Probes`]: measurement volumes and what they record at the output cadence (module doc of
 //! [`crate::measure`] for each quantity).
 
+use super::pressure::CentreFit;
 use super::strain::{integrate, velocity_gradient};
 use super::stress::{Legs, Sym, contact_stress};
 use super::volume::Volume;
@@ -9,13 +10,20 @@ use crate::step::Simulation;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+/// The spread of heights (in particle spacings) above which a volume's excess pressure is
+/// read off a fitted line at its centre rather than averaged ([`super::pressure`]): a quarter
+/// spacing, well above the jitter of one row and well below two rows' half spacing.
+pub(crate) const ROW_SPREAD: f64 = 0.25;
+
 /// What one volume holds at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Grains and fluid particles inside.
     pub grains: u32,
     pub fluid: u32,
-    /// Mean excess pore pressure of the fluid particles inside (Pa; NaN with none).
+    /// Excess pore pressure of the fluid particles inside, at the centre's height (Pa; NaN
+    /// with none): their mean, read off a least-squares line in height where they spread
+    /// over more than one row ([`super::pressure`]).
     pub excess: f64,
     /// Mean grain velocity (m/s).
     pub velocity: DVec3,
@@ -187,11 +195,14 @@ pub fn sample(sim: &Simulation, volumes: &[Volume], z_s: f64) -> Vec<Sample> {
         .enumerate()
         .map(|(v, volume)| {
             let members: Vec<usize> = (0..st.len()).filter(|&k| inside[v][k]).collect();
-            let (mut e, mut nf) = (0.0, 0u32);
+            let mut fit = CentreFit::default();
+            let zc = volume.centre_height();
             for (i, &x) in fluid.position.iter().enumerate() {
                 if volume.contains(&domain, x) {
-                    e += excess_pressure(fluid.pressure[i], x.z, p.rho0, p.gravity, z_s);
-                    nf += 1;
+                    fit.add(
+                        x.z - zc,
+                        excess_pressure(fluid.pressure[i], x.z, p.rho0, p.gravity, z_s),
+                    );
                 }
             }
             let ng = members.len();
@@ -206,8 +217,8 @@ pub fn sample(sim: &Simulation, volumes: &[Volume], z_s: f64) -> Vec<Sample> {
                 .sum();
             Sample {
                 grains: ng as u32,
-                fluid: nf,
-                excess: if nf > 0 { e / nf as f64 } else { f64::NAN },
+                fluid: fit.count(),
+                excess: fit.at_centre(ROW_SPREAD * p.dp),
                 velocity,
                 drag_ratio: drag / weight,
                 stress: stress[v].0,

@@ -2,12 +2,15 @@
 //! lateral displacement relative to the base, in horizontal slices from the base to the
 //! deposit's surface.
 //!
-//! - `r_u` of a slice divides its mean excess pore pressure by the buoyant weight of the
-//!   grains above its centre per unit area when the profiles were set.
+//! - `r_u` of a slice divides its excess pore pressure, read at its centre
+//!   ([`super::pressure`]), by the buoyant weight of the grains above its centre per unit area
+//!   when the profiles were set.
 //! - Lateral displacement (NOTES "Conventions"): the grains' mean displacement along x since
 //!   the origin was taken (the start of shaking), unwrapped across the periodic sides, less the
 //!   base's over the same time; grains are placed in slices by their present heights.
 
+use super::pressure::CentreFit;
+use super::probe::ROW_SPREAD;
 use crate::sph::excess_pressure;
 use crate::step::Simulation;
 use glam::DVec3;
@@ -91,14 +94,16 @@ impl Profiles {
     /// Takes a profile of `sim` now.
     pub fn record(&mut self, sim: &Simulation) {
         let ns = self.edges.len() - 1;
-        let (mut e, mut nf) = (vec![0.0; ns], vec![0usize; ns]);
+        let mut fits = vec![CentreFit::default(); ns];
         let fluid = sim.fluid();
         let p = sim.solver().params();
+        let centres = self.centres();
         for (i, x) in fluid.position.iter().enumerate() {
             if let Some(s) = self.slice(x.z) {
-                e[s] +=
-                    excess_pressure(fluid.pressure[i], x.z, p.rho0, p.gravity, self.free_surface);
-                nf[s] += 1;
+                fits[s].add(
+                    x.z - centres[s],
+                    excess_pressure(fluid.pressure[i], x.z, p.rho0, p.gravity, self.free_surface),
+                );
             }
         }
         let (mut u, mut ng) = (vec![0.0; ns], vec![0usize; ns]);
@@ -120,7 +125,10 @@ impl Profiles {
         };
         self.profiles.push(Profile {
             time: sim.time(),
-            excess: mean(&e, &nf),
+            excess: fits
+                .iter()
+                .map(|f| f.at_centre(ROW_SPREAD * p.dp))
+                .collect(),
             displacement: mean(&u, &ng),
         });
     }

@@ -346,10 +346,16 @@ fn a_prescribed_pressure_field_gives_its_excess_and_ratio() {
             f.pressure[i] = hydro + excess(z);
         }
     }
+    // A slab of two rows whose mean height is 1 mm above its centre, a slab of one row 1 mm
+    // below its centre, and a sphere.
     let volumes = vec![
         Volume::Slab {
-            z_lo: 0.004,
-            z_hi: 0.008,
+            z_lo: 0.003,
+            z_hi: 0.011,
+        },
+        Volume::Slab {
+            z_lo: 0.005,
+            z_hi: 0.009,
         },
         Volume::Sphere {
             centre: DVec3::new(0.01, 0.01, 0.012),
@@ -359,16 +365,30 @@ fn a_prescribed_pressure_field_gives_its_excess_and_ratio() {
     let mut probes = Probes::new(&sim, volumes.clone(), z_s);
     probes.record(&sim);
     let domain = sim.dem().config().domain;
+    let f = sim.fluid();
     for (v, vol) in volumes.iter().enumerate() {
-        let f = sim.fluid();
-        let inside: Vec<f64> = (0..f.len())
+        let heights: Vec<f64> = (0..f.len())
             .filter(|&i| vol.contains(&domain, f.position[i]))
-            .map(|i| excess(f.position[i].z))
+            .map(|i| f.position[i].z)
             .collect();
-        let want = inside.iter().sum::<f64>() / inside.len() as f64;
+        let n = heights.len() as f64;
+        let mean = heights.iter().sum::<f64>() / n;
+        let spread = (heights.iter().map(|z| (z - mean).powi(2)).sum::<f64>() / n).sqrt();
+        // A line is read at the centre where the particles spread over rows; one row gives
+        // its mean (the line at the row's height).
+        let want = if spread > 0.25 * p.dp {
+            excess(vol.centre_height())
+        } else {
+            excess(mean)
+        };
+        if v < 2 {
+            // Both slabs' particles lie off their centres: the case the fit is for.
+            assert!((mean - vol.centre_height()).abs() > 0.5e-3);
+        }
         let got = probes.samples[0][v].excess;
+        println!("{vol:?}: mean height {mean:.5} m, spread {spread:.5} m, excess {got:.3} Pa");
         assert!((got - want).abs() < 1e-9 * want, "{got} against {want}");
-        assert_eq!(probes.samples[0][v].fluid as usize, inside.len());
+        assert_eq!(probes.samples[0][v].fluid as usize, heights.len());
         assert!((probes.ru(0, v) - want / probes.buoyant[v]).abs() < 1e-12);
     }
 }

@@ -102,9 +102,10 @@ fn a_rigidly_shaken_column_has_the_base_acceleration_at_every_depth() {
 
 #[test]
 #[ignore = "fails, open (issue 19): 736 grains that touch nothing, carried by the drag \
-            (0.996-1.001), read r_u 0.90, 0.89, 0.96 and 1.22 at 0.1, 0.3, 0.5 and 0.7 of the \
-            cloud's height (over 12 acoustic periods), while the base carries 1.010 of the \
-            weight; 50 s"]
+            (0.997-1.003), read r_u 0.96, 0.89, 0.96 and 1.20 in slabs of two rows at 0.1, \
+            0.3, 0.5 and 0.7 of the cloud's height, while the base carries 1.010 of the \
+            weight: the fluid's pressure alternates row by row by 6-16 % of the excess, and \
+            the two rows' mean is 2-5 % under the buoyant weight above; 50 s"]
 fn a_suspension_of_grains_that_touch_nothing_reads_ru_one() {
     // The 1,200-block deposit spread to 2.5 times its height and thinned so that no grains
     // touch, saturated and released: the grains settle through the fluid, which then carries
@@ -143,11 +144,13 @@ fn a_suspension_of_grains_that_touch_nothing_reads_ru_one() {
     };
     let (mut sim, z_s) = sat.build(&d, GrainMotion::Free).unwrap();
     let h = d.report.height;
+    // Slabs of two particle rows, as the experiment's: one row alone carries the pressure's
+    // row mode (module doc of `crate::measure::pressure`).
     let volumes: Vec<Volume> = [0.1, 0.3, 0.5, 0.7, 0.9]
         .iter()
         .map(|f| Volume::Slab {
-            z_lo: f * h - 2e-3,
-            z_hi: f * h + 2e-3,
+            z_lo: f * h - 4e-3,
+            z_hi: f * h + 4e-3,
         })
         .collect();
     let mut probes = Probes::new(&sim, volumes.clone(), z_s);

@@ -295,7 +295,10 @@ pub struct OutputKeys {
     /// Take a profile over the whole column (excess pore pressure, `r_u`, lateral
     /// displacement) every this much model time (s), from the saturated state on.
     pub profile_every_s: f64,
-    /// Thickness of the profiles' slices (mm, model; at least the particle spacing).
+    /// Thickness of the profiles' slices (mm, model; at least the particle spacing). Two
+    /// spacings, the default, hold two rows of fluid particles: one row alone carries the
+    /// pressure's row-to-row alternation, which a liquefied layer shows at 6-16 % of its
+    /// excess (`measure::pressure`).
     pub profile_slice_mm: f64,
     /// Write a ParaView frame (grains, fluid, contacts; `io::vtk`) every this much model time
     /// (s), from the saturated state on, and at the end; 0 writes none. A frame of 2,200 blocks is
@@ -317,7 +320,7 @@ impl Default for OutputKeys {
             slab_mm: 8.0,
             sphere_radius_mm: 20.0,
             profile_every_s: 0.01,
-            profile_slice_mm: 4.0,
+            profile_slice_mm: 8.0,
             vtk_every_s: 0.0,
             checkpoint_every_s: 0.0,
             checkpoint_wall_s: 600.0,
