@@ -17,11 +17,14 @@
 //! - [`strain`]: the least-squares velocity gradient and the strain integrated from it.
 //! - [`profile`]: profiles over the whole column (excess pore pressure, `r_u`, lateral
 //!   displacement relative to the base).
+//! - [`gauge`]: a strain gauge between two buried groups of grains (the consolidation case's
+//!   interior strain).
 //! - [`load`]: what the base carries, and the excess pore pressure of fixed sets of fluid
 //!   particles (the validation cases' rows).
 //!
 //! Units: SI, model scale; the experiment's output scales them to the prototype.
 
+pub mod gauge;
 pub mod load;
 pub mod pressure;
 pub mod probe;
@@ -30,6 +33,7 @@ pub mod strain;
 pub mod stress;
 pub mod volume;
 
+pub use gauge::Gauge;
 pub use load::{base_load, set_excess};
 pub use probe::{Probes, Reference, Sample, sample};
 pub use profile::{Profile, Profiles};

@@ -454,3 +454,23 @@ fn the_coordination_number_counts_the_overlapping_pairs() {
     }
     assert!((got[0].1 - sys.coordination_number()).abs() < 1e-12);
 }
+
+#[test]
+fn a_gauge_reads_a_uniform_compression_and_ignores_a_rigid_shift() {
+    let d = fixture("deposit_300_12mm.json");
+    let mut sys = dry_system(&d);
+    let top = d.report.height;
+    let gauge = Gauge::mark(&sys, (0.2 * top, 0.35 * top), (0.65 * top, 0.8 * top));
+    let (nl, nu) = gauge.counts();
+    assert!(nl > 20 && nu > 20, "{nl} and {nu} grains");
+    // Every height scaled by 1 - e about the base, then the whole lifted: the gauge's
+    // strain is e, whatever the grains' heights, since both groups' means scale alike.
+    let e = 3.7e-4;
+    for x in sys.state_mut().position.iter_mut() {
+        x.z = x.z * (1.0 - e) + 1.3e-3;
+    }
+    let got = gauge.strain(&sys);
+    assert!((got - e).abs() < 1e-12, "{got} against {e}");
+    let l0 = gauge.marks.1 - gauge.marks.0;
+    assert!((gauge.length(&sys) - l0 * (1.0 - e)).abs() < 1e-15);
+}

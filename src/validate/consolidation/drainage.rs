@@ -28,9 +28,10 @@ use super::terzaghi;
 use crate::io::IoError;
 use crate::io::csv::write_csv;
 use crate::io::plot::{Mark, Plot, Series, write_png};
+use crate::measure::set_excess;
 use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
-use crate::sph::{Tait, excess_pressure};
+use crate::sph::Tait;
 use crate::step::{CouplingError, GrainMotion};
 use crate::validate::{Check, Summary};
 use std::path::Path;
@@ -165,24 +166,7 @@ pub fn run(
         if !sim.steps().is_multiple_of(plan.every) {
             continue;
         }
-        let f = sim.fluid();
-        let excess: Vec<f64> = rows
-            .iter()
-            .map(|r| {
-                r.iter()
-                    .map(|&i| {
-                        excess_pressure(
-                            f.pressure[i],
-                            f.position[i].z,
-                            sph.rho0,
-                            sph.gravity,
-                            surface,
-                        )
-                    })
-                    .sum::<f64>()
-                    / r.len().max(1) as f64
-            })
-            .collect();
+        let excess = set_excess(&sim, &rows, surface);
         let base: f64 = excess[0];
         records.push((sim.time() - t0, excess));
         if base <= plan.stop_fraction * plan.u0 {

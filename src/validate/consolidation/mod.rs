@@ -76,7 +76,7 @@ use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
 use crate::step::{CouplingError, GrainMotion};
 use glam::DVec3;
-use seating::{Gauge, dry_reload, seat};
+use seating::{dry_reload, interior_gauge, seat};
 
 /// The time factors of the profiles compared with the series.
 pub const PROFILE_TIMES: [f64; 5] = [0.05, 0.1, 0.2, 0.5, 1.0];
@@ -412,7 +412,7 @@ pub fn run(
         sim.fluid_mut().velocity.iter_mut().for_each(|v| *v *= damp);
     }
     sim.set_grain_motion(GrainMotion::Free);
-    let gauge = Gauge::mark(sim.dem(), sim.dem().walls()[1].point.z);
+    let gauge = interior_gauge(sim.dem(), sim.dem().walls()[1].point.z);
     let mut gauge_at_load = gauge.length(sim.dem());
     sim.dem_mut().walls_mut()[1].motion = WallMotion::Servo(servo(plan.preload));
     let sph = *sim.solver().params();

@@ -2,6 +2,7 @@
 //! (the procedure of [`super`]).
 
 use crate::dem::{DemSystem, Servo, Wall, WallMotion};
+use crate::measure::Gauge;
 use crate::scenario::deposit::Deposit;
 use crate::scenario::saturated::Saturation;
 use crate::step::CouplingError;
@@ -88,45 +89,15 @@ pub(super) struct Reload {
     pub(super) strain: f64,
 }
 
-/// The interior gauge: the grains centred at 20-35 % and at 65-80 % of the plate's height
-/// when marked; its length is the difference of their mean heights. A strain measured
-/// inside the layer, free of the plate's bedding (its own few contacts and the rough top).
-#[derive(Debug, Clone, PartialEq)]
-pub(super) struct Gauge {
-    lower: Vec<usize>,
-    upper: Vec<usize>,
-    /// The two groups' mean heights when marked (m).
-    pub(super) marks: (f64, f64),
-}
-
-impl Gauge {
-    /// Marks the gauge in `dem` under a plate at `plate_z` (m).
-    pub(super) fn mark(dem: &DemSystem, plate_z: f64) -> Gauge {
-        let p = &dem.state().position;
-        let group = |lo: f64, hi: f64| -> Vec<usize> {
-            (0..p.len())
-                .filter(|&k| p[k].z >= lo * plate_z && p[k].z < hi * plate_z)
-                .collect()
-        };
-        let (lower, upper) = (group(0.2, 0.35), group(0.65, 0.8));
-        let marks = (mean_height(dem, &lower), mean_height(dem, &upper));
-        Gauge {
-            lower,
-            upper,
-            marks,
-        }
-    }
-
-    /// The gauge's length now (m).
-    pub(super) fn length(&self, dem: &DemSystem) -> f64 {
-        mean_height(dem, &self.upper) - mean_height(dem, &self.lower)
-    }
-}
-
-/// The mean height (m) of `grains`.
-fn mean_height(dem: &DemSystem, grains: &[usize]) -> f64 {
-    let p = &dem.state().position;
-    grains.iter().map(|&k| p[k].z).sum::<f64>() / grains.len().max(1) as f64
+/// The interior gauge ([`Gauge`]): the grains centred at 20-35 % and at 65-80 % of the
+/// plate's height `plate_z` (m) when marked. A strain measured inside the layer, free of the
+/// plate's bedding (its own few contacts and the rough top).
+pub(super) fn interior_gauge(dem: &DemSystem, plate_z: f64) -> Gauge {
+    Gauge::mark(
+        dem,
+        (0.2 * plate_z, 0.35 * plate_z),
+        (0.65 * plate_z, 0.8 * plate_z),
+    )
 }
 
 /// The dry skeleton's drained reload, which gives `M_oed`: the seated `deposit`, plate at
@@ -141,7 +112,7 @@ pub(super) fn dry_reload(
     (ramp, hold): (f64, f64),
 ) -> Result<Reload, CouplingError> {
     let mut dem = dry(deposit, saturation, plate_z, servo)?;
-    let gauge = Gauge::mark(&dem, plate_z);
+    let gauge = interior_gauge(&dem, plate_z);
     let length = gauge.length(&dem);
     let dt = saturation.dt_dem;
     let ramp_steps = (ramp / dt).round().max(1.0) as u64;

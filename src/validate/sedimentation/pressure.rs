@@ -7,20 +7,10 @@
 //! grains sets ringing ([`fig3`]).
 
 use super::{SedimentationRun, damped_start, imbalance, speeds};
+use crate::measure::set_excess;
 use crate::scenario::sedimentation::Sedimentation;
 use crate::sph::FluidState;
-use crate::step::{CouplingError, GrainMotion, Simulation};
-
-/// Mean excess pressure (Pa) of the particles `rows`: pressure minus the hydrostatic pressure
-/// at each particle's present height below the initial free surface (NOTES' definition). The
-/// hydrostatic part matters: fluid dragged along by a grain moves particles by micrometres, and
-/// `rho g` times that exceeds the grains' whole signal.
-fn mean_excess(fluid: &FluidState, rows: &[usize], rho_g: f64, surface: f64) -> f64 {
-    rows.iter()
-        .map(|&i| fluid.pressure[i] - rho_g * (surface - fluid.position[i].z))
-        .sum::<f64>()
-        / rows.len() as f64
-}
+use crate::step::{CouplingError, GrainMotion};
 
 /// The Fig. 3 measurement of a two-way case.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,8 +63,8 @@ pub fn fig3(case: &Sedimentation, plan: &SedimentationRun) -> Result<Fig3, Coupl
     let mut free = case.build_with_fluid(GrainMotion::Free, Some(fluid_two.clone()))?;
     let mut held = case.build_with_fluid(GrainMotion::Held, Some(fluid_two))?;
     let (base_row, top_row) = rows(case, free.fluid());
+    let sets = [base_row, top_row];
     let signal = case.buoyant_weight_pressure();
-    let rho_g = case.rho_f * case.g;
     let t0 = free.time();
     let period_steps = ((case.acoustic_period() / free.dt()).round() as usize).max(1);
     let mut series: Vec<Vec<f64>> = Vec::new();
@@ -85,10 +75,15 @@ pub fn fig3(case: &Sedimentation, plan: &SedimentationRun) -> Result<Fig3, Coupl
         held.step()?;
         max_imbalance = max_imbalance.max(imbalance(&free));
         let t = free.time() - t0;
-        let excess =
-            |sim: &Simulation, rows: &[usize]| mean_excess(sim.fluid(), rows, rho_g, case.depth);
-        let base = (excess(&free, &base_row) - excess(&held, &base_row)) / signal;
-        let top = (excess(&free, &top_row) - excess(&held, &top_row)) / signal;
+        // The hydrostatic part is taken at each particle's present height below the initial
+        // free surface: fluid dragged along by a grain moves particles by micrometres, and
+        // `rho g` times that exceeds the grains' whole signal.
+        let (e_free, e_held) = (
+            set_excess(&free, &sets, case.depth),
+            set_excess(&held, &sets, case.depth),
+        );
+        let base = (e_free[0] - e_held[0]) / signal;
+        let top = (e_free[1] - e_held[1]) / signal;
         // Running sums over the last period (the first period: over the steps so far).
         base_sum += base;
         top_sum += top;
