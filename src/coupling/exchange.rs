@@ -2,8 +2,12 @@
 //! the grains (Eqs. 20-21), the interaction force (Eqs. 19, 22-25) and its reaction on the
 //! fluid (Eq. 26 in the corrected form of NOTES).
 //!
-//! Three gather passes, each parallel over its own index and summing its neighbours in the
-//! cell grid's fixed order, so the bits do not depend on the thread count (no atomics). Pass 1
+//! Three gather passes over one list of the grain-fluid pairs kept between steps with a skin
+//! (`pairs` module: rebuilt once something has moved half the skin), each parallel over its
+//! own index and summing in the list's canonical order, so the bits depend neither on the
+//! thread count (no atomics) nor on when the list was built. Pass 2 computes the pairs'
+//! kernel weights, which pass 3 reuses; pass 1 runs at other positions and has its own
+//! (the passes are in `passes`). Pass 1
 //! is [`Exchange::porosity_field`], passes 2 and 3 [`Exchange::interaction`]: the coupled loop
 //! runs pass 1 after the grains' sub-steps, so that the fluid's pressure sees the grains at the
 //! time level it is evaluated at (`crate::step` module doc):
@@ -37,17 +41,17 @@
 //!   `(1 - n_i) rho_f g V_i`, ghosts included, and each grain the sum of what it gives),
 //!   which the saturated deposit uses.
 //!
-//! Units: SI. Periodic images come from [`Domain`] through the cell grid.
+//! Units: SI. A pair's vector is the nearest periodic image ([`Domain::min_image`]): every
+//! periodic side must be at least `4h`, so that a grain and a fluid particle meet through
+//! one image.
 
-use super::drag::{DragInput, DragLaw};
 pub use super::exchange_params::{
     Buoyancy, ExchangeError, ExchangeParams, FluidMaterial, MirrorPlane,
 };
-use crate::domain::{Domain, Image};
-use crate::neighbor::CellGrid;
+use super::pairs::{Nearest, PAIR_SKIN, PairList};
+use crate::domain::Domain;
 use crate::sph::{FluidState, Wendland};
 use glam::DVec3;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// What the exchange reads of the grains (one entry per grain in each slice).
@@ -107,13 +111,17 @@ pub struct Exchange {
     kernel: Wendland,
     domain: Domain,
     mirrors: Vec<MirrorPlane>,
-    shifts: [DVec3; 27],
-    grain_grid: CellGrid,
-    fluid_grid: CellGrid,
-    /// Wrapped grain centroids, then ghosts, and the grain each ghost mirrors.
+    /// The pair list's skin (m, [`PAIR_SKIN`] of `h`) and its pairs.
+    skin: f64,
+    pairs: PairList,
+    near: Nearest,
+    /// Kernel weights `W(r_ai, h)` of the listed pairs at the interaction's positions.
+    weights: Vec<f64>,
+    /// Wrapped grain centroids, then ghosts, the grain each ghost mirrors and the mirror.
     gx: Vec<DVec3>,
     gvol: Vec<f64>,
     ghost_of: Vec<usize>,
+    ghost_mirror: Vec<usize>,
     /// Each ghost's Shepard sum over the fluid, and their sum per grain
     /// ([`Buoyancy::Porosity`]).
     ghost_shepard: Vec<f64>,
@@ -171,24 +179,31 @@ impl Exchange {
             }
         }
         let kernel = Wendland::new(material.h);
-        let mut shifts = [DVec3::ZERO; 27];
-        for (c, s) in shifts.iter_mut().enumerate() {
-            *s = domain.image_shift(Image(c as u8));
+        let len = domain.lengths();
+        for k in 0..3 {
+            if domain.periodic()[k] && len[k] < 2.0 * kernel.support() {
+                return Err(bad(
+                    "periodic side",
+                    len[k],
+                    "must be at least 4h, twice the kernel support, so that a grain and a \
+                     fluid particle meet through one periodic image",
+                ));
+            }
         }
         Ok(Exchange {
             params,
             material,
-            // Grains are dense (about 500 per fluid particle's support): small cells and a wide
-            // stencil visit 3.4 times fewer candidates; fluid particles are sparser.
-            grain_grid: CellGrid::subdivided(domain, kernel.support(), 3)?,
-            fluid_grid: CellGrid::subdivided(domain, kernel.support(), 2)?,
+            skin: PAIR_SKIN * material.h,
+            pairs: PairList::default(),
+            near: Nearest::new(domain),
+            weights: Vec::new(),
             kernel,
             domain: *domain,
             mirrors,
-            shifts,
             gx: Vec::new(),
             gvol: Vec::new(),
             ghost_of: Vec::new(),
+            ghost_mirror: Vec::new(),
             ghost_shepard: Vec::new(),
             ghost_extra: Vec::new(),
             n_real: 0,
@@ -227,8 +242,11 @@ impl Exchange {
         &self.grains
     }
 
-    /// Bins the grains and their ghosts.
-    fn bin_grains(&mut self, grains: &GrainsView<'_>) -> Result<(), ExchangeError> {
+    /// The grains' wrapped centroids and their ghosts' for fluid at `fx` (wrapped), the pair
+    /// list rebuilt if it is stale (`pairs` module doc). Ghosts are the grains closer than
+    /// `2h + skin` to a mirror at the list's build, so that the slots stay those of the list;
+    /// a ghost further than `2h` from the fluid weighs nothing.
+    fn prepare(&mut self, fx: &[DVec3], grains: &GrainsView<'_>) -> Result<(), ExchangeError> {
         let n = grains.position.len();
         for (field, got) in [
             ("velocity", grains.velocity.len()),
@@ -244,27 +262,38 @@ impl Exchange {
                 });
             }
         }
-        self.gx.clear();
-        self.gvol.clear();
-        self.ghost_of.clear();
         let domain = self.domain;
+        self.gx.clear();
         self.gx
             .extend(grains.position.iter().map(|x| domain.wrap(*x).0));
-        self.gvol.extend_from_slice(grains.volume);
         self.n_real = n;
-        let reach = self.kernel.support();
-        for m in &self.mirrors {
-            for a in 0..n {
-                let d = (self.gx[a] - m.point).dot(m.normal);
-                if d >= 0.0 && d < reach {
-                    let ghost = domain.wrap(self.gx[a] - 2.0 * d * m.normal).0;
-                    self.gx.push(ghost);
-                    self.gvol.push(grains.volume[a]);
-                    self.ghost_of.push(a);
+        let stale = self.pairs.stale(&self.near, fx, &self.gx, self.skin);
+        let reach = self.kernel.support() + self.skin;
+        if stale {
+            self.ghost_of.clear();
+            self.ghost_mirror.clear();
+            for (k, m) in self.mirrors.iter().enumerate() {
+                for a in 0..n {
+                    let d = (self.gx[a] - m.point).dot(m.normal);
+                    if d >= 0.0 && d < reach {
+                        self.ghost_of.push(a);
+                        self.ghost_mirror.push(k);
+                    }
                 }
             }
         }
-        self.grain_grid.bin(&self.gx);
+        for (&a, &k) in self.ghost_of.iter().zip(&self.ghost_mirror) {
+            let m = self.mirrors[k];
+            let d = (self.gx[a] - m.point).dot(m.normal);
+            self.gx.push(domain.wrap(self.gx[a] - 2.0 * d * m.normal).0);
+        }
+        self.gvol.clear();
+        self.gvol.extend_from_slice(grains.volume);
+        self.gvol
+            .extend(self.ghost_of.iter().map(|&a| grains.volume[a]));
+        if stale {
+            self.pairs.build(&domain, fx, &self.gx, n, reach);
+        }
         Ok(())
     }
 
@@ -283,61 +312,9 @@ impl Exchange {
                 got: out.len(),
             });
         }
-        self.bin_grains(grains)?;
-        Ok(self.porosity_pass(points, out))
-    }
-
-    /// Eq. 10 at `x` (wrapped here) and its spatial gradient `-sum_a V_a grad W(x - x_a)`
-    /// (1/m) at fixed grains, both floored: a floored porosity has no gradient. The flag says
-    /// whether the floor applied.
-    fn porosity_and_gradient(&self, x: DVec3) -> (f64, DVec3, bool) {
-        let x = self.domain.wrap(x).0;
-        let mut solid = 0.0;
-        let mut grad = DVec3::ZERO;
-        let (gx, gvol, shifts) = (&self.gx, &self.gvol, &self.shifts);
-        self.grain_grid.for_each_candidate(x, |a, image| {
-            let a = a as usize;
-            let r = x - (gx[a] + shifts[image.0 as usize]);
-            let (w, f) = self.kernel.w_and_f(r.length_squared());
-            solid += w * gvol[a];
-            grad -= (f * gvol[a]) * r;
-        });
-        let n = 1.0 - solid;
-        if n < self.params.porosity_floor {
-            (self.params.porosity_floor, DVec3::ZERO, true)
-        } else {
-            (n, grad, false)
-        }
-    }
-
-    fn porosity_pass(&self, points: &[DVec3], out: &mut [f64]) -> usize {
-        out.par_iter_mut()
-            .zip(points)
-            .map(|(n, x)| {
-                let (v, _, floored) = self.porosity_and_gradient(*x);
-                *n = v;
-                usize::from(floored)
-            })
-            .sum()
-    }
-
-    /// As [`Exchange::porosity_pass`], with the gradient into `grad`.
-    fn porosity_gradient_pass(
-        &self,
-        points: &[DVec3],
-        out: &mut [f64],
-        grad: &mut [DVec3],
-    ) -> usize {
-        out.par_iter_mut()
-            .zip(grad.par_iter_mut())
-            .zip(points)
-            .map(|((n, g), x)| {
-                let (v, gv, floored) = self.porosity_and_gradient(*x);
-                *n = v;
-                *g = gv;
-                usize::from(floored)
-            })
-            .sum()
+        let pts: Vec<DVec3> = points.iter().map(|x| self.domain.wrap(*x).0).collect();
+        self.prepare(&pts, grains)?;
+        Ok(self.porosity_pass(&pts, out))
     }
 
     /// One exchange at the present state: [`Exchange::porosity_field`] then
@@ -360,13 +337,26 @@ impl Exchange {
         fluid: &mut FluidState,
         grains: &GrainsView<'_>,
     ) -> Result<usize, ExchangeError> {
-        self.bin_grains(grains)?;
         let mut porosity = std::mem::take(&mut fluid.porosity);
         let mut gradient = std::mem::take(&mut fluid.porosity_gradient);
         porosity.resize(fluid.position.len(), 1.0);
         let floored = if self.params.two_way {
-            gradient.resize(fluid.position.len(), DVec3::ZERO);
-            self.porosity_gradient_pass(&fluid.position, &mut porosity, &mut gradient)
+            self.wrap_fluid(fluid);
+            let fx = std::mem::take(&mut self.fx);
+            let ready = self.prepare(&fx, grains);
+            let floored = ready.map(|_| {
+                gradient.resize(fluid.position.len(), DVec3::ZERO);
+                self.porosity_gradient_pass(&fx, &mut porosity, &mut gradient)
+            });
+            self.fx = fx;
+            match floored {
+                Ok(f) => f,
+                Err(e) => {
+                    fluid.porosity = porosity;
+                    fluid.porosity_gradient = gradient;
+                    return Err(e);
+                }
+            }
         } else {
             porosity.iter_mut().for_each(|n| *n = 1.0);
             gradient.clear();
@@ -388,7 +378,6 @@ impl Exchange {
         grains: &GrainsView<'_>,
         floored: usize,
     ) -> Result<ExchangeStats, ExchangeError> {
-        self.bin_grains(grains)?;
         if fluid.porosity.len() != fluid.position.len() {
             return Err(ExchangeError::LengthMismatch {
                 field: "fluid porosity (run the porosity pass first)",
@@ -396,165 +385,14 @@ impl Exchange {
                 got: fluid.porosity.len(),
             });
         }
+        self.wrap_fluid(fluid);
+        let fx = std::mem::take(&mut self.fx);
+        let ready = self.prepare(&fx, grains);
+        self.fx = fx;
+        ready?;
         self.at_grains(fluid, grains);
         self.reaction(fluid);
         Ok(self.stats(grains, floored, &fluid.porosity))
-    }
-
-    /// Pass 2: fluid velocity and porosity at each grain (Eqs. 20-21), its drag and
-    /// interaction force (Eqs. 19, 22-25), into `self.grains`; also the fluid's wrapped
-    /// positions and volumes `m / rs`, binned, which pass 3 reuses.
-    fn at_grains(&mut self, fluid: &FluidState, grains: &GrainsView<'_>) {
-        let domain = self.domain;
-        self.fx.clear();
-        self.fx
-            .extend(fluid.position.iter().map(|x| domain.wrap(*x).0));
-        self.fvol.clear();
-        self.fvol.extend(
-            fluid
-                .mass
-                .iter()
-                .zip(&fluid.superficial_density)
-                .map(|(m, rs)| m / rs),
-        );
-        self.fluid_grid.bin(&self.fx);
-        let n = self.n_real;
-        self.grains.resize(n, GrainCoupling::default());
-        let (grid, fx, fvol, shifts, kernel) = (
-            &self.fluid_grid,
-            &self.fx,
-            &self.fvol,
-            &self.shifts,
-            &self.kernel,
-        );
-        let porosity_buoyancy = self.params.buoyancy == Buoyancy::Porosity;
-        self.ghost_shepard.clear();
-        if porosity_buoyancy {
-            let shepard = |x: DVec3| {
-                let mut s = 0.0;
-                grid.for_each_candidate(x, |j, image| {
-                    let j = j as usize;
-                    let r2 = (x - (fx[j] + shifts[image.0 as usize])).length_squared();
-                    s += kernel.w_and_f(r2).0 * fvol[j];
-                });
-                s
-            };
-            self.gx[n..]
-                .par_iter()
-                .map(|&x| shepard(x))
-                .collect_into_vec(&mut self.ghost_shepard);
-        }
-        // Each grain's ghosts' Shepard sums, summed in ghost order (ghosts of one grain lie
-        // against different mirrors).
-        self.ghost_extra.clear();
-        self.ghost_extra.resize(n, 0.0);
-        for (&a, &sg) in self.ghost_of.iter().zip(&self.ghost_shepard) {
-            self.ghost_extra[a] += sg;
-        }
-        let ghost_extra = &self.ghost_extra;
-        let gx = &self.gx;
-        let mat = self.material;
-        let law = self.params.drag;
-        let fluid_v = &fluid.velocity;
-        let fluid_n = &fluid.porosity;
-        self.grains.par_iter_mut().enumerate().for_each(|(a, out)| {
-            let x = gx[a];
-            let (mut s, mut su, mut sn) = (0.0, DVec3::ZERO, 0.0);
-            grid.for_each_candidate(x, |j, image| {
-                let j = j as usize;
-                let r2 = (x - (fx[j] + shifts[image.0 as usize])).length_squared();
-                let w = kernel.w_and_f(r2).0 * fvol[j];
-                s += w;
-                su += w * fluid_v[j];
-                sn += w * fluid_n[j];
-            });
-            *out = if s > 0.0 {
-                let input = DragInput {
-                    porosity: sn / s,
-                    slip: su / s - grains.velocity[a],
-                    diameter: grains.diameter[a],
-                    fluid_density: mat.density,
-                    viscosity: mat.viscosity,
-                };
-                let vol = grains.volume[a];
-                let drag = law.drag(&input, vol) / input.porosity;
-                // The submerged share of the buoyancy (`Buoyancy`): 1, or the Shepard sums of
-                // the grain and of its ghosts.
-                let submerged = if porosity_buoyancy {
-                    s + ghost_extra[a]
-                } else {
-                    1.0
-                };
-                GrainCoupling {
-                    fluid_velocity: su / s,
-                    porosity: input.porosity,
-                    shepard: s,
-                    force: drag - submerged * vol * mat.density * mat.gravity,
-                    drag,
-                    coefficient: law.coefficient(&input, vol),
-                }
-            } else {
-                GrainCoupling {
-                    porosity: 1.0,
-                    ..GrainCoupling::default()
-                }
-            };
-        });
-    }
-
-    /// Pass 3: the reaction on the fluid (Eq. 26 corrected) into `fluid.external_force`, zero
-    /// with one-way coupling; from pass 2's per-grain forces and Shepard sums.
-    fn reaction(&self, fluid: &mut FluidState) {
-        let two_way = self.params.two_way;
-        let n = self.n_real;
-        let (fx, fvol, shifts, kernel, gx, gvol) = (
-            &self.fx,
-            &self.fvol,
-            &self.shifts,
-            &self.kernel,
-            &self.gx,
-            &self.gvol,
-        );
-        let porosity_buoyancy = self.params.buoyancy == Buoyancy::Porosity;
-        let (rho_f, g) = (self.material.density, self.material.gravity);
-        let (ggrid, gres) = (&self.grain_grid, &self.grains);
-        fluid
-            .external_force
-            .resize(fluid.position.len(), DVec3::ZERO);
-        fluid
-            .external_force
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, f)| {
-                let mut sum = DVec3::ZERO;
-                let mut solid = 0.0;
-                if two_way {
-                    let x = fx[i];
-                    ggrid.for_each_candidate(x, |a, image| {
-                        let a = a as usize;
-                        let wet = a < n && gres[a].shepard > 0.0;
-                        if !(wet || porosity_buoyancy) {
-                            // Eq. 26's weights: ghosts and dry grains give nothing.
-                            return;
-                        }
-                        let r2 = (x - (gx[a] + shifts[image.0 as usize])).length_squared();
-                        let w = kernel.w_and_f(r2).0;
-                        if w == 0.0 {
-                            return;
-                        }
-                        if porosity_buoyancy {
-                            // Ghosts included: Eq. 10's sum.
-                            solid += w * gvol[a];
-                            if wet {
-                                sum += (w / gres[a].shepard) * gres[a].drag;
-                            }
-                        } else {
-                            sum += (w / gres[a].shepard) * gres[a].force;
-                        }
-                    });
-                }
-                *f = -fvol[i] * sum + (fvol[i] * solid * rho_f) * g;
-            });
     }
 
     fn stats(&self, grains: &GrainsView<'_>, floored: usize, porosity: &[f64]) -> ExchangeStats {
@@ -588,6 +426,9 @@ impl Exchange {
         st
     }
 }
+
+#[path = "passes.rs"]
+mod passes;
 
 #[cfg(test)]
 #[path = "exchange_tests.rs"]

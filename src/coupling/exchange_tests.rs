@@ -2,7 +2,8 @@
 //! the closed-form porosity of a simple cubic packing, exact momentum balance.
 
 use super::*;
-use crate::coupling::DragModel;
+use crate::coupling::{DragInput, DragLaw, DragModel};
+use crate::domain::Image;
 use crate::sph::Tait;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -452,4 +453,57 @@ fn porosity_gradient_is_the_derivative_of_the_brute_force_porosity() {
     one.exchange(&mut fluid, &g.view()).unwrap();
     assert!(fluid.porosity_gradient.is_empty());
     assert!(fluid.porosity.iter().all(|&n| n == 1.0));
+}
+
+#[test]
+fn a_kept_pair_list_gives_the_bits_of_a_fresh_one() {
+    // The state moved by up to 0.2 mm (under half the 0.5 mm skin) after the list was built, so
+    // that pairs cross the support both ways: the kept list must give the same bits as one
+    // built at the new state, since the sums run in a canonical order.
+    let d = deposit_box();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut g = random_grains(&d, 800, &mut rng);
+    let mut fluid = random_fluid(&d, 900, &mut rng);
+    let mut kept = Exchange::new(&d, material(), ExchangeParams::default(), base()).unwrap();
+    kept.exchange(&mut fluid, &g.view()).unwrap();
+    let mut nudge = |x: &mut DVec3| {
+        let u = DVec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        *x += 0.2e-3 / 3f64.sqrt() * u;
+        x.z = x.z.max(1e-4);
+    };
+    g.x.iter_mut().for_each(&mut nudge);
+    fluid.position.iter_mut().for_each(&mut nudge);
+    let mut fresh_fluid = fluid.clone();
+    kept.exchange(&mut fluid, &g.view()).unwrap();
+    assert_eq!(kept.pairs.builds, 1, "the list was rebuilt");
+    let mut fresh = Exchange::new(&d, material(), ExchangeParams::default(), base()).unwrap();
+    fresh.exchange(&mut fresh_fluid, &g.view()).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&fluid.porosity), bits(&fresh_fluid.porosity));
+    assert!(fluid.porosity_gradient == fresh_fluid.porosity_gradient);
+    assert!(fluid.external_force == fresh_fluid.external_force);
+    assert!(kept.grains() == fresh.grains());
+    // Beyond half the skin the list is built again.
+    g.x[7].x += 0.6e-3;
+    kept.exchange(&mut fluid, &g.view()).unwrap();
+    assert_eq!(kept.pairs.builds, 2);
+}
+
+#[test]
+fn a_periodic_side_under_twice_the_support_is_refused() {
+    let d = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(0.019, 0.028, 0.04),
+        [true, true, false],
+    )
+    .unwrap();
+    let e = Exchange::new(&d, material(), ExchangeParams::default(), base()).unwrap_err();
+    assert!(
+        e.to_string().contains("periodic side") && e.to_string().contains("0.019"),
+        "{e}"
+    );
 }

@@ -11,6 +11,7 @@
 pub mod drag;
 pub mod exchange;
 mod exchange_params;
+mod pairs;
 
 pub use drag::{DragInput, DragLaw, DragModel, ErgunWenYu, kozeny_carman_permeability};
 pub use exchange::{
