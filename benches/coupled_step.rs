@@ -4,7 +4,8 @@
 //!
 //! The deposit is read from `QUICKSAND_DEPOSIT` (a deposit file written by `quicksand
 //! deposit`); without it, the committed 300-block fixture tiled 3 x 3 (2,700 blocks, 36 x 36 mm,
-//! 19 mm deep under 10 mm of free water).
+//! 19 mm deep under 10 mm of free water), or `QUICKSAND_TILE` times per side (9: 24,300
+//! blocks), for the cost per block-step against the deposit's size.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quicksand::io;
@@ -20,7 +21,11 @@ fn deposit() -> Option<Deposit> {
         Err(_) => {
             let d =
                 io::deposit::load(Path::new("fixtures/deposit_300_12mm.json")).expect("fixture");
-            Some(tiled(&d, 3, 3).expect("tiling"))
+            let n: usize = std::env::var("QUICKSAND_TILE")
+                .ok()
+                .map(|t| t.parse().expect("QUICKSAND_TILE: tiles per side, e.g. 9"))
+                .unwrap_or(3);
+            Some(tiled(&d, n, n).expect("tiling"))
         }
     }
 }
