@@ -94,7 +94,4 @@ pub enum ExchangeError {
         expected: usize,
         got: usize,
     },
-    /// The neighbour grid refused the box.
-    #[error("coupling neighbour grid: {0}")]
-    Grid(#[from] crate::neighbor::GridError),
 }
