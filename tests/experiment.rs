@@ -269,25 +269,36 @@ fn a_short_shaking_run_writes_its_folder_and_its_prototype_columns_follow_the_sc
 }
 
 #[test]
-fn on_a_slope_the_free_water_flows_downslope() {
+fn on_a_slope_the_free_water_flows_downslope_and_the_grains_stay_at_rest() {
     let dir = out_dir("experiment-slope");
     let _ = std::fs::remove_dir_all(&dir);
-    let path = scenario(
-        &dir,
-        "slope",
-        "resettle_steps = 2000\n[gravity]\nslope_deg = 2.0\n[steps]\nrelax_ms = 1.0\n[shaking]\namplitude_g = 0.0\n\
-         frequency_hz = 50.0\nramp_up_end_s = 0.0\nhold_end_s = 0.0\nramp_down_end_s = 0.01\n\
-         post_shaking_s = 0.0\n[output]\nrecord_every_s = 1.2e-5\ndepths_m = [0.15, 0.45]\n\
-         sphere_radius_mm = 0.0\n",
+    // `fixtures/deposit_1200_slope.json`: 1,200 blocks settled dry under the volume normal
+    // force (`quicksand deposit --scenario` on the keys below with `file = ""`; its 60,000
+    // re-settling steps were then taken under the level rule `g (1 - rho_f / rho_s)` tilted),
+    // then re-settled 60,000 steps under the slope's load (`Saturation::buoyant_gravity`) by
+    // the run of this scenario: its `phases/2-resettled.json`.
+    // The paper's depth law cannot hold this slope without local damping: re-settled the same
+    // way it creeps downslope faster and faster once coupled (5.2e-3 m/s at 4 ms, r_u 0.4).
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/deposit_1200_slope.json");
+    let text = format!(
+        "format = \"quicksand-scenario-1\"\nname = \"slope\"\n[deposit]\nfile = {:?}\n\
+         grains = 1200\nside_x_mm = 24.0\nside_y_mm = 24.0\nresettle_steps = 60000\n\
+         [contact]\nnormal_force = \"volume\"\n[gravity]\nslope_deg = 2.0\n[steps]\n\
+         relax_ms = 4.0\n[shaking]\namplitude_g = 0.0\nfrequency_hz = 50.0\n\
+         ramp_up_end_s = 0.0\nhold_end_s = 0.0\nramp_down_end_s = 0.01\npost_shaking_s = 0.0\n\
+         [output]\nrecord_every_s = 1.2e-4\ndepths_m = [0.15, 0.35]\nsphere_radius_mm = 0.0\n",
+        fixture.display().to_string()
     );
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("slope.toml");
+    std::fs::write(&path, text).unwrap();
     let file = io::scenario::read(&path).unwrap();
     let folder = dir.join("run");
     experiment::run(&file, &folder, &mut |_: &str| {}).unwrap();
     let (h, rows) = table(&folder.join("acceleration.csv"));
-    let (t, v, g) = (
+    let (t, v) = (
         column(&h, "time_model_s"),
         column(&h, "free_water_velocity_x_m_s"),
-        column(&h, "grain_speed_max_m_s"),
     );
     let last = rows.last().unwrap();
     // The free water accelerates downslope at |g| sin 2 deg (10.3 m/s^2), slowed only near
@@ -299,10 +310,27 @@ fn on_a_slope_the_free_water_flows_downslope() {
         last[v],
         last[t]
     );
-    // The grains are reported, not asserted: under the tilt this loose skeleton creeps
-    // downslope (its deeper slab at about 2e-3 m/s after 1.25 ms, levelling off at about
-    // 5.5e-3 m/s after 3.4 ms in a 6 ms run, the surface layer at 1.5e-2 m/s): not at rest.
-    assert!(rows.iter().all(|r| r[g].is_finite()));
+    // The skeleton takes up its load and stops: each slab's mean downslope velocity stays a
+    // small fraction of the water's and is falling at the end (measured: peaks 1.1e-3 and
+    // 4.7e-4 m/s at 2 ms, 7.2e-4 and 1.4e-4 at 4 ms; re-settled under the level deposit's
+    // load instead, 6.5e-3 m/s).
+    for depth in ["0.15", "0.35"] {
+        let c = column(&h, &format!("grain_velocity_x_m_s_at_{depth}m_proto"));
+        let peak = rows.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        assert!(peak < 2e-3, "slab at {depth} m: {peak} m/s");
+        assert!(
+            last[c].abs() < 0.75 * peak,
+            "slab at {depth} m: {} of {peak} m/s",
+            last[c]
+        );
+    }
+    // No pore pressure builds: the skeleton does not contract.
+    let (h, rows) = table(&folder.join("pore_pressure.csv"));
+    for depth in ["0.15", "0.35"] {
+        let c = column(&h, &format!("ru_at_{depth}m_proto"));
+        let most = rows.iter().map(|r| r[c]).fold(f64::MIN, f64::max);
+        assert!(most < 0.05, "r_u at {depth} m reached {most}");
+    }
 }
 
 #[test]

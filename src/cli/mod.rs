@@ -1,13 +1,15 @@
 //! Command line (clap derive). `run SCENARIO` runs a shaking-table experiment, and no
 //! subcommand runs the default scenario (`scenarios/quick.toml`); `check SCENARIO` tells what
 //! a run will be without running it; `resume RUN_DIR` continues a stopped run from its last
-//! checkpoint; `plot RUN_DIR` redraws a run folder's plots from its tables; `deposit` settles a deposit
+//! checkpoint; `plot RUN_DIR` redraws a run folder's plots from its tables;
+//! `dynamic-properties SCENARIO` fits `G_max`, `Vs` and `f0` to a small-strain run; `deposit` settles a deposit
 //! and writes it; `resettle` re-settles one under its fluid's buoyancy; `validate <case>` runs
 //! a full-size validation case (see `quicksand::validate`).
 
 mod check;
 mod deposit;
 mod progress;
+mod properties;
 mod resettle;
 mod run;
 mod validate;
@@ -40,6 +42,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Settle a deposit of blocks under a g-level and write it to a file.
     Deposit(Box<deposit::DepositArgs>),
+    /// Run a small-strain scenario (or fit a finished run) and print G_max by depth, Vs and f0.
+    DynamicProperties(properties::PropertiesArgs),
     /// Re-settle a saved deposit under its pore fluid's buoyancy (optionally tiled) and write it.
     Resettle(resettle::ResettleArgs),
     /// Run a full-size validation case and write its CSV and summary.
@@ -73,6 +77,7 @@ pub fn main() -> ExitCode {
         Some(Command::Plot(a)) => run::plot(a),
         Some(Command::Deposit(a)) => deposit::run(*a),
         Some(Command::Resettle(a)) => resettle::run(a),
+        Some(Command::DynamicProperties(a)) => properties::run(a),
         Some(Command::Validate {
             case,
             out,

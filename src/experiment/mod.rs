@@ -5,8 +5,11 @@
 //!
 //! 1. `deposit`: generate and settle dry ([`DepositSpec::prepare_with`]), or load the
 //!    scenario's saved deposit (its spec must be the scenario's);
-//! 2. `resettle`: bring it to rest under the buoyant weight `g (1 - rho_f / rho_s)`
-//!    ([`Saturation::resettle`](crate::scenario::saturated::Saturation::resettle); skipped when the file records it);
+//! 2. `resettle`: bring it to rest under the load it carries once coupled: the buoyant
+//!    weight `g (1 - rho_f / rho_s)`, and on a slope the pore fluid's downslope weight too
+//!    ([`Saturation::buoyant_gravity`](crate::scenario::saturated::Saturation::buoyant_gravity),
+//!    [`Saturation::resettle`](crate::scenario::saturated::Saturation::resettle); skipped when
+//!    the file records it);
 //! 3. `saturate`: fill the pores and the free water with fluid at hydrostatic pressure
 //!    ([`Saturation::build`](crate::scenario::saturated::Saturation::build));
 //! 4. `relax`: the coupled system free, the base at rest, for the scenario's relaxation;
@@ -17,7 +20,8 @@
 //! with a diagnosis, its histories and a ParaView frame of the state written. The coupled
 //! phases (`coupled`) write checkpoints as the scenario says; [`resume`] continues a stopped
 //! run from the last one to the same bits as a run that was not stopped. [`check::check`]
-//! tells what a run will be without running it.
+//! tells what a run will be without running it; [`properties`] fits the small-strain run's
+//! stress-strain loops (`quicksand dynamic-properties`).
 //!
 //! The run folder holds the scenario as run (defaults filled in), a manifest (version, git
 //! revision, times, threads, steps per phase), the log, the phases' states, the time
@@ -32,6 +36,7 @@ pub mod guard;
 pub mod manifest;
 pub mod output;
 pub mod plots;
+pub mod properties;
 pub mod record;
 mod resume;
 mod watch;
@@ -101,6 +106,9 @@ pub enum ExperimentError {
         "the measurement volume at `output.depths_m` = {depth} m (prototype) does not fit: {why}"
     )]
     VolumeOutside { depth: f64, why: String },
+    /// A run folder whose loops cannot give the small-strain properties.
+    #[error("cannot fit the stress-strain loops of {folder}: {why}")]
+    Properties { folder: String, why: String },
 }
 
 /// What a finished run reports.

@@ -386,7 +386,8 @@ mod tests {
                 "paper-level",
                 "paper-sloping",
                 "paper-small-strain",
-                "quick"
+                "quick",
+                "quick-small-strain"
             ]
         );
     }

@@ -19,6 +19,8 @@
 //!   displacement relative to the base).
 //! - [`gauge`]: a strain gauge between two buried groups of grains (the consolidation case's
 //!   interior strain).
+//! - [`modulus`]: the shear modulus and damping ratio fitted to a volume's stress-strain loops
+//!   (the small-strain run's `G_max`).
 //! - [`load`]: what the base carries, and the excess pore pressure of fixed sets of fluid
 //!   particles (the validation cases' rows).
 //!
@@ -26,6 +28,7 @@
 
 pub mod gauge;
 pub mod load;
+pub mod modulus;
 pub mod pressure;
 pub mod probe;
 pub mod profile;

@@ -4,7 +4,8 @@
 //! value, with `n` from Eq. 10 (grains mirrored across the base).
 //!
 //! The dry deposit was settled under its full weight; under water its grains carry their
-//! buoyant weight. So the skeleton is first brought to rest under `g (1 - rho_f / rho_s)`
+//! buoyant weight (and on a slope the pore fluid's downslope weight as well:
+//! [`Saturation::buoyant_gravity`]). So the skeleton is first brought to rest under that load
 //! (DEM only, PFC local damping, from the saved contact history where the file has it), and only then
 //! coupled: at that moment Eq. 25's buoyancy takes over exactly the weight removed, and the
 //! skeleton starts in equilibrium with its fluid.
@@ -97,9 +98,26 @@ impl Saturation {
         }
     }
 
-    /// The gravity of the buoyant re-settling: `g (1 - rho_f / rho_s)` (m/s^2).
+    /// The body force per unit grain mass of the buoyant re-settling (m/s^2): the load the
+    /// grains carry once coupled. Across the layer (z) the pore pressure's gradient takes
+    /// `rho_f / rho_s` of it: `g_z (1 - rho_f / rho_s)`. Along a slope (gravity tilted toward
+    /// +x, NOTES) no pressure gradient can balance the pore fluid's own weight in a periodic
+    /// layer: it seeps downslope and its drag hands that weight to the grains, so each carries
+    /// `g_x (1 + n / (1 - n) rho_f / rho_s)` with the deposit's porosity `n`. Re-settled under
+    /// the level deposit's `g (1 - rho_f / rho_s)` instead, a sloping deposit met about twice
+    /// its downslope load when coupled and slid (grains at 6.5e-3 m/s 2 ms after release).
     pub fn buoyant_gravity(&self, deposit: &Deposit) -> DVec3 {
-        self.sph.gravity * (1.0 - self.sph.rho0 / deposit.spec.density)
+        let g = self.sph.gravity;
+        let r = self.sph.rho0 / deposit.spec.density;
+        let across = DVec3::new(0.0, 0.0, g.z) * (1.0 - r);
+        if g.x == 0.0 && g.y == 0.0 {
+            return across;
+        }
+        let n = deposit
+            .report
+            .porosity_slab
+            .unwrap_or(deposit.report.porosity_bulk);
+        across + DVec3::new(g.x, g.y, 0.0) * (1.0 + n / (1.0 - n) * r)
     }
 
     /// The steps of this re-settling (same buoyant gravity and damping) that `deposit` records
@@ -348,6 +366,50 @@ mod tests {
         assert!(
             e.contains("601 generated shapes") && e.contains("1 to 600"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn on_a_slope_the_grains_resettle_under_the_downslope_weight_of_grains_and_pore_fluid() {
+        let d = fixture();
+        let mut sat = Saturation::paper();
+        let theta = 2f64.to_radians();
+        let g = 30.0 * 9.81;
+        sat.sph.gravity = DVec3::new(g * theta.sin(), 0.0, -g * theta.cos());
+        let a = sat.buoyant_gravity(&d);
+        let lib = &d.library;
+        let solids: f64 = d
+            .state
+            .shape
+            .iter()
+            .map(|&s| lib.shapes()[s as usize].volume())
+            .sum();
+        let grains = d.spec.density * solids;
+        // The pore fluid of the deposit: porosity n of the bulk volume V_s / (1 - n).
+        let n = d.report.porosity_slab.unwrap_or(d.report.porosity_bulk);
+        let fluid = sat.sph.rho0 * n * solids / (1.0 - n);
+        // Along the slope the skeleton carries the weight of both (no pressure gradient can
+        // hold the fluid in a periodic layer); across it, the grains' weight less the fluid
+        // they displace.
+        let along = grains * a.x;
+        let want = (grains + fluid) * g * theta.sin();
+        assert!(
+            (along - want).abs() < 1e-12 * want,
+            "{along} against {want}"
+        );
+        let across = grains * a.z;
+        let want = -(grains - sat.sph.rho0 * solids) * g * theta.cos();
+        assert!(
+            (across - want).abs() < 1e-12 * want.abs(),
+            "{across} against {want}"
+        );
+        assert_eq!(a.y, 0.0);
+        // Level: the buoyant weight alone, bit for bit as before the slope had its own term.
+        sat.sph.gravity = DVec3::new(0.0, 0.0, -g);
+        let level = sat.buoyant_gravity(&d);
+        assert_eq!(
+            level,
+            sat.sph.gravity * (1.0 - sat.sph.rho0 / d.spec.density)
         );
     }
 
