@@ -2,10 +2,12 @@
 //! subcommand runs the default scenario (`scenarios/quick.toml`); `check SCENARIO` tells what
 //! a run will be without running it; `resume RUN_DIR` continues a stopped run from its last
 //! checkpoint; `plot RUN_DIR` redraws a run folder's plots from its tables;
-//! `dynamic-properties SCENARIO` fits `G_max`, `Vs` and `f0` to a small-strain run; `deposit` settles a deposit
+//! `dynamic-properties SCENARIO` fits `G_max`, `Vs` and `f0` to a small-strain run;
+//! `amplification SCENARIO` runs it at several frequencies (Table 2); `deposit` settles a deposit
 //! and writes it; `resettle` re-settles one under its fluid's buoyancy; `validate <case>` runs
 //! a full-size validation case (see `quicksand::validate`).
 
+mod amplification;
 mod check;
 mod deposit;
 mod progress;
@@ -44,6 +46,9 @@ enum Command {
     Deposit(Box<deposit::DepositArgs>),
     /// Run a small-strain scenario (or fit a finished run) and print G_max by depth, Vs and f0.
     DynamicProperties(properties::PropertiesArgs),
+    /// Run a small-strain scenario at several frequencies: surface amplification against the
+    /// closed form of a damped layer (the paper's Table 2).
+    Amplification(amplification::AmplificationArgs),
     /// Re-settle a saved deposit under its pore fluid's buoyancy (optionally tiled) and write it.
     Resettle(resettle::ResettleArgs),
     /// Run a full-size validation case and write its CSV and summary.
@@ -78,6 +83,7 @@ pub fn main() -> ExitCode {
         Some(Command::Deposit(a)) => deposit::run(*a),
         Some(Command::Resettle(a)) => resettle::run(a),
         Some(Command::DynamicProperties(a)) => properties::run(a),
+        Some(Command::Amplification(a)) => amplification::run(a),
         Some(Command::Validate {
             case,
             out,

@@ -21,7 +21,8 @@
 //! phases (`coupled`) write checkpoints as the scenario says; [`resume`] continues a stopped
 //! run from the last one to the same bits as a run that was not stopped. [`check::check`]
 //! tells what a run will be without running it; [`properties`] fits the small-strain run's
-//! stress-strain loops (`quicksand dynamic-properties`).
+//! stress-strain loops (`quicksand dynamic-properties`), and [`amplification`] runs it at
+//! several frequencies against the closed form of a damped layer (`quicksand amplification`).
 //!
 //! The run folder holds the scenario as run (defaults filled in), a manifest (version, git
 //! revision, times, threads, steps per phase), the log, the phases' states, the time
@@ -29,6 +30,7 @@
 //! The user sees the run through a [`Watch`]: its lines, and the progress of each coupled
 //! phase.
 
+pub mod amplification;
 pub mod check;
 mod coupled;
 pub mod frames;

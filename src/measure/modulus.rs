@@ -81,7 +81,7 @@ pub fn fit_loops(
 /// The amplitude `|(a, b)|` of `y = c0 + c1 t + a sin(w t) + b cos(w t)` fitted by least
 /// squares at `w = 2 pi frequency`: a straight-line trend taken off first would take part of
 /// the sine with it (over whole periods a sine is not orthogonal to `t`).
-fn harmonic_amplitude(t: &[f64], y: &[f64], frequency: f64) -> f64 {
+pub fn harmonic_amplitude(t: &[f64], y: &[f64], frequency: f64) -> f64 {
     use glam::{DMat4, DVec4};
     let w = std::f64::consts::TAU * frequency;
     let tm = t.iter().sum::<f64>() / t.len() as f64;
