@@ -165,7 +165,7 @@ fn from_scenario(path: &std::path::Path, out: Option<PathBuf>) -> CmdResult {
          wall time {:.0} s",
         out.display(),
         r.height * 1e3,
-        r.porosity_slab.unwrap_or(r.porosity_bulk),
+        r.porosity(),
         r.coordination,
         r.steps,
         plan.saturation.resettle_steps,

@@ -253,13 +253,9 @@ fn ratios(
     let plan = &file.plan;
     let shallowest = plan.depths.iter().copied().fold(f64::INFINITY, f64::min);
     let label = super::output::depth_label(shallowest, plan.scale());
-    let column = |name: &str| {
-        t.column(name)
-            .ok_or_else(|| IoError::new(&path, format!("no column {name}")))
-    };
-    let time = column("time_model_s")?;
-    let base = column("base_acceleration_proto_g")?;
-    let top = column(&format!("acceleration_x_proto_g_at_{label}_proto"))?;
+    let time = t.require("time_model_s", &path)?;
+    let base = t.require("base_acceleration_proto_g", &path)?;
+    let top = t.require(&format!("acceleration_x_proto_g_at_{label}_proto"), &path)?;
     let inside: Vec<usize> = (0..time.len())
         .filter(|&i| (window.0..=window.1).contains(&time[i]) && top[i].is_finite())
         .collect();

@@ -116,7 +116,7 @@ pub fn check(file: &ScenarioFile) -> Result<Check, ExperimentError> {
             let d = deposit_file::load(&path)?;
             same_spec(&path, &d.spec, &plan.deposit)?;
             let left = sat.resettle_steps - sat.steps_done(&d).min(sat.resettle_steps);
-            let n = d.report.porosity_slab.unwrap_or(d.report.porosity_bulk);
+            let n = d.report.porosity();
             let mut limits = Vec::new();
             let sizes = match probe(file, &d, &mut limits, &mut warnings) {
                 Ok(s) => s,

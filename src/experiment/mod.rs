@@ -210,7 +210,7 @@ fn phases(
                 d.state.len(),
                 path.display(),
                 d.report.height * 1e3,
-                d.report.porosity_slab.unwrap_or(d.report.porosity_bulk)
+                d.report.porosity()
             ))?;
             d
         }
@@ -316,10 +316,7 @@ fn phases(
             .map_err(|why| ExperimentError::VolumeOutside { depth: d * n, why })?;
     }
     let rec = Recorder::new(&sim, height, &plan.depths, &layout, z_s);
-    let porosity = deposit
-        .report
-        .porosity_slab
-        .unwrap_or(deposit.report.porosity_bulk);
+    let porosity = deposit.report.porosity();
     let dr = plan.drainage(height, porosity);
     out.line(&format!(
         "saturate: {} fluid particles, {} grains, free surface {:.2} mm; SPH step {:e} s ({} DEM \

@@ -24,8 +24,7 @@ fn labels(t: &Table, prefix: &str) -> Vec<String> {
 }
 
 fn col(t: &Table, name: &str, path: &Path) -> Result<Vec<f64>, IoError> {
-    t.column(name)
-        .ok_or_else(|| IoError::new(path, format!("no column {name}")))
+    t.require(name, path)
 }
 
 fn series(name: String, x: &[f64], y: &[f64], mark: Mark, colour: usize) -> Series {

@@ -12,7 +12,6 @@
 //! whose fit explains at least half the stress's variance.
 
 use super::ExperimentError;
-use crate::io::IoError;
 use crate::io::csv::{read_csv, write_csv};
 use crate::io::deposit as deposit_file;
 use crate::io::scenario::ScenarioFile;
@@ -77,21 +76,14 @@ pub fn dynamic_properties(
     let start = base.start + env.ramp_up_end;
     let window = (start, start + periods / f);
     let deposit = deposit_file::load(&folder.join("phases/2-resettled.json"))?;
-    let n = deposit
-        .report
-        .porosity_slab
-        .unwrap_or(deposit.report.porosity_bulk);
+    let n = deposit.report.porosity();
     let rho_sat = (1.0 - n) * deposit.spec.density + n * plan.saturation.sph.rho0;
     let stress_path = folder.join("stress.csv");
     let strain_path = folder.join("strain.csv");
     let stress = read_csv(&stress_path)?;
     let strain = read_csv(&strain_path)?;
-    let column = |t: &crate::io::csv::Table, name: &str, path: &Path| {
-        t.column(name)
-            .ok_or_else(|| IoError::new(path, format!("no column {name}")))
-    };
-    let t_stress = column(&stress, "time_model_s", &stress_path)?;
-    let t_strain = column(&strain, "time_model_s", &strain_path)?;
+    let t_stress = stress.require("time_model_s", &stress_path)?;
+    let t_strain = strain.require("time_model_s", &strain_path)?;
     if t_stress != t_strain {
         return Err(bad(
             "its stress.csv and strain.csv are not recorded at the same times".into(),
@@ -101,16 +93,8 @@ pub fn dynamic_properties(
     let mut depths = Vec::new();
     for &d in &plan.depths {
         let label = super::output::depth_label(d, scale);
-        let tau = column(
-            &stress,
-            &format!("tau_xz_pa_at_{label}_proto"),
-            &stress_path,
-        )?;
-        let gamma = column(
-            &strain,
-            &format!("shear_strain_xz_at_{label}_proto"),
-            &strain_path,
-        )?;
+        let tau = stress.require(&format!("tau_xz_pa_at_{label}_proto"), &stress_path)?;
+        let gamma = strain.require(&format!("shear_strain_xz_at_{label}_proto"), &strain_path)?;
         depths.push(DepthFit {
             depth_proto: d * scale,
             fit: fit_loops(&t_stress, &tau, &gamma, window, f),

@@ -52,6 +52,12 @@ impl Table {
         let k = self.index(name)?;
         Some(self.rows.iter().map(|r| r[k]).collect())
     }
+
+    /// Column `name`'s values, or an error naming it and `path`, the file read.
+    pub fn require(&self, name: &str, path: &Path) -> Result<Vec<f64>, IoError> {
+        self.column(name)
+            .ok_or_else(|| IoError::new(path, format!("no column {name}")))
+    }
 }
 
 /// Reads a table that [`write_csv`] wrote (a header row, then rows of numbers as long).

@@ -113,10 +113,7 @@ impl Saturation {
         if g.x == 0.0 && g.y == 0.0 {
             return across;
         }
-        let n = deposit
-            .report
-            .porosity_slab
-            .unwrap_or(deposit.report.porosity_bulk);
+        let n = deposit.report.porosity();
         across + DVec3::new(g.x, g.y, 0.0) * (1.0 + n / (1.0 - n) * r)
     }
 
@@ -386,7 +383,7 @@ mod tests {
             .sum();
         let grains = d.spec.density * solids;
         // The pore fluid of the deposit: porosity n of the bulk volume V_s / (1 - n).
-        let n = d.report.porosity_slab.unwrap_or(d.report.porosity_bulk);
+        let n = d.report.porosity();
         let fluid = sat.sph.rho0 * n * solids / (1.0 - n);
         // Along the slope the skeleton carries the weight of both (no pressure gradient can
         // hold the fluid in a periodic layer); across it, the grains' weight less the fluid

@@ -82,6 +82,14 @@ pub struct DepositReport {
     pub base_load_ratio: f64,
 }
 
+impl DepositReport {
+    /// The deposit's porosity: the interior slab's where the deposit is thick enough to have
+    /// one, else the bulk value.
+    pub fn porosity(&self) -> f64 {
+        self.porosity_slab.unwrap_or(self.porosity_bulk)
+    }
+}
+
 /// A deposit: everything needed to rebuild the system.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Deposit {

@@ -122,10 +122,7 @@ pub fn run(
     let l = deposit.domain.lengths();
     let area = l.x * l.y;
     let (solids, diameter) = super::solids_and_diameter(&deposit.state.shape, &deposit.library);
-    let porosity = deposit
-        .report
-        .porosity_slab
-        .unwrap_or(deposit.report.porosity_bulk);
+    let porosity = deposit.report.porosity();
     let height = solids / ((1.0 - porosity) * area);
     let bulk_modulus = sph.rho0 * sph.c_s * sph.c_s;
     let conductivity = super::ergun_conductivity(porosity, diameter, sph.rho0 * g, sph.mu);
