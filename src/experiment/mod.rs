@@ -380,7 +380,7 @@ fn phases(
 /// grains), measured on this machine by the quick scenario's run and its deposit (2,200
 /// blocks, 2 threads; `BENCHMARKS.md`): the basis of the predicted wall time.
 pub const SETTLING_RATE: f64 = 4.5e5;
-pub const COUPLED_RATE: f64 = 2.9e5;
+pub const COUPLED_RATE: f64 = 3.4e5;
 
 /// What a run will cost, predicted before it starts from its sizes and the measured rates.
 #[derive(Debug, Clone, Copy, PartialEq)]
