@@ -127,27 +127,40 @@ pub fn run(a: DepositArgs) -> CmdResult {
     })
 }
 
-/// `quicksand deposit --scenario FILE`: the scenario's deposit, settled and re-settled.
+/// Undamped DEM steps of the rest check of a scenario's deposit (1.2 ms at the paper's step:
+/// many periods of its slowest contact modes).
+const REST_CHECK_STEPS: u64 = 2_000;
+
+/// `quicksand deposit --scenario FILE`: the scenario's deposit, settled and re-settled (a tiled
+/// one as its column, then repeated), and checked at rest.
 fn from_scenario(path: &std::path::Path, out: Option<PathBuf>) -> CmdResult {
     let file = quicksand::io::scenario::read(path)?;
     let plan = &file.plan;
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{}-deposit.json", plan.name)));
     quicksand::io::writable(&out)?;
     let spec = &plan.deposit;
+    let column = spec.column();
+    let [tx, ty] = spec.tiles;
     println!(
         "scenario {}: settling {} blocks in a {} x {} mm periodic box at {} g, then re-settling \
-         {} DEM steps under buoyancy",
+         {} DEM steps under buoyancy{}",
         path.display(),
-        spec.grains,
-        spec.side[0] * 1e3,
-        spec.side[1] * 1e3,
+        column.grains,
+        column.side[0] * 1e3,
+        column.side[1] * 1e3,
         spec.g_level,
-        plan.saturation.resettle_steps
+        plan.saturation.resettle_steps,
+        if [tx, ty] == [1, 1] {
+            String::new()
+        } else {
+            format!(", then tiling it {tx} x {ty} to {} grains", spec.grains)
+        }
     );
     let t0 = std::time::Instant::now();
     let mut bar = Settling::new(spec.max_steps, spec.ke_ratio);
-    let dry = spec.prepare_with(|p| bar.update(p))?;
+    let dry = column.prepare_with(|p| bar.update(p))?;
     bar.finish();
+    let settled = t0.elapsed().as_secs_f64();
     if dry.report.ke_ratio >= spec.ke_ratio {
         deposit::save(&dry, &out)?;
         println!(
@@ -158,18 +171,49 @@ fn from_scenario(path: &std::path::Path, out: Option<PathBuf>) -> CmdResult {
         return Ok(ExitCode::FAILURE);
     }
     let d = plan.saturation.resettle(&dry)?;
+    let resettled = t0.elapsed().as_secs_f64();
+    let d = if [tx, ty] == [1, 1] {
+        d
+    } else {
+        // The re-settled column too: other tilings of it (`quicksand resettle COLUMN OUT
+        // --tile NXxNY`) need no settling.
+        let column_out = out.with_file_name(format!(
+            "{}-column.json",
+            out.file_stem()
+                .map_or("deposit".into(), |s| s.to_string_lossy())
+        ));
+        deposit::save(&d, &column_out)?;
+        println!("wrote the re-settled column {}", column_out.display());
+        d.tiled_at_rest(tx, ty)?
+    };
     deposit::save(&d, &out)?;
     let r = d.report;
     println!(
-        "wrote {}: height {:.3} mm, porosity {:.4} (slab), coordination {:.3}, {} + {} steps, \
-         wall time {:.0} s",
+        "wrote {}: {} grains, height {:.3} mm, porosity {:.4} (slab), coordination {:.3}, {} + \
+         {} steps; wall time {settled:.0} s settling, {:.0} s re-settling, {:.0} s in all",
         out.display(),
+        d.state.len(),
         r.height * 1e3,
         r.porosity(),
         r.coordination,
         r.steps,
         plan.saturation.resettle_steps,
+        resettled - settled,
         t0.elapsed().as_secs_f64()
+    );
+    let t1 = std::time::Instant::now();
+    let c = plan.saturation.rest_check(&d, REST_CHECK_STEPS)?;
+    println!(
+        "at rest under its buoyant weight ({} DEM steps without local damping, {:.0} s): base \
+         load / weight {:.5}; grain speeds: median {:.2e}, 99th percentile {:.2e}, largest \
+         {:.2e} m/s; mean displacement {:.2e} m",
+        c.steps,
+        t1.elapsed().as_secs_f64(),
+        c.base_load_ratio,
+        c.median_speed,
+        c.speed_p99,
+        c.max_speed,
+        c.mean_displacement
     );
     Ok(ExitCode::SUCCESS)
 }

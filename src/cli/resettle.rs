@@ -1,6 +1,8 @@
 //! `quicksand resettle`: bring a saved (dry) deposit to rest under the buoyant weight of its
 //! pore fluid, optionally tiled across its periodic sides first, and write it, so that
-//! saturating it later ([`Saturation::build`]) skips the re-settling.
+//! saturating it later ([`Saturation::build`]) skips the re-settling. A deposit re-settled
+//! already (the column that `quicksand deposit --scenario` writes beside a tiled deposit) is
+//! tiled with its contacts and stays at rest: it is written without further steps.
 
 use super::CmdResult;
 use clap::Args;
@@ -50,8 +52,16 @@ pub fn run(a: ResettleArgs) -> CmdResult {
         return Err("--steps 0 is not allowed: re-settling needs at least one DEM step".into());
     }
     let d = deposit::load(&a.input)?;
+    let sat = Saturation {
+        resettle_steps: a.steps,
+        ..Saturation::paper()
+    };
+    // A deposit already re-settled this far is tiled with its contacts, at rest: nothing is
+    // left to re-settle. A dry one is tiled afresh and re-settled whole.
     let d = if (nx, ny) == (1, 1) {
         d
+    } else if sat.steps_done(&d) >= a.steps {
+        d.tiled_at_rest(nx, ny)?
     } else {
         tiled(&d, nx, ny)?
     };
@@ -60,10 +70,6 @@ pub fn run(a: ResettleArgs) -> CmdResult {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
-    let sat = Saturation {
-        resettle_steps: a.steps,
-        ..Saturation::paper()
-    };
     let done = sat.steps_done(&d);
     println!(
         "re-settling {} grains for {} DEM steps under gravity {:?} m/s^2 (buoyant){}",

@@ -3,13 +3,15 @@
 //! folder (`phases/`, deposit files that can start another scenario, as the paper reuses one
 //! deposit for the level and sloping cases and both amplitudes):
 //!
-//! 1. `deposit`: generate and settle dry ([`DepositSpec::prepare_with`]), or load the
-//!    scenario's saved deposit (its spec must be the scenario's);
+//! 1. `deposit`: generate and settle dry ([`DepositSpec::prepare_with`]; a tiled deposit,
+//!    `deposit.tiles`, as its column), or load the scenario's saved deposit (its spec must be
+//!    the scenario's);
 //! 2. `resettle`: bring it to rest under the load it carries once coupled: the buoyant
 //!    weight `g (1 - rho_f / rho_s)`, and on a slope the pore fluid's downslope weight too
 //!    ([`Saturation::buoyant_gravity`](crate::scenario::saturated::Saturation::buoyant_gravity),
 //!    [`Saturation::resettle`](crate::scenario::saturated::Saturation::resettle); skipped when
-//!    the file records it);
+//!    the file records it); a generated tiled deposit's column is then repeated with its
+//!    contacts, at rest ([`Deposit::tiled_at_rest`](crate::scenario::deposit::Deposit::tiled_at_rest));
 //! 3. `saturate`: fill the pores and the free water with fluid at hydrostatic pressure
 //!    ([`Saturation::build`](crate::scenario::saturated::Saturation::build));
 //! 4. `relax`: the coupled system free, the base at rest, for the scenario's relaxation;
@@ -216,14 +218,25 @@ fn phases(
         }
         None => {
             out.line(&predict(file, plan.saturation.resettle_steps).text())?;
-            out.line(&format!(
-                "deposit: generating and settling {} grains (up to {} DEM steps)",
-                plan.deposit.grains, plan.deposit.max_steps
-            ))?;
+            let [tx, ty] = plan.deposit.tiles;
+            out.line(&if [tx, ty] == [1, 1] {
+                format!(
+                    "deposit: generating and settling {} grains (up to {} DEM steps)",
+                    plan.deposit.grains, plan.deposit.max_steps
+                )
+            } else {
+                format!(
+                    "deposit: generating and settling a column of {} grains (up to {} DEM \
+                     steps), re-settled and then tiled {tx} x {ty} to {} grains",
+                    plan.deposit.column().grains,
+                    plan.deposit.max_steps,
+                    plan.deposit.grains
+                )
+            })?;
             // A line every 20 s of wall time while it settles.
             let mut last = Instant::now();
             let mut shown = Instant::now();
-            plan.deposit.prepare_with(|p| {
+            plan.deposit.column().prepare_with(|p| {
                 if shown.elapsed().as_secs_f64() > 0.5 {
                     shown = Instant::now();
                     out.progress(&Progress {
@@ -283,6 +296,23 @@ fn phases(
             }
         })
         .map_err(|e| coupling("resettle", e))?;
+    // A generated tiled deposit is its column so far: re-settled, it is repeated at rest.
+    let [tx, ty] = plan.deposit.tiles;
+    let [cx, cy] = deposit.spec.tiles;
+    let deposit = if [cx, cy] == [tx, ty] {
+        deposit
+    } else {
+        let d = deposit
+            .tiled_at_rest(tx / cx, ty / cy)
+            .map_err(|e| coupling("tile", e.into()))?;
+        out.line(&format!(
+            "tiled the re-settled column {} x {} to {} grains",
+            tx / cx,
+            ty / cy,
+            d.state.len()
+        ))?;
+        d
+    };
     save(folder, "2-resettled", &deposit)?;
     man.phase(PhaseLog::resettle(
         &deposit,
@@ -424,15 +454,17 @@ pub fn predict(file: &ScenarioFile, resettle_steps: u64) -> Prediction {
     let height = spec.grains as f64 * spec.gradation.mean_grain_volume() / (area * 0.55);
     let dp = sat.sph.dp;
     let fluid = (area * (height + sat.free_water) / dp.powi(3)).round() as usize;
-    let settle_steps = if plan.deposit_file.is_some() {
-        0
+    // A generated deposit is settled and re-settled as its column (the whole deposit when
+    // untiled); a loaded one is re-settled whole.
+    let (settle_steps, prepared) = if plan.deposit_file.is_some() {
+        (0, spec.grains)
     } else {
-        spec.max_steps
+        (spec.max_steps, spec.column().grains)
     };
     let dt_sph = sat.dt_dem * sat.substeps as f64;
     let coupled_steps = (plan.end / dt_sph).ceil() as u64;
     let g = spec.grains as f64;
-    let wall = (settle_steps + resettle_steps) as f64 * g / SETTLING_RATE
+    let wall = (settle_steps + resettle_steps) as f64 * prepared as f64 / SETTLING_RATE
         + (coupled_steps * sat.substeps as u64) as f64 * g / COUPLED_RATE;
     Prediction {
         grains: spec.grains,
@@ -489,6 +521,7 @@ fn same_spec(path: &Path, file: &DepositSpec, want: &DepositSpec) -> Result<(), 
         ("rest criterion", f(&file.ke_ratio), f(&want.ke_ratio)),
         ("DEM step (s)", f(&file.dt), f(&want.dt)),
         ("max steps", f(&file.max_steps), f(&want.max_steps)),
+        ("tiles", f(&file.tiles), f(&want.tiles)),
     ];
     for (name, a, b) in fields {
         if a != b {

@@ -289,6 +289,21 @@ mod tests {
                 Some(4),
             ),
             (
+                "[deposit]\ntiles = [0, 4]\n",
+                &["deposit.tiles", "from 1 to 16"],
+                Some(4),
+            ),
+            (
+                "[deposit]\ntiles = [3, 3]\n",
+                &["deposit.tiles", "9 copies", "divide deposit.grains = 56000"],
+                Some(4),
+            ),
+            (
+                "[deposit]\ntiles = [10, 10]\n",
+                &["deposit.tiles", "column of side 4.8 mm", "its own image"],
+                Some(4),
+            ),
+            (
                 "[output]\nvtk_every_s = 1e-7\n",
                 &[
                     "output.vtk_every_s",
@@ -380,9 +395,20 @@ mod tests {
             names.push(f.plan.name);
         }
         names.sort();
+        // The medium run's deposit is the paper deposit's column tiled 2 x 2: the same column.
+        let column = |name: &str| {
+            read(&dir.join(format!("{name}.toml")))
+                .unwrap()
+                .plan
+                .deposit
+                .column()
+        };
+        assert_eq!(column("medium-small-strain"), column("paper-level"));
+        assert_eq!(column("paper-small-strain"), column("paper-level"));
         assert_eq!(
             names,
             [
+                "medium-small-strain",
                 "paper-level",
                 "paper-sloping",
                 "paper-small-strain",

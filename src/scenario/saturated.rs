@@ -176,6 +176,39 @@ impl Saturation {
         })
     }
 
+    /// How far `deposit` is from rest under the load its grains carry once coupled
+    /// ([`Saturation::buoyant_gravity`]): its grains stepped `steps` DEM steps with no local
+    /// damping (Table 1's contact damping alone), from their saved contact history. A
+    /// re-settled deposit shows a base load equal to its buoyant weight and grains that stay
+    /// put: the check of a tiled deposit against its column.
+    pub fn rest_check(&self, deposit: &Deposit, steps: u64) -> Result<RestCheck, CouplingError> {
+        let gravity = self.buoyant_gravity(deposit);
+        let mut dem = self.grains(deposit, deposit.domain, gravity, 0.0, &[])?;
+        dem.steps(steps);
+        let st = dem.state();
+        let weight = -gravity.z * st.mass.iter().sum::<f64>();
+        let domain = dem.config().domain;
+        let moved = (0..st.len())
+            .map(|k| {
+                domain
+                    .min_image(st.position[k] - deposit.state.position[k])
+                    .length()
+            })
+            .sum::<f64>()
+            / st.len().max(1) as f64;
+        let mut speeds: Vec<f64> = st.velocity.iter().map(|v| v.length()).collect();
+        speeds.sort_by(f64::total_cmp);
+        let at = |q: f64| speeds[((speeds.len() - 1) as f64 * q).round() as usize];
+        Ok(RestCheck {
+            steps,
+            base_load_ratio: -dem.wall_forces()[0].z / weight,
+            max_speed: speeds.last().copied().unwrap_or(0.0),
+            speed_p99: if speeds.is_empty() { 0.0 } else { at(0.99) },
+            median_speed: if speeds.is_empty() { 0.0 } else { at(0.5) },
+            mean_displacement: moved,
+        })
+    }
+
     /// The grains of `deposit` in `domain` over the fixed base wall z = 0 (and `extra` walls
     /// after it), under `gravity` with PFC local damping `damping`, this saturation's law and
     /// step, its contact history restored.
@@ -305,6 +338,22 @@ pub(crate) fn at_rest(dem: &DemSystem) -> crate::dem::GrainState {
         .iter_mut()
         .for_each(|v| *v = DVec3::ZERO);
     state
+}
+
+/// What [`Saturation::rest_check`] measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestCheck {
+    /// DEM steps taken, undamped.
+    pub steps: u64,
+    /// Vertical force on the base over the grains' weight under the buoyant gravity.
+    pub base_load_ratio: f64,
+    /// The largest grain speed at the end (m/s), the 99th percentile (a few loose grains
+    /// at the surface can move while the skeleton is at rest) and the median.
+    pub max_speed: f64,
+    pub speed_p99: f64,
+    pub median_speed: f64,
+    /// Mean distance of the grains from where they started (m).
+    pub mean_displacement: f64,
 }
 
 /// `deposit` repeated `nx` x `ny` times across its periodic sides (a settled periodic deposit
@@ -449,5 +498,56 @@ mod tests {
         let again = other.resettle(&r).unwrap();
         assert_eq!(again.resettled.unwrap().damping, 0.5);
         assert_ne!(again.state.position, r.state.position);
+    }
+
+    #[test]
+    fn a_re_settled_column_tiled_with_its_contacts_is_at_rest_as_the_column_is() {
+        // The committed 1,200-block deposit, re-settled under buoyancy with its history.
+        let column = load(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/fixtures/deposit_1200_resettled.json"
+        )))
+        .unwrap();
+        let sat = with_steps(60_000);
+        assert_eq!(sat.steps_done(&column), 60_000);
+        let d = column.tiled_at_rest(2, 1).unwrap();
+        assert_eq!((d.state.len(), d.spec.grains), (2400, 2400));
+        assert_eq!(d.spec.tiles, [2, 1]);
+        assert_eq!(d.spec.column().side, column.spec.side);
+        assert_eq!(d.spec.column().grains, column.spec.grains);
+        // The re-settling holds for the copies: saturating the tiled deposit repeats none of it.
+        assert_eq!(sat.steps_done(&d), 60_000);
+        assert_eq!(sat.resettle(&d).unwrap(), d);
+        // Undamped, both stay at rest alike: by periodicity the copies carry the column's
+        // forces, so the base carries the same fraction of the weight and the grains move as
+        // little (their motion differs only by the rounding of the shifted positions).
+        let steps = 400;
+        let one = sat.rest_check(&column, steps).unwrap();
+        let two = sat.rest_check(&d, steps).unwrap();
+        eprintln!("column {one:?}\ntiled {two:?}");
+        assert!((one.base_load_ratio - 1.0).abs() < 2e-3, "{one:?}");
+        assert!(
+            (two.base_load_ratio - one.base_load_ratio).abs() < 1e-9,
+            "{two:?} vs {one:?}"
+        );
+        assert!(
+            (two.max_speed / one.max_speed - 1.0).abs() < 1e-3,
+            "{two:?} vs {one:?}"
+        );
+        assert!(
+            (two.mean_displacement / one.mean_displacement - 1.0).abs() < 1e-3,
+            "{two:?} vs {one:?}"
+        );
+        // The control: tiled without the contact history, the same state is not at rest (its
+        // shear springs start unloaded).
+        let bare = tiled(&column, 2, 1).unwrap();
+        let three = sat.rest_check(&bare, steps).unwrap();
+        eprintln!("tiled without history {three:?}");
+        assert!(three.max_speed > 10.0 * one.max_speed, "{three:?}");
+        // Round trip: the key is written for a tiled deposit and read back.
+        let text = to_json(&d).unwrap();
+        assert!(text.contains("\"tiles\":[2,1]"));
+        assert_eq!(from_json(&text).unwrap(), d);
+        assert!(!to_json(&column).unwrap().contains("tiles"));
     }
 }

@@ -58,6 +58,22 @@ pub struct DepositSpec {
     pub dt: f64,
     /// Give up after this many steps.
     pub max_steps: u64,
+    /// Copies of one settled column along x and y (`[1, 1]`: the deposit is settled whole).
+    /// A tiled deposit is a column of `grains / (tiles_x tiles_y)` grains on sides
+    /// `side / tiles`, settled (and re-settled) alone and repeated across its periodic faces
+    /// with its contact history ([`Deposit::tiled_at_rest`]): the same forces on every copy,
+    /// so the tiled deposit is at rest as the column was, for the column's cost. Its fabric
+    /// repeats with the column's period. Files of untiled deposits do not write the key.
+    #[serde(default = "untiled", skip_serializing_if = "is_untiled")]
+    pub tiles: [usize; 2],
+}
+
+fn untiled() -> [usize; 2] {
+    [1, 1]
+}
+
+fn is_untiled(t: &[usize; 2]) -> bool {
+    *t == [1, 1]
 }
 
 /// Measurements of a settled deposit.
@@ -150,6 +166,20 @@ impl DepositSpec {
             // The paper's DEM step; below the critical-step bound for 6 contacts per grain.
             dt: 6e-7,
             max_steps: 400_000,
+            tiles: untiled(),
+        }
+    }
+
+    /// The column that a tiled spec is settled as (module doc of [`DepositSpec::tiles`]): the
+    /// sides divided by the tiles, the grains by their product, one tile. An untiled spec is
+    /// its own column. Call [`DepositSpec::validate`] first: it checks that the grains divide.
+    pub fn column(&self) -> DepositSpec {
+        let [tx, ty] = self.tiles;
+        DepositSpec {
+            side: [self.side[0] / tx as f64, self.side[1] / ty as f64],
+            grains: self.grains / (tx * ty).max(1),
+            tiles: untiled(),
+            ..self.clone()
         }
     }
 
@@ -162,6 +192,14 @@ impl DepositSpec {
                 name: "deposit grain count",
                 value: 0.0,
                 allowed: "must be at least 1",
+            });
+        }
+        let [tx, ty] = self.tiles;
+        if tx == 0 || ty == 0 || !self.grains.is_multiple_of(tx * ty) {
+            return Err(DemError::Parameter {
+                name: "deposit tiles (x times y) dividing the grain count",
+                value: (tx * ty) as f64,
+                allowed: "each at least 1, their product a divisor of the grain count",
             });
         }
         positive("grain density (kg/m^3)", self.density)?;

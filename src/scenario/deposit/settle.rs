@@ -35,12 +35,21 @@ impl DepositSpec {
         self.prepare_with(|_| {})
     }
 
-    /// [`DepositSpec::prepare`], calling `progress` at every check of the energy ratio.
+    /// [`DepositSpec::prepare`], calling `progress` at every check of the energy ratio. A
+    /// tiled spec settles its [`DepositSpec::column`] and repeats it
+    /// ([`Deposit::tiled_at_rest`]), unless the column did not settle: then the column is
+    /// returned as it is, for [`DepositSpec::resume_with`] of the column's spec.
     pub fn prepare_with(
         &self,
         mut progress: impl FnMut(&SettleProgress),
     ) -> Result<Deposit, DemError> {
-        self.settle(self.initial_system()?, None, &mut progress)
+        self.validate()?;
+        let column = self.column();
+        let d = column.settle(column.initial_system()?, None, &mut progress)?;
+        if self.tiles == [1, 1] || d.report.ke_ratio >= self.ke_ratio {
+            return Ok(d);
+        }
+        d.tiled_at_rest(self.tiles[0], self.tiles[1])
     }
 
     /// Goes on settling from `from`, a deposit of this spec not yet settled (a checkpoint of

@@ -259,3 +259,47 @@ fn a_deposit_saved_with_its_contact_history_reloads_in_equilibrium() {
     assert!(with.restore_contacts(&saved.contacts).is_err());
     assert!(back.system(cfg, vec![]).is_err());
 }
+
+#[test]
+fn a_tiled_spec_settles_its_column_and_repeats_it() {
+    // Two columns of 12 blocks side by side. A loose rest criterion ends the settling at the
+    // second check, so that the test runs in a moment; the tiling does not depend on it.
+    let spec = DepositSpec {
+        side: [0.019, 0.0095],
+        tiles: [2, 1],
+        ke_ratio: 10.0,
+        max_steps: 2 * super::CHECK_EVERY,
+        ..small_spec(24, 0.0095)
+    };
+    spec.validate().unwrap();
+    let column = spec.column();
+    assert_eq!(
+        (column.side, column.grains, column.tiles),
+        ([0.0095, 0.0095], 12, [1, 1])
+    );
+    let c = column.prepare().unwrap();
+    assert!(c.report.ke_ratio < spec.ke_ratio);
+    let d = spec.prepare().unwrap();
+    assert_eq!(d.spec, spec);
+    assert_eq!(d.state.len(), 24);
+    // Tile 0 is the column settled alone; tile 1 the same grains one column side along x.
+    let shift = DVec3::new(0.0095, 0.0, 0.0);
+    for k in 0..12 {
+        assert_eq!(d.state.position[k], c.state.position[k]);
+        assert_eq!(d.state.position[12 + k], c.state.position[k] + shift);
+        assert_eq!(d.state.velocity[12 + k], c.state.velocity[k]);
+    }
+    assert_eq!(d.contacts.pairs.len(), 2 * c.contacts.pairs.len());
+    assert_eq!(d.report, c.report);
+    // A column that does not settle is returned as it is, to be resumed under its own spec.
+    let strict = DepositSpec {
+        ke_ratio: 1e-300,
+        ..spec.clone()
+    };
+    let u = strict.prepare().unwrap();
+    assert_eq!(u.spec, strict.column());
+    assert_eq!(u.state.len(), 12);
+    // Tiles that do not divide the grains are refused.
+    let e = DepositSpec { grains: 25, ..spec }.validate().unwrap_err();
+    assert!(e.to_string().contains("tiles"), "{e}");
+}

@@ -57,6 +57,31 @@ impl Deposit {
         Ok((domain, st))
     }
 
+    /// The deposit repeated `nx x ny` times with its contact history ([`Deposit::tiled`] and
+    /// [`Deposit::tiled_contacts`]): every copy's grains feel the forces of the original's
+    /// (to the rounding of the shifted positions), so a deposit at rest stays at rest, and
+    /// its record of a buoyant re-settling holds for the copies. The spec is the original's
+    /// with the sides, grains and [`DepositSpec::tiles`](super::DepositSpec::tiles)
+    /// multiplied; the report (height, porosity, coordination, base load over weight) is the
+    /// original's, which periodicity makes the copies' too.
+    pub fn tiled_at_rest(&self, nx: usize, ny: usize) -> Result<Deposit, DemError> {
+        let (domain, state) = self.tiled(nx, ny)?;
+        let contacts = self.tiled_contacts(nx, ny)?;
+        let mut spec = self.spec.clone();
+        spec.side = [domain.lengths().x, domain.lengths().y];
+        spec.grains = state.len();
+        spec.tiles = [spec.tiles[0] * nx, spec.tiles[1] * ny];
+        Ok(Deposit {
+            spec,
+            domain,
+            library: self.library.clone(),
+            state,
+            report: self.report,
+            contacts,
+            resettled: self.resettled,
+        })
+    }
+
     /// The saved contact history of [`Deposit::tiled`]`(nx, ny)`: every contact of the
     /// periodic deposit in every tile, so that the tiled deposit starts with its shear springs
     /// loaded as the original's (without them it sags and rings while they take up load

@@ -37,6 +37,39 @@ impl Scenario {
                 ),
             )?;
         }
+        let [tx, ty] = d.tiles;
+        for t in [tx, ty] {
+            need(
+                "deposit.tiles",
+                t as f64,
+                (1..=16).contains(&t),
+                "each a whole number from 1 to 16 (copies of the settled column along x and y)",
+            )?;
+        }
+        need(
+            "deposit.tiles",
+            (tx * ty) as f64,
+            d.grains.is_multiple_of(tx * ty),
+            format!(
+                "[{tx}, {ty}] makes {} copies of one column, which must divide deposit.grains \
+                 = {}",
+                tx * ty,
+                d.grains
+            ),
+        )?;
+        let column = (d.side_x_mm / tx as f64).min(d.side_y_mm / ty as f64);
+        if [tx, ty] != [1, 1] {
+            need(
+                "deposit.tiles",
+                (tx * ty) as f64,
+                d.d_max_mm <= 0.5 * column,
+                format!(
+                    "[{tx}, {ty}] leaves a column of side {column} mm, under twice the largest \
+                     grain (deposit.d_max_mm = {} mm): a grain would touch its own image",
+                    d.d_max_mm
+                ),
+            )?;
+        }
         let half_side = 0.5 * d.side_x_mm.min(d.side_y_mm);
         need(
             "deposit.d_max_mm",
@@ -120,6 +153,7 @@ impl Scenario {
             ke_ratio: d.ke_ratio,
             dt: d.dt_s,
             max_steps: d.max_steps,
+            tiles: d.tiles,
         })
     }
 }

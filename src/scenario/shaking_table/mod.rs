@@ -91,6 +91,11 @@ pub struct DepositKeys {
     pub max_steps: u64,
     /// DEM steps of the re-settling under the buoyant weight `g (1 - rho_f / rho_s)`.
     pub resettle_steps: u64,
+    /// Copies of one column along x and y: `[1, 1]` settles the deposit whole; `[4, 4]`
+    /// settles (and re-settles) a column of a sixteenth of the grains on a quarter of each
+    /// side and repeats it with its contacts, at rest as the column was, for a sixteenth of
+    /// the cost. The fabric then repeats with the column's period.
+    pub tiles: [usize; 2],
 }
 
 impl Default for DepositKeys {
@@ -112,6 +117,7 @@ impl Default for DepositKeys {
             dt_s: 6e-7,
             max_steps: 400_000,
             resettle_steps: 60_000,
+            tiles: [1, 1],
         }
     }
 }
