@@ -167,3 +167,47 @@ fn the_held_deposit_pore_fluid_does_not_speed_up() {
         show(&without)
     );
 }
+
+/// The dense 2,200-block deposit (`fixtures/deposit_dense_2200.json`, porosity 0.40, 20 mm
+/// periodic side), freed under its fluid for 6 ms after 2 ms held: with Eq. 25 as printed
+/// (`GrainPressure::Drag`, the grains feel the excess pore pressure only through `F_D / n`)
+/// a box-scale flow of the pore fluid grows and drags the grains along (largest grain speed
+/// about tenfold from 2.4 to 6 ms, 10 times in 3.6 ms on to 18 ms, when its excess pressure
+/// passes the allowance); with the pressure's push on the grains
+/// (`GrainPressure::Gradient`, the adjoint of Eq. 10, `coupling::exchange` module doc) the
+/// release's start-up motion decays and the deposit passes the static checks.
+#[test]
+fn a_dense_deposit_rests_under_its_fluid_when_the_grains_feel_the_pressure() {
+    use quicksand::coupling::exchange::GrainPressure;
+    let path = format!(
+        "{}/fixtures/deposit_dense_2200.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let d = io::deposit::load(Path::new(&path)).unwrap();
+    let plan = StaticRun {
+        relax: 0.002,
+        duration: 0.006,
+        every: 50,
+        floor: quicksand::validate::static_deposit::FLOOR,
+    };
+    let growth = |grain_pressure| {
+        let mut sat = Saturation {
+            resettle_steps: 60_000,
+            grain_pressure,
+            ..Saturation::paper()
+        };
+        // The 20 mm side leaves no room for the neighbour lists' skin.
+        sat.sph.skin = 0.0;
+        let mut speeds = Vec::new();
+        let r = run(&d, &sat, &plan, &mut |p| speeds.push(p.grain_speed)).unwrap();
+        println!("{grain_pressure:?}: largest grain speeds every 1.2 ms {speeds:?}");
+        print!("{}", table(&r));
+        assert_eq!(speeds.len(), 5, "records at 1.2 ms intervals");
+        (speeds[3].max(speeds[4]) / speeds[0].max(speeds[1]), r)
+    };
+    let (paper, _) = growth(GrainPressure::Drag);
+    assert!(paper > 5.0, "the control's largest grain speed grew {paper} times");
+    let (pushed, r) = growth(GrainPressure::Gradient);
+    assert!(pushed < 1.0, "with the push it grew {pushed} times");
+    assert!(r.passes(), "{}", table(&r));
+}

@@ -46,11 +46,11 @@
 //! one image.
 
 pub use super::exchange_params::{
-    Buoyancy, ExchangeError, ExchangeParams, FluidMaterial, MirrorPlane,
+    Buoyancy, ExchangeError, ExchangeParams, FluidMaterial, GrainPressure, MirrorPlane,
 };
 use super::pairs::{Nearest, PAIR_SKIN, PairList};
 use crate::domain::Domain;
-use crate::sph::{FluidState, Wendland};
+use crate::sph::{BackgroundPressure, FluidState, Wendland};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -126,6 +126,11 @@ pub struct Exchange {
     /// ([`Buoyancy::Porosity`]).
     ghost_shepard: Vec<f64>,
     ghost_extra: Vec<f64>,
+    /// The pressure the excess of [`GrainPressure::Gradient`] is taken against.
+    background: BackgroundPressure,
+    /// Each grain's ghosts' excess-pressure push, mirrored ([`GrainPressure::Gradient`]).
+    ghost_push: Vec<DVec3>,
+    ghost_mirrored: Vec<DVec3>,
     n_real: usize,
     /// Wrapped fluid positions and volumes `m / rs`.
     fx: Vec<DVec3>,
@@ -206,6 +211,9 @@ impl Exchange {
             ghost_mirror: Vec::new(),
             ghost_shepard: Vec::new(),
             ghost_extra: Vec::new(),
+            ghost_push: Vec::new(),
+            ghost_mirrored: Vec::new(),
+            background: BackgroundPressure::None,
             n_real: 0,
             fx: Vec::new(),
             fvol: Vec::new(),
@@ -235,6 +243,12 @@ impl Exchange {
         }
         self.material.gravity = gravity;
         Ok(())
+    }
+
+    /// The fluid's background pressure ([`crate::sph::SphParams::background`]), against which
+    /// [`GrainPressure::Gradient`] takes the excess pressure that pushes the grains.
+    pub fn set_background(&mut self, background: BackgroundPressure) {
+        self.background = background;
     }
 
     /// Per-grain results of the last [`Exchange::exchange`].

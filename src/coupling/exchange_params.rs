@@ -22,6 +22,32 @@ pub struct ExchangeParams {
     /// How the buoyancy part of Eq. 25 and its reaction are weighted ([`Buoyancy`]).
     #[serde(default)]
     pub buoyancy: Buoyancy,
+    /// How the pore pressure's departure from hydrostatics reaches the grains
+    /// ([`GrainPressure`]).
+    #[serde(default)]
+    pub pressure: GrainPressure,
+}
+
+/// How the excess pore pressure `p' = p - P_b` acts on the grains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GrainPressure {
+    /// As printed (Eq. 25): through the drag alone, `F_D / n`, which equals the drag plus the
+    /// solids' share of the excess pressure gradient, `F_D - V_a grad p'`, only where the
+    /// fluid does not accelerate (`-n grad p' = F_D` per unit volume).
+    #[default]
+    Drag,
+    /// The drag `F_D` plus the excess pressure's push on the grain,
+    /// `V_a sum_i V_i p'_i grad W(x_i - x_a)` (about `-V_a grad p'`), with `p'` taken against
+    /// the fluid's background pressure ([`crate::sph::BackgroundPressure`], which
+    /// [`super::Exchange::set_background`] gives) and the sum over the grain's ghosts
+    /// mirrored back onto it; the reaction spread over the fluid with Eq. 26's weights like
+    /// the drag.
+    /// The push is the exact adjoint of Eq. 10: it is minus the derivative, with respect to
+    /// the grain's position, of the fluid's compression energy through the porosity that the
+    /// grain gives each particle, so the pressure a moving grain builds and the force it feels
+    /// from it exchange energy without loss or gain.
+    Gradient,
 }
 
 /// The weights of Eq. 25's buoyancy `-V_a rho_f g` and of its reaction on the fluid.
@@ -52,6 +78,7 @@ impl Default for ExchangeParams {
             porosity_floor: 0.1,
             two_way: true,
             buoyancy: Buoyancy::Spread,
+            pressure: GrainPressure::Drag,
         }
     }
 }

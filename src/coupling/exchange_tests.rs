@@ -507,3 +507,120 @@ fn a_periodic_side_under_twice_the_support_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn the_pressure_push_is_minus_the_derivative_of_the_compression_energy_through_eq_10() {
+    // GrainPressure::Gradient: each grain's push is `sum_i V_i p'_i d n_i / d x_a`, the
+    // derivative of the fluid's compression energy (`dE / dn_i = -V_i p'_i`) through Eq. 10,
+    // ghosts included; checked against central differences of the brute-force porosity with
+    // the grain moved, on random grains, fluid and pressures; and it conserves momentum.
+    let d = deposit_box();
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let mut g = random_grains(&d, 300, &mut rng);
+    let mut fluid = random_fluid(&d, 600, &mut rng);
+    for p in fluid.pressure.iter_mut() {
+        *p = 4000.0 * (rng.random::<f64>() - 0.5);
+    }
+    fluid.velocity.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    g.v.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    let params = ExchangeParams {
+        buoyancy: Buoyancy::Porosity,
+        pressure: GrainPressure::Gradient,
+        ..ExchangeParams::default()
+    };
+    let mut ex = Exchange::new(&d, material(), params, base()).unwrap();
+    ex.exchange(&mut fluid, &g.view()).unwrap();
+    let volumes: Vec<f64> = (0..fluid.len())
+        .map(|i| fluid.mass[i] / fluid.superficial_density[i])
+        .collect();
+    let delta = 1e-7;
+    let (mut worst, mut checked, mut near_base) = (0.0f64, 0, 0);
+    for a in (0..g.x.len()).step_by(7) {
+        if ex.grains()[a].shepard == 0.0 {
+            continue;
+        }
+        let mut expect = DVec3::ZERO;
+        for k in 0..3 {
+            let mut moved = |s: f64| {
+                let x0 = g.x[a];
+                g.x[a][k] += s * delta;
+                let e: f64 = (0..fluid.len())
+                    .map(|i| volumes[i] * fluid.pressure[i] * brute_porosity(&d, fluid.position[i], &g, true))
+                    .sum();
+                g.x[a] = x0;
+                e
+            };
+            expect[k] = (moved(1.0) - moved(-1.0)) / (2.0 * delta);
+        }
+        let push = ex.grains()[a].drag;
+        worst = worst.max((push - expect).length() / expect.length().max(1e-300));
+        checked += 1;
+        near_base += usize::from(g.x[a].z < 2.0 * H);
+    }
+    assert!(checked > 30 && near_base > 3, "{checked} grains, {near_base} by the base");
+    assert!(worst < 1e-6, "push against the derivative: {worst:e}");
+    let on_grains: DVec3 = ex.grains().iter().map(|c| c.force).sum();
+    let on_fluid: DVec3 = fluid.external_force.iter().copied().sum();
+    let scale: f64 = ex.grains().iter().map(|c| c.force.length()).sum();
+    let rel = (on_grains + on_fluid).length() / scale;
+    assert!(rel < 1e-12, "relative imbalance {rel:e}");
+}
+
+#[test]
+fn the_pressure_push_is_the_solid_volume_times_minus_the_pressure_gradient() {
+    // On a lattice fluid under the linear excess pressure p' = p0 + G x, grains whose support
+    // lies inside the fluid feel `-V_a G` in the mean over positions in the lattice (the
+    // lattice sum of the kernel's gradient moment averages to its integral, 1; the 7-point
+    // midpoint rule over the cell leaves 0.34 %), and at any one position within the
+    // un-normalised SPH gradient's lattice error at h / dp = 1.25, which this form keeps to be
+    // Eq. 10's exact adjoint: measured 11.6 %, most of it `p0` times the gradient of the
+    // lattice's Shepard sum. The paper's Eq. 25 (GrainPressure::Drag) gives none of it: a fluid at
+    // rest gives no drag.
+    let d = Domain::new(
+        DVec3::ZERO,
+        DVec3::new(0.048, 0.024, 0.024),
+        [false, true, true],
+    )
+    .unwrap();
+    let pts = crate::sph::state::lattice(DVec3::ZERO, [12, 6, 6], 0.004);
+    let n = pts.len();
+    let eos = Tait::new(1000.0, 50.0);
+    let mut fluid =
+        FluidState::on_lattice(pts, 0.004, vec![1.0; n], vec![1000.0; n], &eos).unwrap();
+    let (p0, grad) = (3000.0, -2.5e5);
+    for i in 0..n {
+        fluid.pressure[i] = p0 + grad * fluid.position[i].x;
+    }
+    // Positions on a 7 x 7 x 7 grid across one lattice cell (a quadrature of the cell's
+    // mean), away from the fluid's open ends in x.
+    let x: Vec<DVec3> = (0..343)
+        .map(|q| {
+            let c = |k: usize| (k as f64 + 0.5) / 7.0 * 0.004;
+            DVec3::new(0.022 + c(q % 7), 0.008 + c(q / 7 % 7), 0.012 + c(q / 49))
+        })
+        .collect();
+    let g = Grains::spheres(x.clone(), vec![DVec3::ZERO; x.len()], vec![1e-4; x.len()]);
+    for pressure in [GrainPressure::Gradient, GrainPressure::Drag] {
+        let params = ExchangeParams {
+            pressure,
+            ..ExchangeParams::default()
+        };
+        let mut ex = Exchange::new(&d, material(), params, vec![]).unwrap();
+        ex.exchange(&mut fluid, &g.view()).unwrap();
+        let ratio: Vec<DVec3> = (0..x.len())
+            .map(|a| ex.grains()[a].drag / (-g.vol[a] * grad))
+            .collect();
+        if pressure == GrainPressure::Drag {
+            assert!(ratio.iter().all(|r| *r == DVec3::ZERO));
+            continue;
+        }
+        let mean = ratio.iter().copied().sum::<DVec3>() / x.len() as f64;
+        let spread = ratio
+            .iter()
+            .map(|r| (*r - DVec3::X).abs().max_element())
+            .fold(0.0, f64::max);
+        println!("push / (-V G): mean {mean}, largest departure at one position {spread:.3}");
+        assert!((mean - DVec3::X).abs().max_element() < 5e-3, "mean {mean}");
+        assert!(spread < 0.15, "{spread}");
+    }
+}

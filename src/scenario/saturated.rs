@@ -10,7 +10,7 @@
 //! coupled: at that moment Eq. 25's buoyancy takes over exactly the weight removed, and the
 //! skeleton starts in equilibrium with its fluid.
 
-use crate::coupling::exchange::{Buoyancy, ExchangeParams, MirrorPlane};
+use crate::coupling::exchange::{Buoyancy, ExchangeParams, GrainPressure, MirrorPlane};
 use crate::dem::{ContactLaw, DemConfig, DemSystem, Wall, WallMotion};
 use crate::domain::Domain;
 use crate::scenario::deposit::{Deposit, Resettled};
@@ -60,6 +60,9 @@ pub struct Saturation {
     /// Lowest porosity Eq. 10 may return ([`ExchangeParams::porosity_floor`]).
     #[serde(default = "porosity_floor")]
     pub porosity_floor: f64,
+    /// How the excess pore pressure reaches the grains ([`GrainPressure`]).
+    #[serde(default)]
+    pub grain_pressure: GrainPressure,
 }
 
 fn one_split() -> u32 {
@@ -95,6 +98,7 @@ impl Saturation {
             buoyancy: Buoyancy::Porosity,
             base: BaseMotion::none(),
             porosity_floor: porosity_floor(),
+            grain_pressure: GrainPressure::Drag,
         }
     }
 
@@ -283,6 +287,7 @@ impl Saturation {
         }];
         let exchange = ExchangeParams {
             buoyancy: self.buoyancy,
+            pressure: self.grain_pressure,
             porosity_floor: self.porosity_floor,
             ..ExchangeParams::default()
         };

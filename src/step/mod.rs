@@ -231,7 +231,8 @@ impl Simulation {
             // drives the fluid alone (the porous block) gives none.
             gravity: dem.config().gravity,
         };
-        let exchange = Exchange::new(&domain, material, config.exchange, mirrors)?;
+        let mut exchange = Exchange::new(&domain, material, config.exchange, mirrors)?;
+        exchange.set_background(sph.background);
         let lib = dem.library();
         let st = dem.state();
         let shape_of = |k: usize| &lib.shapes()[st.shape[k] as usize];

@@ -350,6 +350,7 @@ impl Scenario {
             buoyancy: Buoyancy::Porosity,
             base,
             porosity_floor: self.porosity_floor()?,
+            grain_pressure: self.coupling.grain_pressure,
         };
         Ok(Plan {
             name: self.name.clone(),

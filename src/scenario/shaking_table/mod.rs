@@ -14,6 +14,7 @@
 mod check;
 mod deposit_keys;
 
+use crate::coupling::exchange::GrainPressure;
 use crate::dem::NormalModel;
 pub use check::{Drainage, Plan, ScenarioError};
 use serde::{Deserialize, Serialize};
@@ -194,12 +195,17 @@ impl Default for FluidKeys {
 pub struct CouplingKeys {
     /// Lowest porosity Eq. 10 may return, in (0, 1).
     pub porosity_floor: f64,
+    /// How the excess pore pressure reaches the grains: `"drag"` (Eq. 25 as printed, through
+    /// `F_D / n` alone) or `"gradient"` (the drag plus the pressure's push, the adjoint of
+    /// Eq. 10; [`GrainPressure`]).
+    pub grain_pressure: GrainPressure,
 }
 
 impl Default for CouplingKeys {
     fn default() -> Self {
         CouplingKeys {
             porosity_floor: 0.1,
+            grain_pressure: GrainPressure::Drag,
         }
     }
 }
