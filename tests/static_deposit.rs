@@ -206,7 +206,10 @@ fn a_dense_deposit_rests_under_its_fluid_when_the_grains_feel_the_pressure() {
         (speeds[3].max(speeds[4]) / speeds[0].max(speeds[1]), r)
     };
     let (paper, _) = growth(GrainPressure::Drag);
-    assert!(paper > 5.0, "the control's largest grain speed grew {paper} times");
+    assert!(
+        paper > 5.0,
+        "the control's largest grain speed grew {paper} times"
+    );
     let (pushed, r) = growth(GrainPressure::Gradient);
     assert!(pushed < 1.0, "with the push it grew {pushed} times");
     assert!(r.passes(), "{}", table(&r));

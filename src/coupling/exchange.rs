@@ -17,7 +17,8 @@
 //!    `sph::integrator` module doc says why);
 //! 2. grain over fluid: `S_a = sum_j V_j W(r_aj, h)`, `u_a = sum_j V_j W u_j / S_a` (Eq. 20),
 //!    `n_a = sum_j V_j W n_j / S_a` (Eq. 21), then the drag and `F_a = F_D / n_a - V_a rho_f g`
-//!    (Eq. 25);
+//!    (Eq. 25), or with [`GrainPressure::Gradient`] `F_D` plus the excess pressure's push
+//!    (below) in place of `F_D / n_a`;
 //! 3. fluid over grains: `f_i = - sum_a V_i W(r_ai, h) / S_a F_a` (Eq. 26 corrected), so that
 //!    `sum_i f_i = - sum_a F_a` to round-off.
 //!
@@ -40,6 +41,35 @@
 //!   the default) or Eq. 10's ([`Buoyancy::Porosity`]: the fluid receives exactly
 //!   `(1 - n_i) rho_f g V_i`, ghosts included, and each grain the sum of what it gives),
 //!   which the saturated deposit uses.
+//!
+//! # The excess pore pressure on the grains
+//!
+//! Eq. 25 as printed ([`GrainPressure::Drag`]) lets the excess pore pressure `p' = p - P_b`
+//! reach a grain only through `F_D / n`, which equals the drag plus the solids' share of the
+//! pressure gradient, `F_D - V_a grad p'`, only where the fluid does not accelerate
+//! (`-n grad p' = F_D` per unit volume). The pressure that a moving grain builds, by giving its
+//! neighbours less porosity (Eq. 10, so a higher intrinsic density `rs / n` and Tait pressure),
+//! then pushes nothing back on it: the coupling is not the gradient of an energy, and it feeds
+//! motions that the drag, seeing the kernel-averaged fluid velocity, damps too little. In the
+//! dense 2,200-block deposit (porosity 0.40, 20 mm side), which the DEM alone holds at rest, a
+//! box-scale horizontal flow of the pore fluid grew tenfold every 3.6-4 ms, faster at half the
+//! viscosity or twice `c_s`, slower at half the step, and not at all with the grains held
+//! (`docs/decisions/0009`). [`GrainPressure::Gradient`] gives each grain the drag `F_D`
+//! plus the push `V_a sum_i V_i (p'_i - p'_a) grad W(x_i - x_a)`, with `p'_a` the Shepard
+//! mean of `p'` at the grain and its ghosts' sums mirrored back onto it (`push` module): the
+//! derivative through Eq. 10, with respect to the grain's position, of the fluid's
+//! compression energy against that mean (`dE / dn_i = -V_i (p'_i - p'_a)`), so the pressure
+//! differences a grain builds and the push it feels from them exchange energy. Per unit
+//! volume the grains feel `-(1 - n) grad p'`, and the reaction, spread with Eq. 26's weights,
+//! leaves the fluid about `-n grad p'`, the force its continuity is the adjoint of
+//! (`sph::background` module doc). In steady seepage it is Eq. 25's force.
+//! `tests/static_deposit.rs`
+//! (`a_dense_deposit_rests_under_its_fluid_when_the_grains_feel_the_pressure`) shows the
+//! growth with the printed form and none with the push. `p'` is taken against the fluid's
+//! background ([`Exchange::set_background`]), so the hydrostatic part stays the exact
+//! buoyancy of [`Buoyancy`]. It is an option, not the default: on the held columns of
+//! `validate::consolidation::drainage` it drains a few per cent faster than Eq. 25 does
+//! (`k` fitted 1.057 of Ergun's against 1.034; base t50 0.93 of the series against 0.97).
 //!
 //! Units: SI. A pair's vector is the nearest periodic image ([`Domain::min_image`]): every
 //! periodic side must be at least `4h`, so that a grain and a fluid particle meet through
@@ -80,7 +110,9 @@ pub struct GrainCoupling {
     pub shepard: f64,
     /// Total interaction force, Eq. 25 (N).
     pub force: DVec3,
-    /// Its drag part `F_D / n_a` (N), the quantity the paper normalises by the buoyant weight.
+    /// Its drag part `F_D / n_a` (N), the quantity the paper normalises by the buoyant weight;
+    /// with [`GrainPressure::Gradient`] the drag `F_D` plus the excess pressure's push, which
+    /// in steady seepage is the same force.
     pub drag: DVec3,
     /// Drag coefficient `K` (N s/m): `F_D / n_a = K (u_fluid - u_grain)`.
     pub coefficient: f64,
@@ -128,9 +160,10 @@ pub struct Exchange {
     ghost_extra: Vec<f64>,
     /// The pressure the excess of [`GrainPressure::Gradient`] is taken against.
     background: BackgroundPressure,
-    /// Each grain's ghosts' excess-pressure push, mirrored ([`GrainPressure::Gradient`]).
-    ghost_push: Vec<DVec3>,
-    ghost_mirrored: Vec<DVec3>,
+    /// [`GrainPressure::Gradient`]: per slot the mirrored pair sum, per grain the push (`push`
+    /// module).
+    slot_push: Vec<DVec3>,
+    push: Vec<DVec3>,
     n_real: usize,
     /// Wrapped fluid positions and volumes `m / rs`.
     fx: Vec<DVec3>,
@@ -211,8 +244,8 @@ impl Exchange {
             ghost_mirror: Vec::new(),
             ghost_shepard: Vec::new(),
             ghost_extra: Vec::new(),
-            ghost_push: Vec::new(),
-            ghost_mirrored: Vec::new(),
+            slot_push: Vec::new(),
+            push: Vec::new(),
             background: BackgroundPressure::None,
             n_real: 0,
             fx: Vec::new(),
@@ -443,6 +476,8 @@ impl Exchange {
 
 #[path = "passes.rs"]
 mod passes;
+#[path = "push.rs"]
+mod push;
 
 #[cfg(test)]
 #[path = "exchange_tests.rs"]

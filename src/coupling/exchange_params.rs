@@ -38,15 +38,14 @@ pub enum GrainPressure {
     #[default]
     Drag,
     /// The drag `F_D` plus the excess pressure's push on the grain,
-    /// `V_a sum_i V_i p'_i grad W(x_i - x_a)` (about `-V_a grad p'`), with `p'` taken against
-    /// the fluid's background pressure ([`crate::sph::BackgroundPressure`], which
-    /// [`super::Exchange::set_background`] gives) and the sum over the grain's ghosts
-    /// mirrored back onto it; the reaction spread over the fluid with Eq. 26's weights like
-    /// the drag.
-    /// The push is the exact adjoint of Eq. 10: it is minus the derivative, with respect to
-    /// the grain's position, of the fluid's compression energy through the porosity that the
-    /// grain gives each particle, so the pressure a moving grain builds and the force it feels
-    /// from it exchange energy without loss or gain.
+    /// `V_a sum_i V_i (p'_i - p'_a) grad W(x_i - x_a)` (about `-V_a grad p'`), with `p'` taken
+    /// against the fluid's background pressure ([`crate::sph::BackgroundPressure`], which
+    /// [`super::Exchange::set_background`] gives), `p'_a` its Shepard mean at the grain, and
+    /// the sums over the grain's ghosts mirrored back onto it; the reaction spread over the
+    /// fluid with Eq. 26's weights like the drag. The push is the derivative through Eq. 10
+    /// of the fluid's compression energy against that mean, so the pressure differences a
+    /// moving grain builds and the force it feels from them exchange energy (the `exchange`
+    /// module doc says what it changes).
     Gradient,
 }
 

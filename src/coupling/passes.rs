@@ -99,6 +99,10 @@ impl Exchange {
                 *w = kernel.w_and_f(r.length_squared()).0;
             });
         self.grains.resize(n, GrainCoupling::default());
+        if self.params.pressure == GrainPressure::Gradient {
+            self.pressure_pass(fluid);
+        }
+        let (p, gx) = (&self.pairs, &self.gx);
         let (weights, fvol) = (&self.weights, &self.fvol);
         // The Shepard sum of slot `s`, and with it the sums of `u` and `n` (Eq. 20-21).
         let gather = |s: usize, with: bool| {
@@ -132,44 +136,8 @@ impl Exchange {
         let ghost_extra = &self.ghost_extra;
         let mat = self.material;
         let law = self.params.drag;
-        let gradient = match self.params.pressure {
-            GrainPressure::Drag => None,
-            GrainPressure::Gradient => Some(self.background),
-        };
-        // `sum_i V_i p'_i grad W(x_i - x_s)` over the fluid in slot `s`'s support.
-        let push = |s: usize, background: crate::sph::BackgroundPressure| {
-            let mut sum = DVec3::ZERO;
-            for q in p.g_start[s] as usize..p.g_start[s + 1] as usize {
-                let j = p.g_fluid[q] as usize;
-                let r = near.of(fx[j] - gx[s]);
-                let f = kernel.w_and_f(r.length_squared()).1;
-                let excess = fluid.pressure[j] - background.at(mat.density, mat.gravity, fx[j].z);
-                sum += (fvol[j] * excess * f) * r;
-            }
-            sum
-        };
-        // Each ghost's push, mirrored back onto its grain (the ghost's position is the
-        // grain's mirrored, so Eq. 10's derivative through it is the mirrored gradient), summed
-        // per grain in ghost order.
-        self.ghost_push.clear();
-        self.ghost_push.resize(n, DVec3::ZERO);
-        self.ghost_mirrored.clear();
-        if let Some(b) = gradient {
-            self.ghost_mirrored.resize(gx.len() - n, DVec3::ZERO);
-            let (mirrors, ghost_mirror) = (&self.mirrors, &self.ghost_mirror);
-            self.ghost_mirrored
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(k, out)| {
-                    let m = mirrors[ghost_mirror[k]].normal;
-                    let v = push(n + k, b);
-                    *out = v - 2.0 * v.dot(m) * m;
-                });
-            for (&a, v) in self.ghost_of.iter().zip(&self.ghost_mirrored) {
-                self.ghost_push[a] += *v;
-            }
-        }
-        let ghost_push = &self.ghost_push;
+        let gradient = self.params.pressure == GrainPressure::Gradient;
+        let push = &self.push;
         self.grains.par_iter_mut().enumerate().for_each(|(a, out)| {
             let (s, su, sn) = gather(a, true);
             *out = if s > 0.0 {
@@ -181,15 +149,16 @@ impl Exchange {
                     viscosity: mat.viscosity,
                 };
                 let vol = grains.volume[a];
-                let (drag, coefficient) = match gradient {
-                    None => (
+                let (drag, coefficient) = if gradient {
+                    (
+                        law.drag(&input, vol) + push[a],
+                        law.coefficient(&input, vol) * input.porosity,
+                    )
+                } else {
+                    (
                         law.drag(&input, vol) / input.porosity,
                         law.coefficient(&input, vol),
-                    ),
-                    Some(b) => (
-                        law.drag(&input, vol) + vol * (push(a, b) + ghost_push[a]),
-                        law.coefficient(&input, vol) * input.porosity,
-                    ),
+                    )
                 };
                 // The submerged share of the buoyancy (`Buoyancy`): 1, or the Shepard sums of
                 // the grain and of its ghosts.

@@ -33,8 +33,13 @@
 //! of 3e-7 s as at the paper's 6e-7 s, so it is not the DEM step; nor the zero skin alone:
 //! the 2,700-block fixture (a 36 mm side) given skin 0 stayed at rest over 16 ms (largest
 //! grain speed falling from 5.5e-5 to 4.2e-5 m/s, excess pore pressure within 0.35 of its
-//! allowance), as it does with its skin over the 0.05 s. The cause is open: the box only
-//! twice the kernel's support, or this deposit's own contacts.
+//! allowance), as it does with its skin over the 0.05 s. The cause is the coupling's Eq. 25:
+//! the grains feel the excess pore pressure only through `F_D / n`, so the pressure a moving
+//! grain builds pushes nothing back on it (`coupling::exchange` module doc). With the push
+//! of [`crate::coupling::exchange::GrainPressure::Gradient`] (`Saturation::grain_pressure`)
+//! the same deposit passes over 20 ms: its largest grain speed falls from 2.0e-5 to 1.6e-6
+//! m/s, every row's excess pore pressure within 0.70 of its allowance, base load 1.00000
+//! (`tests/static_deposit.rs`).
 
 use crate::io::IoError;
 use crate::io::csv::write_csv;
