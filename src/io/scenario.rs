@@ -178,6 +178,16 @@ mod tests {
                 Some(4),
             ),
             (
+                "[coupling]\ngrain_pressure = \"pressure\"\n",
+                &[
+                    "grain_pressure",
+                    "\"pressure\"",
+                    "`drag` or `gradient`",
+                    "line 4",
+                ],
+                None,
+            ),
+            (
                 "[steps]\ndt_dem_s = 2e-6\nsubsteps = 1\n",
                 &["steps.dt_dem_s", "DEM critical step", "six contacts"],
                 Some(4),
